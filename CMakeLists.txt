@@ -1,0 +1,88 @@
+cmake_minimum_required(VERSION 3.20)
+project(tangle VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+
+option(TANGLE_BUILD_TESTS "Build the test suite" ON)
+option(TANGLE_BUILD_BENCH "Build the benchmarks" ON)
+
+# --- Dependencies (Debian 12 packages only; see scripts/install-deps.sh) ---
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CHOLMOD REQUIRED)                      # cmake/FindCHOLMOD.cmake
+find_package(Ceres 2.1 REQUIRED)
+find_package(SUNDIALS 6.4 REQUIRED COMPONENTS kinsol nvecserial sunlinsolklu sunmatrixsparse)
+find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Threads REQUIRED)
+include(FindPlotPython)                             # cmake/FindPlotPython.cmake
+
+set(TANGLE_WARNINGS -Wall -Wextra -Wpedantic)
+
+# --- Core library: state, scene, builder, neighbour search, I/O (src/) ---
+file(GLOB TANGLE_CORE_SOURCES CONFIGURE_DEPENDS
+  src/core/*.cpp src/scene/*.cpp src/io/*.cpp src/analysis/*.cpp)
+add_library(tangle_core STATIC ${TANGLE_CORE_SOURCES})
+target_include_directories(tangle_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(tangle_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX Threads::Threads)
+target_compile_options(tangle_core PRIVATE ${TANGLE_WARNINGS})
+target_compile_definitions(tangle_core PUBLIC
+  TANGLE_VERSION="${PROJECT_VERSION}"
+  TANGLE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  TANGLE_PLOT_PYTHON="${TANGLE_PLOT_PYTHON}")
+
+# Text files compiled into the binary: the default scene and the plot script.
+function(tangle_embed_text function_name source)
+  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${source} EMBED_TEXT)
+  set(EMBED_FUNCTION ${function_name})
+  set(EMBED_SOURCE ${source})
+  configure_file(cmake/embed_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/${function_name}.cpp @ONLY)
+  target_sources(tangle_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/${function_name}.cpp)
+endfunction()
+tangle_embed_text(default_scene_text configs/default.toml)
+tangle_embed_text(plot_script_text scripts/plot_csv.py)
+
+# --- Physical terms (models/) ---
+file(GLOB TANGLE_MODEL_SOURCES CONFIGURE_DEPENDS models/*.cpp)
+add_library(tangle_models STATIC ${TANGLE_MODEL_SOURCES})
+target_link_libraries(tangle_models PUBLIC tangle_core)
+target_compile_options(tangle_models PRIVATE ${TANGLE_WARNINGS})
+
+# --- Solution paths (solvers/) ---
+file(GLOB TANGLE_SOLVER_SOURCES CONFIGURE_DEPENDS solvers/*.cpp)
+add_library(tangle_solvers STATIC ${TANGLE_SOLVER_SOURCES})
+target_link_libraries(tangle_solvers PUBLIC tangle_models CHOLMOD::CHOLMOD Ceres::ceres
+  SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunlinsolklu SUNDIALS::sunmatrixsparse)
+target_compile_options(tangle_solvers PRIVATE ${TANGLE_WARNINGS})
+
+# --- Studies (validation/) ---
+file(GLOB TANGLE_VALIDATION_SOURCES CONFIGURE_DEPENDS validation/*.cpp)
+add_library(tangle_validation STATIC ${TANGLE_VALIDATION_SOURCES})
+target_link_libraries(tangle_validation PUBLIC tangle_solvers)
+target_compile_options(tangle_validation PRIVATE ${TANGLE_WARNINGS})
+
+# --- Jobs the CLI runs: run, sweep, validate (src/app/) ---
+file(GLOB TANGLE_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
+add_library(tangle_app STATIC ${TANGLE_APP_SOURCES})
+target_link_libraries(tangle_app PUBLIC tangle_validation)
+target_compile_options(tangle_app PRIVATE ${TANGLE_WARNINGS})
+
+# --- The command-line tool (the only user of CLI11) ---
+add_executable(tangle src/cli/main.cpp)
+target_link_libraries(tangle PRIVATE tangle_app CLI11::CLI11)
+target_compile_options(tangle PRIVATE ${TANGLE_WARNINGS})
+
+if(TANGLE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TANGLE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

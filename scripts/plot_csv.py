@@ -1,0 +1,47 @@
+"""Draws one PNG line plot from columns of a CSV file (used by the tangle CLI).
+
+usage: plot_csv.py CSV PNG X_COLUMN Y_COLUMN[,Y_COLUMN...] TITLE XLABEL YLABEL [--markers]
+"""
+import csv
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def main(argv):
+    if len(argv) < 8:
+        sys.stderr.write(__doc__)
+        return 2
+    csv_path, png_path, x_col, y_cols, title, xlabel, ylabel = argv[1:8]
+    markers = "--markers" in argv[8:]
+    with open(csv_path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    if not rows:
+        sys.stderr.write(f"{csv_path}: no rows to plot\n")
+        return 1
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=120)
+    for y_col in y_cols.split(","):
+        xs, ys = [], []
+        for row in rows:
+            try:
+                xs.append(float(row[x_col]))
+                ys.append(float(row[y_col]))
+            except (KeyError, ValueError):
+                continue
+        ax.plot(xs, ys, "o-" if markers else "-", ms=3, lw=1.2, label=y_col)
+    ax.set_title(title)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    if len(y_cols.split(",")) > 1:
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(png_path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))

@@ -1,0 +1,199 @@
+#include "src/core/builder.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "src/core/errors.hpp"
+
+namespace tangle {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+Quat rotation_from_vector_deg(const Vec3& rotation_deg) {
+  const Vec3 r = rotation_deg * kPi / 180.0;
+  const double angle = r.norm();
+  if (angle == 0.0) return Quat::Identity();
+  return Quat(Eigen::AngleAxisd(angle, r / angle));
+}
+
+/// Unit normal of the plane of the polyline (first non-collinear pair of segments), or a
+/// vector perpendicular to the first segment for a straight backbone.
+Vec3 backbone_plane_normal(const std::vector<Vec3>& points) {
+  const Vec3 first = (points[1] - points[0]).normalized();
+  for (std::size_t k = 1; k + 1 < points.size(); ++k) {
+    const Vec3 n = first.cross(points[k + 1] - points[k]);
+    if (n.norm() > 1e-9 * (points[k + 1] - points[k]).norm()) return n.normalized();
+  }
+  Vec3 trial = std::abs(first.y()) < 0.9 ? Vec3::UnitY() : Vec3::UnitZ();
+  return (trial - trial.dot(first) * first).normalized();
+}
+
+/// Spheres on every vertex and evenly along each segment at spacing <= s (particle frame).
+std::vector<Vec3> discretise(const std::vector<Vec3>& points, double spacing) {
+  std::vector<Vec3> centres{points.front()};
+  for (std::size_t k = 0; k + 1 < points.size(); ++k) {
+    const Vec3 a = points[k], b = points[k + 1];
+    const int intervals = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing - 1e-9)));
+    for (int m = 1; m <= intervals; ++m) centres.push_back(a + (b - a) * (double(m) / intervals));
+  }
+  return centres;
+}
+
+const MaterialSpec& material_of(const SceneSpec& scene, const ShapeSpec& shape) {
+  const auto it = scene.materials.find(shape.material);
+  if (it == scene.materials.end())
+    throw InputError(scene.source + ": shape '" + shape.name + "' names unknown material '" +
+                     shape.material + "'");
+  return it->second;
+}
+
+/// Appends one particle's spheres and bonds to the system.
+void build_particle(const SceneSpec& scene, const PlacementSpec& placement, System& system) {
+  const auto shape_it = scene.shapes.find(placement.shape);
+  if (shape_it == scene.shapes.end())
+    throw InputError(scene.source + ":" + std::to_string(placement.source_line) + ": particle '" +
+                     placement.name + "' names unknown shape '" + placement.shape + "'");
+  const ShapeSpec& shape = shape_it->second;
+  const MaterialSpec& material = material_of(scene, shape);
+  const std::vector<Vec3> polyline = backbone_polyline(shape);
+  const std::vector<Vec3> local = discretise(polyline, shape.spacing);
+  const Quat R = rotation_from_vector_deg(placement.rotation_deg);
+  const Vec3 plane_normal = backbone_plane_normal(polyline);
+
+  Particle particle;
+  particle.name = placement.name;
+  particle.shape = shape.name;
+  particle.centre = placement.position;
+  particle.orientation = R;
+  for (const Vec3& p : polyline) particle.backbone.push_back(placement.position + R * p);
+
+  Spheres& s = system.spheres;
+  const int first = static_cast<int>(s.size());
+  const int count = static_cast<int>(local.size());
+  const int pid = static_cast<int>(system.particles.size());
+  s.resize(first + count);
+  particle.first_sphere = first;
+  particle.sphere_count = count;
+
+  const SectionSpec& section = shape.section;
+  const double A = section.area();
+  const double G = material.shear_modulus();
+  const double E = material.young_modulus;
+  const double radius = 0.5 * shape.sphere_diameter;
+  // Each sphere carries the wire mass of half of each adjacent bond.
+  std::vector<double> tributary(count, 0.0);
+  for (int k = 0; k + 1 < count; ++k) {
+    const double len = (local[k + 1] - local[k]).norm();
+    tributary[k] += 0.5 * len;
+    tributary[k + 1] += 0.5 * len;
+  }
+  for (int k = 0; k < count; ++k) {
+    const int i = first + k;
+    s.x[i] = placement.position + R * local[k];
+    s.q[i] = R;  // every sphere starts with the particle's frame: R_i0 = R
+    s.radius[i] = radius;
+    s.mass[i] = material.density * A * tributary[k];
+    s.inertia[i] = 0.4 * s.mass[i] * radius * radius;
+    s.particle[i] = pid;
+  }
+
+  particle.first_bond = static_cast<int>(system.bonds.size());
+  const double yield_moment =
+      shape.yield_stress > 0 ? shape.yield_stress * section.plastic_modulus() : Bond{}.yield_moment;
+  for (int k = 0; k + 1 < count; ++k) {
+    Bond b;
+    b.i = first + k;
+    b.j = first + k + 1;
+    const Vec3 d_local = local[k + 1] - local[k];  // = R^T (X_j - X_i): both frames are R
+    b.r0 = d_local.norm();
+    if (!(b.r0 > 0))
+      throw InputError(scene.source + ": shape '" + shape.name + "' gives a zero-length bond at sphere " +
+                       std::to_string(k) + " of particle '" + placement.name + "'");
+    b.b_i = d_local;
+    b.b_j = -d_local;
+    b.Q0 = Quat::Identity();
+    b.t = d_local / b.r0;
+    b.e1 = (plane_normal - plane_normal.dot(b.t) * b.t).normalized();
+    b.e2 = b.t.cross(b.e1);
+    b.k_r = E * A / b.r0;
+    b.k_s = G * A / b.r0;
+    b.k_b1 = E * section.inertia_e1() / b.r0;
+    b.k_b2 = E * section.inertia_e2() / b.r0;
+    b.k_t = G * section.torsion_constant() / b.r0;
+    b.yield_moment = yield_moment;
+    system.bonds.push_back(b);
+  }
+  particle.bond_count = count - 1;
+
+  // Same-particle pairs that overlap or touch in the stress-free shape never contact.
+  const double touch_tolerance = 1e-9 * shape.sphere_diameter;
+  for (int a = 0; a < count; ++a)
+    for (int c = a + 1; c < count; ++c)
+      if ((local[c] - local[a]).norm() <= 2 * radius + touch_tolerance)
+        system.exclusions.add(first + a, first + c);
+
+  system.particles.push_back(std::move(particle));
+}
+
+std::vector<int> select_group(const SceneSpec& scene, const GroupSpec& group, const System& system) {
+  std::vector<int> particle_ids;
+  if (group.particles.empty()) {
+    for (std::size_t p = 0; p < system.particles.size(); ++p) particle_ids.push_back(static_cast<int>(p));
+  } else {
+    for (const std::string& name : group.particles) {
+      int found = -1;
+      for (std::size_t p = 0; p < system.particles.size(); ++p)
+        if (system.particles[p].name == name) found = static_cast<int>(p);
+      if (found < 0)
+        throw InputError(scene.source + ":" + std::to_string(group.source_line) + ": key 'groups[].particles' = \"" +
+                         name + "\": group '" + group.name + "' names no existing particle");
+      particle_ids.push_back(found);
+    }
+  }
+  std::vector<int> spheres;
+  for (int p : particle_ids) {
+    const Particle& particle = system.particles[p];
+    for (int i = particle.first_sphere; i < particle.first_sphere + particle.sphere_count; ++i) {
+      const Vec3& x = system.spheres.x[i];
+      if (group.box_min && group.box_max &&
+          ((x.array() < group.box_min->array()).any() || (x.array() > group.box_max->array()).any()))
+        continue;
+      spheres.push_back(i);
+    }
+  }
+  if (spheres.empty())
+    throw InputError(scene.source + ":" + std::to_string(group.source_line) + ": key 'groups[].name' = \"" +
+                     group.name + "\": group selects no sphere");
+  return spheres;
+}
+
+}  // namespace
+
+std::vector<Vec3> backbone_polyline(const ShapeSpec& shape) {
+  switch (shape.kind) {
+    case ShapeSpec::Kind::Staple: {
+      const double th = shape.theta_deg * kPi / 180.0;
+      const Vec3 left(-0.5 * shape.crown, 0, 0), right(0.5 * shape.crown, 0, 0);
+      return {left + shape.legs * Vec3(std::cos(th), 0, -std::sin(th)), left, right,
+              right + shape.legs * Vec3(-std::cos(th), 0, -std::sin(th))};
+    }
+    case ShapeSpec::Kind::Rod:
+      return {Vec3(-0.5 * shape.length, 0, 0), Vec3(0.5 * shape.length, 0, 0)};
+    case ShapeSpec::Kind::Polyline:
+      return shape.points;
+  }
+  TANGLE_CHECK(false, "unknown shape kind");
+  return {};
+}
+
+BuiltScene build_scene(const SceneSpec& scene) {
+  BuiltScene built;
+  built.system.self_contact = scene.contact.self_contact;
+  for (const PlacementSpec& placement : scene.particles) build_particle(scene, placement, built.system);
+  built.system.exclusions.finalize();
+  for (const GroupSpec& group : scene.groups) built.groups[group.name] = select_group(scene, group, built.system);
+  return built;
+}
+
+}  // namespace tangle

@@ -1,0 +1,105 @@
+#include "src/core/neighbours.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "src/core/errors.hpp"
+
+namespace tangle {
+
+NeighbourList::NeighbourList(double skin) : skin_(skin) {
+  TANGLE_CHECK(skin >= 0 && std::isfinite(skin), "neighbour skin must be finite and non-negative");
+}
+
+bool NeighbourList::needs_rebuild(const Spheres& spheres) const {
+  if (builds_ == 0 || x_at_build_.size() != spheres.size()) return true;
+  const double limit2 = 0.25 * skin_ * skin_;
+  for (std::size_t i = 0; i < spheres.size(); ++i)
+    if ((spheres.x[i] - x_at_build_[i]).squaredNorm() > limit2) return true;
+  return false;
+}
+
+bool NeighbourList::update(const System& system) {
+  if (!needs_rebuild(system.spheres)) return false;
+  build(system);
+  return true;
+}
+
+void NeighbourList::build(const System& system) {
+  const Spheres& s = system.spheres;
+  const std::size_t n = s.size();
+  pairs_.clear();
+  x_at_build_ = s.x;
+  ++builds_;
+  if (n < 2) return;
+
+  Vec3 lo = s.x[0], hi = s.x[0];
+  double r_max = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    TANGLE_CHECK(s.x[i].allFinite(), "sphere " + std::to_string(i) + " of particle " +
+                                         std::to_string(s.particle[i]) + " has a non-finite position");
+    lo = lo.cwiseMin(s.x[i]);
+    hi = hi.cwiseMax(s.x[i]);
+    r_max = std::max(r_max, s.radius[i]);
+  }
+  // Cells at least as wide as the largest cutoff; coarsen when the grid would be much
+  // larger than the number of spheres (scattered spheres), which keeps memory O(N).
+  double cell = 2 * r_max + skin_;
+  const Vec3 extent = (hi - lo).cwiseMax(Vec3::Constant(cell));
+  Eigen::Array3i dims;
+  for (;;) {
+    for (int a = 0; a < 3; ++a) dims[a] = std::max(1, static_cast<int>(extent[a] / cell));
+    const double cells = double(dims[0]) * dims[1] * dims[2];
+    if (cells <= 4.0 * n + 1024) break;
+    cell *= 1.5;
+  }
+  const Vec3 width(extent.x() / dims[0], extent.y() / dims[1], extent.z() / dims[2]);
+  auto cell_coord = [&](const Vec3& x) {
+    Eigen::Array3i c;
+    for (int a = 0; a < 3; ++a) c[a] = std::clamp(static_cast<int>((x[a] - lo[a]) / width[a]), 0, dims[a] - 1);
+    return c;
+  };
+  auto cell_index = [&](const Eigen::Array3i& c) { return (c[2] * dims[1] + c[1]) * dims[0] + c[0]; };
+
+  const int cell_count = dims[0] * dims[1] * dims[2];
+  std::vector<int> start(cell_count + 1, 0), order(n), home(n);
+  for (std::size_t i = 0; i < n; ++i) ++start[(home[i] = cell_index(cell_coord(s.x[i]))) + 1];
+  for (int c = 0; c < cell_count; ++c) start[c + 1] += start[c];
+  {
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order[fill[home[i]]++] = static_cast<int>(i);
+  }
+
+  for (std::size_t ii = 0; ii < n; ++ii) {
+    const int i = static_cast<int>(ii);
+    const Eigen::Array3i c = cell_coord(s.x[i]);
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const Eigen::Array3i nb = c + Eigen::Array3i(dx, dy, dz);
+          if ((nb < 0).any() || (nb >= dims).any()) continue;
+          const int cid = cell_index(nb);
+          for (int k = start[cid]; k < start[cid + 1]; ++k) {
+            const int j = order[k];
+            if (j <= i) continue;
+            const double cutoff = s.radius[i] + s.radius[j] + skin_;
+            if ((s.x[j] - s.x[i]).squaredNorm() < cutoff * cutoff && system.may_contact(i, j))
+              pairs_.emplace_back(i, j);
+          }
+        }
+  }
+  std::sort(pairs_.begin(), pairs_.end());
+}
+
+std::vector<SpherePair> brute_force_pairs(const System& system, double skin) {
+  const Spheres& s = system.spheres;
+  std::vector<SpherePair> pairs;
+  for (int i = 0; i < static_cast<int>(s.size()); ++i)
+    for (int j = i + 1; j < static_cast<int>(s.size()); ++j) {
+      const double cutoff = s.radius[i] + s.radius[j] + skin;
+      if ((s.x[j] - s.x[i]).squaredNorm() < cutoff * cutoff && system.may_contact(i, j)) pairs.emplace_back(i, j);
+    }
+  return pairs;
+}
+
+}  // namespace tangle

@@ -1,0 +1,40 @@
+#pragma once
+// Neighbour search for sphere-sphere contact: a Verlet list with a skin, built from a
+// dense cell grid (counting sort, O(N + cells)). Pairs are i < j and sorted, so the list
+// is deterministic; only pairs that System::may_contact allows are kept.
+#include <utility>
+#include <vector>
+
+#include "src/core/state.hpp"
+
+namespace tangle {
+
+using SpherePair = std::pair<int, int>;
+
+class NeighbourList {
+ public:
+  /// skin: extra distance [m] beyond touching within which pairs are listed.
+  explicit NeighbourList(double skin);
+
+  /// Lists every allowed pair with |x_i - x_j| < r_i + r_j + skin.
+  void build(const System& system);
+  /// True when some sphere moved more than skin/2 since the last build (or never built).
+  bool needs_rebuild(const Spheres& spheres) const;
+  /// Rebuilds when needed; returns whether it did.
+  bool update(const System& system);
+
+  const std::vector<SpherePair>& pairs() const { return pairs_; }
+  double skin() const { return skin_; }
+  long builds() const { return builds_; }
+
+ private:
+  double skin_;
+  std::vector<SpherePair> pairs_;
+  std::vector<Vec3> x_at_build_;
+  long builds_ = 0;
+};
+
+/// Reference O(N^2) search with the same criterion, for tests.
+std::vector<SpherePair> brute_force_pairs(const System& system, double skin);
+
+}  // namespace tangle

@@ -1,0 +1,62 @@
+#include "src/io/run_log.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include "src/core/errors.hpp"
+
+namespace tangle {
+
+double wall_seconds() {
+  using clock = std::chrono::steady_clock;
+  return std::chrono::duration<double>(clock::now().time_since_epoch()).count();
+}
+
+std::string format_duration(double seconds) {
+  char buf[32];
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  if (seconds < 60) std::snprintf(buf, sizeof buf, "%.1fs", seconds);
+  else if (seconds < 3600) std::snprintf(buf, sizeof buf, "%dm%02ds", int(seconds) / 60, int(seconds) % 60);
+  else std::snprintf(buf, sizeof buf, "%dh%02dm", int(seconds) / 3600, (int(seconds) % 3600) / 60);
+  return buf;
+}
+
+RunLog::RunLog(const std::string& path, bool echo) : echo_(echo) {
+  if (!path.empty()) {
+    file_.open(path, std::ios::trunc);
+    if (!file_) throw InputError("cannot write the run log '" + path + "'");
+  }
+}
+
+void RunLog::info(const std::string& line) {
+  if (file_.is_open()) file_ << line << std::endl;
+  if (echo_) std::cerr << line << std::endl;
+}
+
+void RunLog::warn(const std::string& line) { info("warning: " + line); }
+
+void RunLog::status(const std::string& line) {
+  if (echo_) std::cerr << line << std::endl;
+}
+
+Progress::Progress(RunLog& log, std::string label, double total, double interval_s)
+    : log_(log), label_(std::move(label)), total_(total), interval_(interval_s), start_(wall_seconds()) {}
+
+double Progress::elapsed() const { return wall_seconds() - start_; }
+
+void Progress::update(double done, const std::string& detail) {
+  const double now = wall_seconds();
+  if (now - last_print_ < interval_ && done < total_) return;
+  last_print_ = now;
+  const double fraction = total_ > 0 ? std::min(1.0, done / total_) : 1.0;
+  const double spent = now - start_;
+  const double eta = fraction > 0 ? spent * (1 - fraction) / fraction : NAN;
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%5.1f%%  elapsed %s  ETA %s", 100 * fraction, format_duration(spent).c_str(),
+                format_duration(eta).c_str());
+  log_.status(label_ + ": " + buf + (detail.empty() ? "" : "  " + detail));
+}
+
+}  // namespace tangle

@@ -1,0 +1,46 @@
+#pragma once
+// The run log: every line goes to OUT/run.log (flushed per line, so it survives a failed
+// run) and to standard error.
+#include <fstream>
+#include <string>
+
+namespace tangle {
+
+class RunLog {
+ public:
+  /// Opens (truncates) path; an empty path logs to standard error only.
+  explicit RunLog(const std::string& path, bool echo = true);
+  void info(const std::string& line);
+  void warn(const std::string& line);
+  /// A transient status line (progress): echoed, not written to the file.
+  void status(const std::string& line);
+
+ private:
+  std::ofstream file_;
+  bool echo_;
+};
+
+/// Progress with an estimated time to completion, printed at most every `interval_s`.
+class Progress {
+ public:
+  Progress(RunLog& log, std::string label, double total, double interval_s = 2.0);
+  /// Reports that `done` out of `total` units of work are finished.
+  void update(double done, const std::string& detail = "");
+  /// Elapsed wall time since construction [s].
+  double elapsed() const;
+
+ private:
+  RunLog& log_;
+  std::string label_;
+  double total_;
+  double interval_;
+  double start_;
+  double last_print_ = -1e30;
+};
+
+/// Wall-clock seconds from a monotonic clock.
+double wall_seconds();
+/// "1h02m", "3m05s", "12.3s".
+std::string format_duration(double seconds);
+
+}  // namespace tangle

@@ -1,0 +1,117 @@
+#pragma once
+// A validated scene: what the TOML file asked for, in SI units, defaults filled in.
+// Produced by load_scene() (src/scene/scene_loader.hpp), consumed by the builder and the run.
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "src/core/types.hpp"
+
+namespace tangle {
+
+struct MaterialSpec {
+  std::string name;
+  double young_modulus = 200e9;  ///< E [Pa]
+  double poisson_ratio = 0.3;    ///< nu [-]
+  double density = 7850;         ///< rho [kg/m^3]
+  double shear_modulus() const { return young_modulus / (2 * (1 + poisson_ratio)); }
+};
+
+/// Wire cross-section. Rectangle: width along the section axis e1 (the shape's plane normal),
+/// thickness along e2 (in the shape's plane). Circle: diameter.
+struct SectionSpec {
+  enum class Kind { Rectangle, Circle } kind = Kind::Rectangle;
+  double width = 0.48e-3;      ///< [m]
+  double thickness = 0.43e-3;  ///< [m]
+  double diameter = 0.45e-3;   ///< [m] (circle only)
+  double area() const;         ///< A [m^2]
+  double inertia_e1() const;   ///< I about e1 [m^4] (bending in the shape's plane)
+  double inertia_e2() const;   ///< I about e2 [m^4] (bending out of the plane)
+  double torsion_constant() const;  ///< J [m^4] (Saint-Venant for the rectangle)
+  /// Plastic section modulus Z about e1 [m^3]: width*thickness^2/4 (rectangle), d^3/6 (circle).
+  double plastic_modulus() const {
+    return kind == Kind::Rectangle ? width * thickness * thickness / 4 : diameter * diameter * diameter / 6;
+  }
+};
+
+struct ShapeSpec {
+  std::string name;
+  enum class Kind { Staple, Rod, Polyline } kind = Kind::Staple;
+  // staple
+  double crown = 12.27e-3;   ///< crown length l [m]
+  double legs = 5.78e-3;     ///< leg length w [m]
+  double theta_deg = 90;     ///< crown-leg angle theta [deg]
+  // rod
+  double length = 10e-3;     ///< [m]
+  // polyline: vertices in the particle frame [m]
+  std::vector<Vec3> points;
+  // discretisation and section (all kinds)
+  double sphere_diameter = 0.45e-3;  ///< d [m]
+  double spacing = 0.45e-3;          ///< maximum sphere spacing s along the backbone [m]
+  SectionSpec section;
+  std::string material;              ///< name of a MaterialSpec
+  double yield_stress = 0;           ///< sigma_y [Pa]; 0 = elastic bending (no plastic hinge)
+};
+
+struct PlacementSpec {
+  std::string name;
+  std::string shape;
+  Vec3 position = Vec3::Zero();          ///< particle-frame origin in the world [m]
+  Vec3 rotation_deg = Vec3::Zero();      ///< rotation vector (axis * angle) [deg]
+  std::size_t source_line = 0;           ///< line of the [[particles]] entry, for messages
+};
+
+/// A named set of spheres and the boundary condition applied to it.
+struct GroupSpec {
+  std::string name;
+  std::vector<std::string> particles;    ///< particle names; empty = all particles
+  std::optional<Vec3> box_min, box_max;  ///< optional world box at build time [m]
+  enum class Motion { Clamp, Velocity } motion = Motion::Clamp;
+  Vec3 velocity = Vec3::Zero();          ///< prescribed velocity of a moving group [m/s]
+  std::size_t source_line = 0;
+};
+
+struct ContactSpec {
+  enum class Law { Hertz, Hooke } law = Law::Hertz;
+  double normal_stiffness = 1e5;   ///< K_n [N/m]
+  double tangential_ratio = 2.0 / 7.0;  ///< k_t / K_n [-]
+  double friction = 0.3;           ///< mu [-]
+  double restitution = 0.5;        ///< e [-] (explicit path only)
+  bool self_contact = true;
+};
+
+struct WallSpec {
+  std::string name;
+  Vec3 point = Vec3::Zero();       ///< a point of the plane [m]
+  Vec3 normal = Vec3::UnitZ();     ///< unit normal into the free side
+};
+
+struct RodSpec {
+  std::string name;
+  double x = 0, y = 0;             ///< axis position [m] (vertical axis)
+  double radius = 0.5e-3;          ///< [m]
+};
+
+struct OutputSpec {
+  std::string directory = "out";
+  bool vtk = true;
+  bool plots = true;
+};
+
+struct SceneSpec {
+  std::string source;              ///< file name, or "<default>" for the embedded scene
+  std::string name = "scene";
+  std::map<std::string, MaterialSpec> materials;
+  std::map<std::string, ShapeSpec> shapes;
+  std::vector<PlacementSpec> particles;
+  std::vector<GroupSpec> groups;
+  ContactSpec contact;
+  std::optional<Vec3> gravity;     ///< [m/s^2]; absent = no gravity term
+  std::vector<WallSpec> walls;
+  std::vector<RodSpec> rods;
+  OutputSpec output;
+  std::string resolved_toml;       ///< the scene with every default filled in, as TOML text
+};
+
+}  // namespace tangle
