@@ -49,30 +49,26 @@ endfunction()
 tangle_embed_text(default_scene_text configs/default.toml)
 tangle_embed_text(plot_script_text scripts/plot_csv.py)
 
-# --- Physical terms (models/) ---
-file(GLOB TANGLE_MODEL_SOURCES CONFIGURE_DEPENDS models/*.cpp)
-add_library(tangle_models STATIC ${TANGLE_MODEL_SOURCES})
-target_link_libraries(tangle_models PUBLIC tangle_core)
-target_compile_options(tangle_models PRIVATE ${TANGLE_WARNINGS})
+# One static library per layer; a layer without sources yet is an interface library.
+function(tangle_layer name)
+  cmake_parse_arguments(L "" "" "SOURCES;DEPENDS" ${ARGN})
+  file(GLOB _sources CONFIGURE_DEPENDS ${L_SOURCES})
+  if(_sources)
+    add_library(${name} STATIC ${_sources})
+    target_link_libraries(${name} PUBLIC ${L_DEPENDS})
+    target_compile_options(${name} PRIVATE ${TANGLE_WARNINGS})
+  else()
+    add_library(${name} INTERFACE)
+    target_link_libraries(${name} INTERFACE ${L_DEPENDS})
+  endif()
+endfunction()
 
-# --- Solution paths (solvers/) ---
-file(GLOB TANGLE_SOLVER_SOURCES CONFIGURE_DEPENDS solvers/*.cpp)
-add_library(tangle_solvers STATIC ${TANGLE_SOLVER_SOURCES})
-target_link_libraries(tangle_solvers PUBLIC tangle_models CHOLMOD::CHOLMOD Ceres::ceres
+# Physical terms (models/), solution paths (solvers/), studies (validation/), CLI jobs (src/app/).
+tangle_layer(tangle_models SOURCES models/*.cpp DEPENDS tangle_core)
+tangle_layer(tangle_solvers SOURCES solvers/*.cpp DEPENDS tangle_models CHOLMOD::CHOLMOD Ceres::ceres
   SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunlinsolklu SUNDIALS::sunmatrixsparse)
-target_compile_options(tangle_solvers PRIVATE ${TANGLE_WARNINGS})
-
-# --- Studies (validation/) ---
-file(GLOB TANGLE_VALIDATION_SOURCES CONFIGURE_DEPENDS validation/*.cpp)
-add_library(tangle_validation STATIC ${TANGLE_VALIDATION_SOURCES})
-target_link_libraries(tangle_validation PUBLIC tangle_solvers)
-target_compile_options(tangle_validation PRIVATE ${TANGLE_WARNINGS})
-
-# --- Jobs the CLI runs: run, sweep, validate (src/app/) ---
-file(GLOB TANGLE_APP_SOURCES CONFIGURE_DEPENDS src/app/*.cpp)
-add_library(tangle_app STATIC ${TANGLE_APP_SOURCES})
-target_link_libraries(tangle_app PUBLIC tangle_validation)
-target_compile_options(tangle_app PRIVATE ${TANGLE_WARNINGS})
+tangle_layer(tangle_validation SOURCES validation/*.cpp DEPENDS tangle_solvers)
+tangle_layer(tangle_app SOURCES src/app/*.cpp DEPENDS tangle_validation)
 
 # --- The command-line tool (the only user of CLI11) ---
 add_executable(tangle src/cli/main.cpp)
