@@ -1,0 +1,67 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "src/core/builder.hpp"
+#include "src/core/errors.hpp"
+#include "src/core/pair_layout.hpp"
+#include "tests/core/scene_fixtures.hpp"
+
+namespace tangle {
+namespace {
+
+double sampled_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {
+  double best = 1e300;
+  const int n = 600;
+  for (int a = 0; a <= n; ++a)
+    for (int b = 0; b <= n; ++b)
+      best = std::min(best, (p0 + (p1 - p0) * (double(a) / n) - q0 - (q1 - q0) * (double(b) / n)).norm());
+  return best;
+}
+
+TEST(PairLayout, SegmentDistanceAgreesWithSampling) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int k = 0; k < 30; ++k) {
+    const Vec3 p0(u(rng), u(rng), u(rng)), p1(u(rng), u(rng), u(rng)), q0(u(rng), u(rng), u(rng)),
+        q1(u(rng), u(rng), u(rng));
+    EXPECT_NEAR(segment_distance(p0, p1, q0, q1), sampled_distance(p0, p1, q0, q1), 5e-3);
+    EXPECT_LE(segment_distance(p0, p1, q0, q1), sampled_distance(p0, p1, q0, q1) + 1e-12);
+  }
+  // Parallel segments.
+  EXPECT_NEAR(segment_distance(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0.5, 1, 0), Vec3(2, 1, 0)), 1.0, 1e-14);
+}
+
+// The latched legs sit exactly d + g apart, and moving B further right makes them overlap.
+TEST(PairLayout, FullyLatchedLegsAreOneGapApart) {
+  for (double theta : {20.0, 40.0, 60.0, 90.0, 120.0}) {
+    const ShapeSpec shape = test::paper_staple(theta);
+    const PairLayout layout = fully_latched_layout(shape, 0.01);
+    const double d = shape.sphere_diameter, g = 0.01 * d;
+    EXPECT_NEAR(layout.leg_distance, d + g, 1e-12) << theta;
+    EXPECT_NEAR(layout.y_B, d + g, 1e-15);
+    EXPECT_NEAR(layout.z_B, -(d + g), 1e-15);
+    EXPECT_NEAR(layout.x_C - layout.x_B, layout.x_B - layout.x_A, 1e-15);
+    // B's crown overlaps A's in x: the staples interlock rather than sit end to end.
+    EXPECT_LT(layout.x_B, shape.crown) << theta;
+    EXPECT_GT(layout.x_B, 0.5 * shape.crown - 1e-12) << theta;
+  }
+}
+
+// At 90 deg the legs are perpendicular lines crossing in projection: their distance is
+// l - x_B, so the latched offset is x_B = l - (d + g) in closed form.
+TEST(PairLayout, RightAngleStapleClosedForm) {
+  const ShapeSpec shape = test::paper_staple(90);
+  const double d = shape.sphere_diameter;
+  EXPECT_NEAR(fully_latched_layout(shape, 0.01).x_B, shape.crown - 1.01 * d, 1e-12);
+}
+
+TEST(PairLayout, ShallowStapleCannotLatch) {
+  ShapeSpec shape = test::paper_staple(90);
+  shape.legs = 0.4e-3;
+  EXPECT_THROW(fully_latched_layout(shape, 0.01), InputError);
+}
+
+}  // namespace
+}  // namespace tangle
