@@ -1,0 +1,52 @@
+#pragma once
+// Beam bond between two spheres (DESIGN 3.1): corotational, frame-indifferent energy
+//   d = x_j - x_i, r = |d|, n = d/r, a_i = R_i b_i / r0, a_j = -R_j b_j / r0,
+//   psi = log(R_i^T R_j Q0^T)   (relative rotation vector, i's body frame),
+//   E = 1/2 k_r (r - r0)^2 + 1/2 k_s r0^2 |n - (a_i + a_j)/2|^2
+//     + 1/2 (psi - psi_p)^T K (psi - psi_p) + M_y |psi_p - psi_p,old|,
+//   K = k_b1 e1 e1^T + k_b2 e2 e2^T + k_t t t^T.
+// psi_p is the plastic bending rotation (in span{e1, e2}) of an elastic-perfectly-plastic
+// hinge: given the committed psi_p,old it is return-mapped so that the bending moment
+// m_b = K_b (psi - psi_p) satisfies |m_b| <= M_y (yield on the norm of the bending moment,
+// associative flow); the last term is the plastic dissipation, so E is the incremental
+// potential whose gradient is the return-mapped moment. M_y = inf (default): psi_p = psi_p,old
+// and the last term vanishes. Stencil dofs [x_i, theta_i, x_j, theta_j].
+#include "models/rotation.hpp"
+#include "src/core/state.hpp"
+
+namespace tangle {
+
+/// Stiffnesses of a beam segment: k_r = EA/r0 [N/m], k_s = GA/r0 [N/m],
+/// k_b1 = EI1/r0, k_b2 = EI2/r0, k_t = GJ/r0 [N m/rad], yield moment M_y [N m].
+struct BeamStiffness {
+  double EA = 0, GA = 0, EI1 = 0, EI2 = 0, GJ = 0;
+  double yield_moment = std::numeric_limits<double>::infinity();
+};
+
+/// Reference data of a bond built from the stress-free poses (X_i, q_i0), (X_j, q_j0) and the
+/// world direction of section axis e1 (made orthogonal to the bond axis): b_i, b_j, Q0, e1, e2, t
+/// as in DESIGN 3.1, stiffnesses = section rigidities / r0.
+Bond make_bond(int i, int j, const Vec3& Xi, const Quat& qi0, const Vec3& Xj, const Quat& qj0,
+               const Vec3& e1_world, const BeamStiffness& stiffness);
+
+/// Relative rotation vector psi = log(R_i^T R_j Q0^T), i's body frame [rad].
+Vec3 bond_rotation(const Bond& b, const Quat& qi, const Quat& qj);
+
+/// Return-mapped plastic bending rotation psi_p [rad] (i's body frame) from the committed
+/// psi_p,old; = psi_p,old while |K_b (psi - psi_p,old)| <= M_y.
+Vec3 bond_plastic_rotation(const Bond& b, const Quat& qi, const Quat& qj, const Vec3& psi_p_old);
+
+/// Energy E [J] (formula in the file comment).
+double bond_energy(const Bond& b, const Vec3& xi, const Quat& qi, const Vec3& xj, const Quat& qj,
+                   const Vec3& psi_p_old = Vec3::Zero());
+
+/// Gradient [dE/dx_i, dE/dtheta_i, dE/dx_j, dE/dtheta_j] [N, N m]; force = -dE/dx, torque =
+/// -dE/dtheta. If psi_p_new is given it receives the return-mapped plastic rotation.
+Vec12 bond_gradient(const Bond& b, const Vec3& xi, const Quat& qi, const Vec3& xj, const Quat& qj,
+                    const Vec3& psi_p_old = Vec3::Zero(), Vec3* psi_p_new = nullptr);
+
+/// Hessian d^2E (12 x 12, symmetric) [N/m, N, N m/rad]; consistent tangent when yielding.
+Mat12 bond_hessian(const Bond& b, const Vec3& xi, const Quat& qi, const Vec3& xj, const Quat& qj,
+                   const Vec3& psi_p_old = Vec3::Zero());
+
+}  // namespace tangle

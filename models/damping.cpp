@@ -1,0 +1,22 @@
+#include "models/damping.hpp"
+
+#include <cmath>
+
+#include "src/core/errors.hpp"
+
+namespace tangle {
+
+double damping_ratio_from_restitution(double e) {
+  if (!(e >= 0 && e <= 1)) throw InputError("contact restitution must lie in [0, 1], got " + std::to_string(e));
+  if (e == 0) return 1;
+  const double l = std::log(e);
+  return -l / std::sqrt(M_PI * M_PI + l * l);
+}
+
+double normal_damping_coefficient(const NormalLaw& law, double beta, double delta, double d_eff, double m_eff) {
+  if (delta <= 0 || beta == 0) return 0;
+  if (law.kind == NormalLaw::Kind::Hooke) return 2 * beta * std::sqrt(m_eff * law.K_n);
+  return 2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(m_eff * law.stiffness(delta, d_eff));
+}
+
+}  // namespace tangle

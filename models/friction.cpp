@@ -1,0 +1,155 @@
+#include "models/friction.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "models/stencil.hpp"
+
+namespace tangle {
+namespace {
+
+/// Contact-point arms and trial spring of the quasi-static law on scalar T.
+template <class T>
+struct QsKinematics {
+  T r;
+  Vec3T<T> n, v, xi, rho_a, rho_b;  // v = xi_0 + du, xi = P(n) v
+};
+
+template <class T>
+QsKinematics<T> qs_kinematics(const FrictionIncrement& f, const Vec3T<T>& xa, const QuatT<T>& qa,
+                              const Vec3T<T>& xb, const QuatT<T>& qb) {
+  using std::sqrt;
+  QsKinematics<T> k;
+  const Vec3T<T> d = xb - xa;
+  k.r = sqrt(d.squaredNorm());
+  k.n = d / k.r;
+  k.rho_a = qa.rotate(f.anchor.c_a.cast<T>());
+  k.rho_b = qb.rotate(f.anchor.c_b.cast<T>());
+  const Vec3T<T> du = (xb + k.rho_b - f.anchor.pb_start.cast<T>()) - (xa + k.rho_a - f.anchor.pa_start.cast<T>());
+  k.v = f.xi0.cast<T>() + du;
+  k.xi = k.v - k.n * k.n.dot(k.v);
+  return k;
+}
+
+/// d psi / d xi: k_t xi (stick) or mu F_n xi / |xi| (slip) [N].
+template <class T>
+Vec3T<T> huber_force(const FrictionIncrement& f, const Vec3T<T>& xi) {
+  using std::sqrt;
+  const double xc = f.law.mu * f.Fn / f.law.k_t;
+  const T s2 = xi.squaredNorm();
+  if (s2 <= T(xc * xc)) return T(f.law.k_t) * xi;
+  return (T(f.law.mu * f.Fn) / sqrt(s2)) * xi;
+}
+
+/// Gradient of psi(xi(state)): with f = d psi/d xi (f . n = 0),
+/// d psi = f . dv - (n . v)/r f . (dx_b - dx_a), dv = dp_b - dp_a, dp = dx + dtheta x rho.
+template <class T>
+Eigen::Matrix<T, 12, 1> qs_gradient(const FrictionIncrement& f, const Vec3T<T>& xa, const QuatT<T>& qa,
+                                    const Vec3T<T>& xb, const QuatT<T>& qb) {
+  const QsKinematics<T> k = qs_kinematics(f, xa, qa, xb, qb);
+  const Vec3T<T> force = huber_force(f, k.xi);
+  const Vec3T<T> gxb = force * (T(1) - k.n.dot(k.v) / k.r);
+  Eigen::Matrix<T, 12, 1> g;
+  g << -gxb, -k.rho_a.cross(force), gxb, k.rho_b.cross(force);
+  return g;
+}
+
+QsKinematics<double> qs_kinematics_d(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                                     const Quat& qb) {
+  return qs_kinematics<double>(f, xa, QuatT<double>::from(qa), xb, QuatT<double>::from(qb));
+}
+
+}  // namespace
+
+Vec3 friction_update(const FrictionLaw& law, const Vec3& xi, const Vec3& n_old, const Vec3& n_new,
+                     const Vec3& du_t, double Fn) {
+  const Vec3 k = n_old.cross(n_new);
+  const double c = n_old.dot(n_new);
+  Vec3 s = xi;
+  if (c > -1 + 1e-12) s = c * xi + k.cross(xi) + k * (k.dot(xi) / (1 + c));
+  s -= n_new * n_new.dot(s);
+  s += du_t;
+  const double cap = law.mu * Fn;
+  const double ft = law.k_t * s.norm();
+  if (ft > cap) s *= cap / ft;
+  return s;
+}
+
+Vec3 friction_slip_increment(const Vec3& xa, const Vec3& va, const Vec3& wa, double ra, const Vec3& xb,
+                             const Vec3& vb, const Vec3& wb, double rb, double dt) {
+  const Vec3 d = xb - xa;
+  const double r = d.norm();
+  const Vec3 n = d / r;
+  const double half_overlap = 0.5 * (ra + rb - r);
+  const Vec3 rho_a = (ra - half_overlap) * n, rho_b = -(rb - half_overlap) * n;
+  const Vec3 vrel = (vb + wb.cross(rho_b)) - (va + wa.cross(rho_a));
+  return (vrel - n * n.dot(vrel)) * dt;
+}
+
+Vec12 friction_loads(const FrictionLaw& law, const Vec3& xi, const Vec3& xa, double ra, const Vec3& xb,
+                     double rb) {
+  const Vec3 d = xb - xa;
+  const double r = d.norm();
+  const Vec3 n = d / r;
+  const double half_overlap = 0.5 * (ra + rb - r);
+  const Vec3 fa = law.k_t * xi;
+  Vec12 out;
+  out << fa, ((ra - half_overlap) * n).cross(fa), -fa, ((rb - half_overlap) * n).cross(fa);
+  return out;
+}
+
+FrictionAnchor friction_anchor(const Vec3& xa, const Quat& qa, double ra, const Vec3& xb, const Quat& qb,
+                               double rb) {
+  const Vec3 d = xb - xa;
+  const double r = d.norm();
+  const Vec3 n = d / r;
+  const double half_overlap = 0.5 * std::max(ra + rb - r, 0.0);
+  FrictionAnchor a;
+  const Vec3 rho_a = (ra - half_overlap) * n, rho_b = -(rb - half_overlap) * n;
+  a.c_a = qa.conjugate() * rho_a;
+  a.c_b = qb.conjugate() * rho_b;
+  a.pa_start = xa + rho_a;
+  a.pb_start = xb + rho_b;
+  return a;
+}
+
+Vec3 friction_qs_spring(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                        const Quat& qb) {
+  return qs_kinematics_d(f, xa, qa, xb, qb).xi;
+}
+
+bool friction_qs_slipping(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                          const Quat& qb) {
+  return f.law.k_t * friction_qs_spring(f, xa, qa, xb, qb).norm() > f.law.mu * f.Fn;
+}
+
+Vec3 friction_qs_committed(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                           const Quat& qb) {
+  const Vec3 xi = friction_qs_spring(f, xa, qa, xb, qb);
+  const double xc = f.law.mu * f.Fn / f.law.k_t, s = xi.norm();
+  return s > xc ? Vec3(xi * (xc / s)) : xi;
+}
+
+double friction_qs_energy(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                          const Quat& qb) {
+  const double s = friction_qs_spring(f, xa, qa, xb, qb).norm();
+  const double xc = f.law.mu * f.Fn / f.law.k_t;
+  if (s <= xc) return 0.5 * f.law.k_t * s * s;
+  return f.law.mu * f.Fn * (s - 0.5 * xc);
+}
+
+Vec12 friction_qs_gradient(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                           const Quat& qb) {
+  return qs_gradient<double>(f, xa, QuatT<double>::from(qa), xb, QuatT<double>::from(qb));
+}
+
+Mat12 friction_qs_hessian(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                          const Quat& qb) {
+  const Vec3 x[2] = {xa, xb};
+  const Quat q[2] = {qa, qb};
+  return hessian_by_dual<2>(x, q, [&](const auto* xs, const auto* qs) {
+    return qs_gradient(f, xs[0], qs[0], xs[1], qs[1]);
+  });
+}
+
+}  // namespace tangle

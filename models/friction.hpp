@@ -1,0 +1,88 @@
+#pragma once
+// Tangential friction of a sphere-sphere contact (DESIGN 3.2): linear spring k_t [N/m] with a
+// Coulomb cap mu F_n, in two forms sharing k_t = tangential_ratio K_n and mu.
+//
+// Conventions: n = (x_b - x_a)/|x_b - x_a|; the contact point lies at distance
+// r' = r - delta/2 from each centre along n, rho_a = r'_a n, rho_b = -r'_b n. The spring xi
+// (world frame, tangent plane) is the tangential displacement of b's contact point relative
+// to a's; the spring force on b is F_b = -k_t xi, on a F_a = +k_t xi, applied at the contact
+// point (torques rho_a x F_a, rho_b x F_b).
+//
+// (a) Explicit law (history): each step xi is rotated with the contact frame (n_old -> n_new),
+//     incremented by du_t = P(n) [(v_b + w_b x rho_b) - (v_a + w_a x rho_a)] dt,
+//     P(n) = I - n n^T, and shortened to |xi| = mu F_n / k_t when k_t |xi| > mu F_n.
+// (b) Quasi-static law (Huber incremental potential, F_n lagged): with body-frame anchors of
+//     the contact points fixed at the increment start, c_a = R_a,s^T rho_a,s (likewise b),
+//     p_a = x_a + R_a c_a, du = (p_b - p_b,s) - (p_a - p_a,s), and the committed spring xi_0,
+//     xi = P(n) (xi_0 + du)      (xi_0 carried into the current tangent plane),
+//     xi_c = mu F_n / k_t,
+//     psi(xi) = 1/2 k_t |xi|^2 if |xi| <= xi_c, else mu F_n (|xi| - xi_c/2)   [J];
+//     d psi/d xi = k_t xi (stick) or mu F_n xi/|xi| (slip) is the return-mapped force, and the
+//     Hessian in xi, k_t I or mu F_n/|xi| (I - xi^ xi^T), is PSD. Stencil dofs
+//     [x_a, theta_a, x_b, theta_b].
+#include "src/core/types.hpp"
+
+namespace tangle {
+
+struct FrictionLaw {
+  double k_t = 0;  ///< tangential stiffness [N/m]
+  double mu = 0;   ///< Coulomb coefficient [-]
+};
+
+// ---- (a) explicit law -------------------------------------------------------------------
+
+/// New spring [m]: xi rotated by the minimal rotation n_old -> n_new, projected on the new
+/// tangent plane, plus du_t, then shortened to mu F_n / k_t if k_t |xi| > mu F_n.
+Vec3 friction_update(const FrictionLaw& law, const Vec3& xi, const Vec3& n_old, const Vec3& n_new,
+                     const Vec3& du_t, double Fn);
+
+/// Tangential relative displacement of the contact points over dt [m]:
+/// P(n) [(v_b + w_b x rho_b) - (v_a + w_a x rho_a)] dt.
+Vec3 friction_slip_increment(const Vec3& xa, const Vec3& va, const Vec3& wa, double ra, const Vec3& xb,
+                             const Vec3& vb, const Vec3& wb, double rb, double dt);
+
+/// Loads of the spring [F_a, tau_a, F_b, tau_b] [N, N m]: F_b = -k_t xi = -F_a,
+/// tau = rho x F at the contact point.
+Vec12 friction_loads(const FrictionLaw& law, const Vec3& xi, const Vec3& xa, double ra, const Vec3& xb,
+                     double rb);
+
+// ---- (b) quasi-static law ---------------------------------------------------------------
+
+/// Contact-point anchors of an increment: body-frame c_a, c_b and world p_a,s, p_b,s [m].
+struct FrictionAnchor {
+  Vec3 c_a = Vec3::Zero(), c_b = Vec3::Zero();
+  Vec3 pa_start = Vec3::Zero(), pb_start = Vec3::Zero();
+};
+
+/// Anchors from the increment-start poses: rho_a,s = r'_a n_s with r' = r - max(delta_s, 0)/2.
+FrictionAnchor friction_anchor(const Vec3& xa, const Quat& qa, double ra, const Vec3& xb, const Quat& qb,
+                               double rb);
+
+/// Everything the incremental friction potential of one contact holds fixed in an increment.
+struct FrictionIncrement {
+  FrictionLaw law;
+  Vec3 xi0 = Vec3::Zero();  ///< committed spring at the increment start [m]
+  double Fn = 0;            ///< lagged normal force [N]
+  FrictionAnchor anchor;
+};
+
+/// Trial spring xi = P(n)(xi_0 + du) [m].
+Vec3 friction_qs_spring(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                        const Quat& qb);
+/// True when |xi| > xi_c = mu F_n / k_t (sliding branch of the potential).
+bool friction_qs_slipping(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                          const Quat& qb);
+/// Spring to commit at the end of the increment [m]: xi, shortened to xi_c when slipping.
+Vec3 friction_qs_committed(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                           const Quat& qb);
+/// Huber potential psi(xi) [J].
+double friction_qs_energy(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                          const Quat& qb);
+/// Gradient of psi [N, N m], layout [x_a, theta_a, x_b, theta_b].
+Vec12 friction_qs_gradient(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                           const Quat& qb);
+/// Hessian of psi (12 x 12, symmetric) [N/m, N, N m/rad].
+Mat12 friction_qs_hessian(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                          const Quat& qb);
+
+}  // namespace tangle

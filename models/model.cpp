@@ -1,0 +1,467 @@
+#include "models/model.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+
+#include "models/bond.hpp"
+#include "models/damping.hpp"
+#include "models/dofs.hpp"
+#include "models/gravity.hpp"
+#include "src/core/errors.hpp"
+
+namespace tangle {
+namespace {
+
+using Triplets = std::vector<Eigen::Triplet<double>>;
+
+template <class Block>
+void add_block(Triplets& t, int row0, int col0, const Block& b) {
+  for (int c = 0; c < b.cols(); ++c)
+    for (int r = 0; r < b.rows(); ++r) t.emplace_back(row0 + r, col0 + c, b(r, c));
+}
+
+/// Scatter a 2-sphere stencil matrix (12 x 12) onto spheres a, b.
+void add_stencil(Triplets& t, int a, int b, const Mat12& h) {
+  const int o[2] = {kDofsPerSphere * a, kDofsPerSphere * b};
+  for (int p = 0; p < 2; ++p)
+    for (int q = 0; q < 2; ++q) add_block(t, o[p], o[q], h.block<6, 6>(6 * p, 6 * q));
+}
+
+/// Translation blocks of a central contact: +k on (a,a), (b,b), -k on (a,b), (b,a).
+void add_translation_pair(Triplets& t, int a, int b, const Mat3& k) {
+  const int oa = kDofsPerSphere * a, ob = kDofsPerSphere * b;
+  add_block(t, oa, oa, k);
+  add_block(t, ob, ob, k);
+  add_block(t, oa, ob, (-k).eval());
+  add_block(t, ob, oa, (-k).eval());
+}
+
+bool finite(const Vec3& v) { return v.allFinite(); }
+
+}  // namespace
+
+// ---- ContactHistory -------------------------------------------------------------------------
+
+void ContactHistory::rebind(const PairList& pairs) {
+  std::unordered_map<std::uint64_t, std::size_t> old;
+  old.reserve(keys_.size());
+  for (std::size_t k = 0; k < keys_.size(); ++k) old.emplace(keys_[k], k);
+  std::vector<std::uint64_t> keys(pairs.size());
+  std::vector<Vec3> new_xi(pairs.size(), Vec3::Zero()), new_n(pairs.size(), Vec3::Zero());
+  std::vector<double> new_fn(pairs.size(), 0.0);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    keys[k] = ContactExclusions::key(pairs[k].first, pairs[k].second);
+    const auto it = old.find(keys[k]);
+    if (it == old.end()) continue;
+    new_xi[k] = xi[it->second];
+    new_fn[k] = fn[it->second];
+    new_n[k] = n[it->second];
+  }
+  keys_ = std::move(keys);
+  xi = std::move(new_xi);
+  fn = std::move(new_fn);
+  n = std::move(new_n);
+}
+
+// ---- construction and checks ---------------------------------------------------------------
+
+std::string Model::sphere_name(int i) const {
+  const auto& sp = system_->spheres;
+  const int p = (i >= 0 && static_cast<std::size_t>(i) < sp.size()) ? sp.particle[i] : -1;
+  if (p < 0 || static_cast<std::size_t>(p) >= system_->particles.size())
+    return "sphere " + std::to_string(i) + " (no particle)";
+  const Particle& P = system_->particles[p];
+  return "particle '" + P.name + "' (#" + std::to_string(p) + "), sphere " + std::to_string(i - P.first_sphere) +
+         " (global sphere " + std::to_string(i) + ")";
+}
+
+Model::Model(const System& system, const SceneSpec& scene) : system_(&system) {
+  const Spheres& sp = system.spheres;
+  const int n = static_cast<int>(sp.size());
+  for (int i = 0; i < n; ++i) {
+    if (!(std::isfinite(sp.radius[i]) && sp.radius[i] > 0))
+      throw InputError(sphere_name(i) + ": radius must be positive and finite, got " + std::to_string(sp.radius[i]));
+    if (!(std::isfinite(sp.mass[i]) && sp.mass[i] >= 0))
+      throw InputError(sphere_name(i) + ": mass must be non-negative and finite, got " + std::to_string(sp.mass[i]));
+  }
+  check_state(sp);
+  for (std::size_t k = 0; k < system.bonds.size(); ++k) {
+    const Bond& b = system.bonds[k];
+    if (b.i < 0 || b.j < 0 || b.i >= n || b.j >= n || b.i == b.j)
+      throw InputError("bond " + std::to_string(k) + ": invalid sphere indices");
+    const std::string who = sphere_name(b.i) + ", bond " + std::to_string(k) + " to sphere " + std::to_string(b.j);
+    if (!(std::isfinite(b.r0) && b.r0 > 0))
+      throw InputError(who + ": rest length must be positive and finite, got " + std::to_string(b.r0));
+    const double ks[5] = {b.k_r, b.k_s, b.k_b1, b.k_b2, b.k_t};
+    for (double v : ks)
+      if (!(std::isfinite(v) && v >= 0)) throw InputError(who + ": stiffness must be non-negative and finite");
+    if (!(b.yield_moment > 0)) throw InputError(who + ": yield moment must be positive (inf = elastic)");
+    const bool ref_ok = finite(b.b_i) && finite(b.b_j) && std::abs(b.b_i.norm() - b.r0) <= 1e-9 * b.r0 &&
+                        std::abs(b.b_j.norm() - b.r0) <= 1e-9 * b.r0 && b.Q0.coeffs().allFinite() &&
+                        std::abs(b.Q0.norm() - 1) < 1e-9 && std::abs(b.e1.norm() - 1) < 1e-9 &&
+                        std::abs(b.e2.norm() - 1) < 1e-9 && std::abs(b.t.norm() - 1) < 1e-9;
+    if (!ref_ok) throw InputError(who + ": inconsistent reference data (b_i, b_j, Q0, e1, e2, t)");
+  }
+  plastic_.assign(system.bonds.size(), Vec3::Zero());
+  bonds_ = !system.bonds.empty();
+
+  const ContactSpec& c = scene.contact;
+  bool possible = system.particles.size() > 1;
+  if (!possible && system.self_contact && c.self_contact) {
+    std::vector<std::size_t> excluded(system.particles.size(), 0);
+    for (std::uint64_t key : system.exclusions.keys()) {
+      const int i = static_cast<int>(key >> 32);
+      ++excluded[sp.particle[i]];
+    }
+    for (std::size_t p = 0; p < system.particles.size(); ++p) {
+      const std::size_t m = system.particles[p].sphere_count;
+      if (m * (m - 1) / 2 > excluded[p]) possible = true;
+    }
+  }
+  contact_ = possible;
+  const bool boundaries = !scene.walls.empty() || !scene.rods.empty();
+  if (contact_ || boundaries) {
+    if (!(std::isfinite(c.normal_stiffness) && c.normal_stiffness > 0))
+      throw InputError("contact.normal_stiffness must be positive and finite");
+    law_.kind = c.law == ContactSpec::Law::Hooke ? NormalLaw::Kind::Hooke : NormalLaw::Kind::Hertz;
+    law_.K_n = c.normal_stiffness;
+    damping_beta_ = damping_ratio_from_restitution(c.restitution);
+  }
+  if (contact_ && c.friction > 0) {
+    if (!(std::isfinite(c.friction) && std::isfinite(c.tangential_ratio) && c.tangential_ratio > 0))
+      throw InputError("contact.friction > 0 needs a positive, finite contact.tangential_ratio");
+    friction_on_ = true;
+    friction_.mu = c.friction;
+    friction_.k_t = c.tangential_ratio * c.normal_stiffness;
+  }
+  for (const WallSpec& w : scene.walls) {
+    if (!(w.normal.allFinite() && w.normal.norm() > 0 && w.point.allFinite()))
+      throw InputError("wall '" + w.name + "': needs a finite point and a non-zero normal");
+    Wall wall;
+    wall.name = w.name;
+    wall.point = w.point;
+    wall.normal = w.normal.normalized();
+    walls_.push_back(wall);
+  }
+  for (const RodSpec& r : scene.rods) {
+    if (!(std::isfinite(r.radius) && r.radius > 0 && std::isfinite(r.x) && std::isfinite(r.y)))
+      throw InputError("rod '" + r.name + "': needs a finite position and a positive radius");
+    Rod rod;
+    rod.name = r.name;
+    rod.x = r.x;
+    rod.y = r.y;
+    rod.radius = r.radius;
+    rods_.push_back(rod);
+  }
+  if (scene.gravity) {
+    if (!scene.gravity->allFinite()) throw InputError("gravity must be finite");
+    gravity_on_ = true;
+    gravity_ = *scene.gravity;
+  }
+  if (bonds_) terms_.push_back("bond");
+  if (contact_) terms_.push_back("contact_normal");
+  if (friction_on_) terms_.push_back("friction");
+  if (!walls_.empty()) terms_.push_back("wall");
+  if (!rods_.empty()) terms_.push_back("rod");
+  if (gravity_on_) terms_.push_back("gravity");
+}
+
+bool Model::has_term(const std::string& name) const {
+  return std::find(terms_.begin(), terms_.end(), name) != terms_.end();
+}
+
+void Model::check_state(const Spheres& s) const {
+  TANGLE_CHECK(s.size() == system_->spheres.size(), "state has a different sphere count than the system");
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const int i = static_cast<int>(k);
+    if (!finite(s.x[k])) throw InputError(sphere_name(i) + ": non-finite position");
+    if (!s.q[k].coeffs().allFinite() || std::abs(s.q[k].norm() - 1) > 1e-6)
+      throw InputError(sphere_name(i) + ": orientation is not a finite unit quaternion");
+    if (!finite(s.v[k]) || !finite(s.omega[k])) throw InputError(sphere_name(i) + ": non-finite velocity");
+  }
+}
+
+// ---- explicit path --------------------------------------------------------------------------
+
+ForceStats Model::accumulate_forces(const Spheres& s, const PairList& pairs, ContactHistory& h, double dt,
+                                    std::vector<Vec3>& f, std::vector<Vec3>& tau) {
+  const std::size_t n = s.size();
+  TANGLE_CHECK(n == system_->spheres.size(), "state has a different sphere count than the system");
+  TANGLE_CHECK(!contact_ || h.size() == pairs.size(), "contact history is not bound to the pair list");
+  f.resize(n);
+  tau.resize(n);
+  const int threads = omp_get_max_threads();
+  buf_f_.resize(threads);
+  buf_t_.resize(threads);
+  const auto& bonds = system_->bonds;
+  const long nb = bonds_ ? static_cast<long>(bonds.size()) : 0;
+  const long np = contact_ ? static_cast<long>(pairs.size()) : 0;
+  int active = 0;
+  double max_overlap = 0;
+#pragma omp parallel num_threads(threads) reduction(+ : active) reduction(max : max_overlap)
+  {
+    const int t = omp_get_thread_num();
+    std::vector<Vec3>& F = buf_f_[t];
+    std::vector<Vec3>& T = buf_t_[t];
+    F.assign(n, Vec3::Zero());
+    T.assign(n, Vec3::Zero());
+#pragma omp for schedule(static) nowait
+    for (long k = 0; k < nb; ++k) {
+      const Bond& b = bonds[k];
+      Vec3 p_new;
+      const Vec12 g = bond_gradient(b, s.x[b.i], s.q[b.i], s.x[b.j], s.q[b.j], plastic_[k], &p_new);
+      TANGLE_DEBUG_ASSERT(g.allFinite());
+      plastic_[k] = p_new;
+      F[b.i] -= g.segment<3>(0);
+      T[b.i] -= g.segment<3>(3);
+      F[b.j] -= g.segment<3>(6);
+      T[b.j] -= g.segment<3>(9);
+    }
+#pragma omp for schedule(static) nowait
+    for (long k = 0; k < np; ++k) {
+      const int a = pairs[k].first, b = pairs[k].second;
+      TANGLE_DEBUG_ASSERT(system_->may_contact(a, b));
+      const double ra = s.radius[a], rb = s.radius[b], reach = ra + rb;
+      const Vec3 d = s.x[b] - s.x[a];
+      const double r2 = d.squaredNorm();
+      if (r2 >= reach * reach) {
+        h.xi[k].setZero();
+        h.fn[k] = 0;
+        h.n[k].setZero();
+        continue;
+      }
+      TANGLE_DEBUG_ASSERT(r2 > 0);
+      const double r = std::sqrt(r2);
+      const Vec3 nrm = d / r;
+      const double delta = reach - r, d_eff = effective_diameter(ra, rb);
+      const double fn = law_.force(delta, d_eff);
+      Vec3 fb = fn * nrm;  // on b
+      const Vec3 vrel = s.v[b] - s.v[a];
+      if (damping_beta_ > 0) {
+        const double m_eff = s.mass[a] * s.mass[b] / (s.mass[a] + s.mass[b]);
+        fb += normal_damping_force(normal_damping_coefficient(law_, damping_beta_, delta, d_eff, m_eff), nrm, vrel);
+      }
+      if (friction_on_) {
+        const double la = ra - 0.5 * delta, lb = rb - 0.5 * delta;  // contact-point arms
+        const Vec3 vc = vrel + s.omega[b].cross(-lb * nrm) - s.omega[a].cross(la * nrm);
+        const Vec3 du = (vc - nrm * nrm.dot(vc)) * dt;
+        const Vec3& n_old = h.n[k].squaredNorm() > 0 ? h.n[k] : nrm;
+        h.xi[k] = friction_update(friction_, h.xi[k], n_old, nrm, du, fn);
+        const Vec3 fa_t = friction_.k_t * h.xi[k];  // spring force on a; -fa_t on b
+        fb -= fa_t;
+        T[a] += la * nrm.cross(fa_t);
+        T[b] += lb * nrm.cross(fa_t);
+      }
+      h.fn[k] = fn;
+      h.n[k] = nrm;
+      F[b] += fb;
+      F[a] -= fb;
+      ++active;
+      max_overlap = std::max(max_overlap, delta);
+    }
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (long li = 0; li < static_cast<long>(n); ++li) {
+      const std::size_t i = static_cast<std::size_t>(li);
+      Vec3 fi = Vec3::Zero(), ti = Vec3::Zero();
+      for (int u = 0; u < threads; ++u) {
+        fi += buf_f_[u][i];
+        ti += buf_t_[u][i];
+      }
+      if (gravity_on_) fi += s.mass[i] * gravity_;
+      const double ri = s.radius[i];
+      for (const Wall& w : walls_) {
+        if (!w.active) continue;
+        const double delta = wall_overlap(w, s.x[i], ri);
+        if (delta <= 0) continue;
+        fi += law_.force(delta, 4 * ri) * w.normal;
+        if (damping_beta_ > 0)
+          fi += normal_damping_force(normal_damping_coefficient(law_, damping_beta_, delta, 4 * ri, s.mass[i]),
+                                     w.normal, s.v[i] - w.velocity);
+        max_overlap = std::max(max_overlap, delta);
+      }
+      for (const Rod& c : rods_) {
+        if (!c.active) continue;
+        const double delta = rod_overlap(c, s.x[i], ri);
+        if (delta <= 0) continue;
+        const Vec3 hz(s.x[i].x() - c.x, s.x[i].y() - c.y, 0);
+        const Vec3 u = hz / hz.norm();
+        const double d_eff = effective_diameter(ri, c.radius);
+        fi += law_.force(delta, d_eff) * u;
+        if (damping_beta_ > 0)
+          fi += normal_damping_force(normal_damping_coefficient(law_, damping_beta_, delta, d_eff, s.mass[i]), u,
+                                     s.v[i] - c.velocity);
+        max_overlap = std::max(max_overlap, delta);
+      }
+      f[i] = fi;
+      tau[i] = ti;
+    }
+  }
+  return {active, max_overlap};
+}
+
+// ---- quasi-static path ----------------------------------------------------------------------
+
+void Model::set_increment_start(const Spheres& s) {
+  start_x_ = s.x;
+  start_q_ = s.q;
+}
+
+void Model::lag_normal_forces(const Spheres& s, const PairList& pairs, ContactHistory& h) const {
+  TANGLE_CHECK(h.size() == pairs.size(), "contact history is not bound to the pair list");
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const int a = pairs[k].first, b = pairs[k].second;
+    h.fn[k] = contact_ ? law_.force(sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]),
+                                    effective_diameter(s.radius[a], s.radius[b]))
+                       : 0.0;
+  }
+}
+
+FrictionIncrement Model::friction_increment(const Spheres& s, int a, int b, std::size_t k,
+                                            const ContactHistory& h) const {
+  FrictionIncrement fi;
+  fi.law = friction_;
+  fi.xi0 = h.xi[k];
+  fi.Fn = h.fn[k];
+  fi.anchor = friction_anchor(start_x_[a], start_q_[a], s.radius[a], start_x_[b], start_q_[b], s.radius[b]);
+  return fi;
+}
+
+void Model::commit_increment(const Spheres& s, const PairList& pairs, ContactHistory& h) {
+  TANGLE_CHECK(h.size() == pairs.size(), "contact history is not bound to the pair list");
+  if (friction_on_) {
+    TANGLE_CHECK(start_x_.size() == s.size(), "set_increment_start() was not called");
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const int a = pairs[k].first, b = pairs[k].second;
+      h.xi[k] = h.fn[k] > 0 ? friction_qs_committed(friction_increment(s, a, b, k, h), s.x[a], s.q[a], s.x[b], s.q[b])
+                            : Vec3::Zero();
+    }
+  }
+  const auto& bonds = system_->bonds;
+  for (std::size_t k = 0; k < bonds.size(); ++k)
+    plastic_[k] = bond_plastic_rotation(bonds[k], s.q[bonds[k].i], s.q[bonds[k].j], plastic_[k]);
+  lag_normal_forces(s, pairs, h);
+  set_increment_start(s);
+}
+
+double Model::energy(const Spheres& s, const PairList& pairs, const ContactHistory& h) const {
+  check_state(s);
+  TANGLE_CHECK(!friction_on_ || (h.size() == pairs.size() && start_x_.size() == s.size()),
+               "friction needs a bound contact history and an increment start");
+  double e = 0;
+  const auto& bonds = system_->bonds;
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    const Bond& b = bonds[k];
+    e += bond_energy(b, s.x[b.i], s.q[b.i], s.x[b.j], s.q[b.j], plastic_[k]);
+  }
+  if (contact_) {
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const int a = pairs[k].first, b = pairs[k].second;
+      e += contact_normal_energy(law_, s.x[a], s.radius[a], s.x[b], s.radius[b]);
+      if (friction_on_ && h.fn[k] > 0)
+        e += friction_qs_energy(friction_increment(s, a, b, k, h), s.x[a], s.q[a], s.x[b], s.q[b]);
+    }
+  }
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (gravity_on_) e += gravity_energy(s.mass[i], gravity_, s.x[i]);
+    for (const Wall& w : walls_)
+      if (w.active) e += wall_energy(law_, w, s.x[i], s.radius[i]);
+    for (const Rod& c : rods_)
+      if (c.active) e += rod_energy(law_, c, s.x[i], s.radius[i]);
+  }
+  return e;
+}
+
+Eigen::VectorXd Model::gradient(const Spheres& s, const PairList& pairs, const ContactHistory& h) const {
+  check_state(s);
+  TANGLE_CHECK(!friction_on_ || (h.size() == pairs.size() && start_x_.size() == s.size()),
+               "friction needs a bound contact history and an increment start");
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(kDofsPerSphere * s.size());
+  auto scatter = [&g](int a, int b, const Vec12& gs) {
+    g.segment<6>(kDofsPerSphere * a) += gs.head<6>();
+    g.segment<6>(kDofsPerSphere * b) += gs.tail<6>();
+  };
+  const auto& bonds = system_->bonds;
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    const Bond& b = bonds[k];
+    scatter(b.i, b.j, bond_gradient(b, s.x[b.i], s.q[b.i], s.x[b.j], s.q[b.j], plastic_[k]));
+  }
+  if (contact_) {
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const int a = pairs[k].first, b = pairs[k].second;
+      scatter(a, b, contact_normal_gradient(law_, s.x[a], s.radius[a], s.x[b], s.radius[b]));
+      if (friction_on_ && h.fn[k] > 0)
+        scatter(a, b, friction_qs_gradient(friction_increment(s, a, b, k, h), s.x[a], s.q[a], s.x[b], s.q[b]));
+    }
+  }
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    auto gi = g.segment<6>(kDofsPerSphere * i);
+    if (gravity_on_) gi += gravity_gradient(s.mass[i], gravity_);
+    for (const Wall& w : walls_)
+      if (w.active) gi += wall_gradient(law_, w, s.x[i], s.radius[i]);
+    for (const Rod& c : rods_)
+      if (c.active) gi += rod_gradient(law_, c, s.x[i], s.radius[i]);
+  }
+  return g;
+}
+
+Eigen::SparseMatrix<double> Model::hessian(const Spheres& s, const PairList& pairs, const ContactHistory& h) const {
+  check_state(s);
+  TANGLE_CHECK(!friction_on_ || (h.size() == pairs.size() && start_x_.size() == s.size()),
+               "friction needs a bound contact history and an increment start");
+  const int threads = omp_get_max_threads();
+  std::vector<Triplets> trip(threads);
+  const auto& bonds = system_->bonds;
+  const long nb = static_cast<long>(bonds.size());
+  const long np = contact_ ? static_cast<long>(pairs.size()) : 0;
+  const long n = static_cast<long>(s.size());
+#pragma omp parallel num_threads(threads)
+  {
+    Triplets& t = trip[omp_get_thread_num()];
+#pragma omp for schedule(static) nowait
+    for (long k = 0; k < nb; ++k) {
+      const Bond& b = bonds[k];
+      add_stencil(t, b.i, b.j, bond_hessian(b, s.x[b.i], s.q[b.i], s.x[b.j], s.q[b.j], plastic_[k]));
+    }
+#pragma omp for schedule(static) nowait
+    for (long k = 0; k < np; ++k) {
+      const int a = pairs[k].first, b = pairs[k].second;
+      if (friction_on_ && h.fn[k] > 0) {
+        Mat12 hs = friction_qs_hessian(friction_increment(s, a, b, k, h), s.x[a], s.q[a], s.x[b], s.q[b]);
+        hs += contact_normal_hessian(law_, s.x[a], s.radius[a], s.x[b], s.radius[b]);
+        add_stencil(t, a, b, hs);
+      } else if (sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]) > 0) {
+        add_translation_pair(t, a, b, contact_normal_block(law_, s.x[a], s.radius[a], s.x[b], s.radius[b]));
+      }
+    }
+#pragma omp for schedule(static)
+    for (long i = 0; i < n; ++i) {
+      Mat3 k = Mat3::Zero();
+      bool any = false;
+      for (const Wall& w : walls_)
+        if (w.active && wall_overlap(w, s.x[i], s.radius[i]) > 0) {
+          k += wall_hessian(law_, w, s.x[i], s.radius[i]).topLeftCorner<3, 3>();
+          any = true;
+        }
+      for (const Rod& c : rods_)
+        if (c.active && rod_overlap(c, s.x[i], s.radius[i]) > 0) {
+          k += rod_hessian(law_, c, s.x[i], s.radius[i]).topLeftCorner<3, 3>();
+          any = true;
+        }
+      if (any) add_block(t, kDofsPerSphere * static_cast<int>(i), kDofsPerSphere * static_cast<int>(i), k);
+    }
+  }
+  std::size_t total = 0;
+  for (const Triplets& t : trip) total += t.size();
+  Triplets all;
+  all.reserve(total);
+  for (const Triplets& t : trip) all.insert(all.end(), t.begin(), t.end());
+  Eigen::SparseMatrix<double> H(kDofsPerSphere * n, kDofsPerSphere * n);
+  H.setFromTriplets(all.begin(), all.end());
+  return H;
+}
+
+}  // namespace tangle

@@ -1,0 +1,126 @@
+#pragma once
+// The mechanical model of a scene: the sum of the terms it uses (DESIGN 1, 3), evaluated
+// for the explicit path (forces and torques, with contact damping and friction history) and
+// for the quasi-static path (energy, gradient, sparse Hessian, friction in its incremental
+// Huber form relative to an increment start).
+//
+// Terms (term_names()): "bond" if the system has bonds; "contact_normal" if spheres of two
+// particles, or of one particle (self-contact), can touch; "friction" if there is contact and
+// mu > 0; "wall", "rod", "gravity" if the scene has them. Contact damping (explicit only, not
+// an energy term) is on when restitution < 1 (has_damping()).
+//
+// Contacts come as a candidate pair list (i < j, may_contact true), and their history as a
+// ContactHistory kept parallel to that list (rebind() it whenever the list is rebuilt).
+// Global dofs and reduction: see dofs.hpp. Forces are world-frame, torques world-frame about
+// the sphere centre.
+#include <Eigen/Sparse>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "models/contact_normal.hpp"
+#include "models/friction.hpp"
+#include "models/rod.hpp"
+#include "models/wall.hpp"
+#include "src/core/state.hpp"
+#include "src/scene/scene.hpp"
+
+namespace tangle {
+
+using PairList = std::vector<std::pair<int, int>>;
+
+/// Per-contact history, entry k belonging to pair k of the list it was bound to.
+class ContactHistory {
+ public:
+  /// Re-index to a new pair list: pairs already present keep their history, new ones start
+  /// from xi = 0, fn = 0.
+  void rebind(const PairList& pairs);
+  std::size_t size() const { return keys_.size(); }
+
+  std::vector<Vec3> xi;     ///< spring [m]: explicit = current; quasi-static = committed xi_0
+  std::vector<double> fn;   ///< normal force [N]: explicit = last evaluation; quasi-static = lagged F_n
+  std::vector<Vec3> n;      ///< explicit: contact normal of the last evaluation (frame rotation)
+
+ private:
+  std::vector<std::uint64_t> keys_;
+};
+
+/// Statistics of one force evaluation.
+struct ForceStats {
+  int active_contacts = 0;  ///< sphere-sphere pairs with delta > 0
+  double max_overlap = 0;   ///< largest delta over all contacts, walls and rods [m]
+};
+
+class Model {
+ public:
+  /// Checks the system (always on): positive finite radii and rest lengths, finite state and
+  /// stiffnesses; throws InputError naming the particle and sphere (or bond).
+  Model(const System& system, const SceneSpec& scene);
+
+  const std::vector<std::string>& term_names() const { return terms_; }
+  bool has_term(const std::string& name) const;
+  bool has_damping() const { return damping_beta_ > 0; }
+  const NormalLaw& normal_law() const { return law_; }
+  const FrictionLaw& friction_law() const { return friction_; }
+
+  /// Boundaries: move (point/axis, velocity), deactivate or append during a run.
+  std::vector<Wall>& walls() { return walls_; }
+  std::vector<Rod>& rods() { return rods_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  const std::vector<Rod>& rods() const { return rods_; }
+
+  /// Committed plastic bending rotation of each bond (i's body frame) [rad].
+  const std::vector<Vec3>& plastic_rotations() const { return plastic_; }
+
+  // ---- explicit path ----------------------------------------------------------------------
+  /// Overwrites f, tau (resized to the sphere count) with the total force [N] and torque
+  /// [N m] on every sphere: minus the gradient of all energy terms, the explicit friction law
+  /// (history advanced in place by the motion over dt, from s.v and s.omega) and normal
+  /// damping. Also commits the plastic hinges. OpenMP over bonds and contacts; the result is
+  /// bitwise reproducible for a given thread count. Debug builds assert finite input.
+  ForceStats accumulate_forces(const Spheres& s, const PairList& pairs, ContactHistory& history, double dt,
+                               std::vector<Vec3>& f, std::vector<Vec3>& tau);
+
+  // ---- quasi-static path --------------------------------------------------------------------
+  /// Snapshot of the increment start (anchors of the friction potential).
+  void set_increment_start(const Spheres& s);
+  /// history.fn <- current elastic normal force of every pair (the lag of the Huber potential).
+  void lag_normal_forces(const Spheres& s, const PairList& pairs, ContactHistory& history) const;
+  /// End of a converged increment: history.xi <- return-mapped spring (0 where fn = 0),
+  /// history.fn <- current normal force, plastic hinges committed, increment start <- s.
+  void commit_increment(const Spheres& s, const PairList& pairs, ContactHistory& history);
+
+  /// Total energy [J] (friction: Huber potential of the increment; plastic: incremental).
+  double energy(const Spheres& s, const PairList& pairs, const ContactHistory& history) const;
+  /// Global gradient, size 6N (dofs.hpp layout) [N, N m].
+  Eigen::VectorXd gradient(const Spheres& s, const PairList& pairs, const ContactHistory& history) const;
+  /// Global Hessian 6N x 6N, both triangles stored (symmetric) [N/m, N, N m/rad].
+  Eigen::SparseMatrix<double> hessian(const Spheres& s, const PairList& pairs,
+                                      const ContactHistory& history) const;
+
+  /// Always-on check of a state: finite x, q (unit), v, omega; throws InputError naming the
+  /// particle and sphere.
+  void check_state(const Spheres& s) const;
+
+ private:
+  std::string sphere_name(int i) const;
+  FrictionIncrement friction_increment(const Spheres& s, int a, int b, std::size_t k,
+                                       const ContactHistory& h) const;
+
+  const System* system_;
+  std::vector<std::string> terms_;
+  bool bonds_ = false, contact_ = false, friction_on_ = false, gravity_on_ = false;
+  NormalLaw law_;
+  FrictionLaw friction_;
+  double damping_beta_ = 0;
+  Vec3 gravity_ = Vec3::Zero();
+  std::vector<Wall> walls_;
+  std::vector<Rod> rods_;
+  std::vector<Vec3> plastic_;
+  std::vector<Vec3> start_x_;
+  std::vector<Quat> start_q_;
+  std::vector<std::vector<Vec3>> buf_f_, buf_t_;  // per-thread accumulation buffers
+};
+
+}  // namespace tangle
