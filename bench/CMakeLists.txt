@@ -1,0 +1,1 @@
+# Benchmarks of tangle (google benchmark). None are defined yet.

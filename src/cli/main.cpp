@@ -1,0 +1,93 @@
+// The tangle command line: parsing and dispatch only.
+//   tangle check SCENE.toml [--set KEY=VALUE ...]
+//   tangle run [SCENE.toml] [--out DIR] [--set KEY=VALUE ...]
+//   tangle keys
+// Exit codes: 0 ok, 1 run failure, 2 bad input (scene or command line).
+#include <exception>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "src/app/run.hpp"
+#include "src/app/versions.hpp"
+#include "src/core/builder.hpp"
+#include "src/core/errors.hpp"
+#include "src/scene/default_scene.hpp"
+#include "src/scene/scene_loader.hpp"
+#include "src/scene/schema.hpp"
+
+namespace {
+
+constexpr int kExitOk = 0, kExitRunFailed = 1, kExitBadInput = 2;
+
+/// Writes a message to stderr, every line prefixed.
+void report(const std::string& prefix, const std::string& message) {
+  std::istringstream lines(message);
+  std::string line;
+  while (std::getline(lines, line)) std::cerr << prefix << line << "\n";
+}
+
+int check(const std::string& scene_file, const std::vector<std::string>& sets) {
+  const tangle::SceneSpec scene = tangle::load_scene_file(scene_file, sets);
+  const tangle::BuiltScene built = tangle::build_scene(scene);
+  std::cout << scene.resolved_toml << "\n"
+            << "# " << scene.source << ": scene '" << scene.name << "' is valid: " << built.system.particles.size()
+            << " particles, " << built.system.spheres.size() << " spheres, " << built.system.bonds.size()
+            << " bonds, " << built.system.exclusions.size() << " contact exclusions\n";
+  return kExitOk;
+}
+
+int run(const std::string& scene_file, const std::string& out_dir, const std::vector<std::string>& sets) {
+  const tangle::SceneSpec scene = scene_file.empty()
+                                      ? tangle::load_scene_text(tangle::default_scene_text(), "<default>", sets)
+                                      : tangle::load_scene_file(scene_file, sets);
+  return tangle::run_job(scene, out_dir.empty() ? scene.output.directory : out_dir);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"tangle: discrete-element simulation of entangled staple-like particles"};
+  app.set_version_flag("--version", std::string("tangle ") + TANGLE_VERSION + "\n" + tangle::dependency_versions());
+  app.require_subcommand(1);
+
+  std::string scene_file, out_dir;
+  std::vector<std::string> sets;
+  const std::string set_help = "Override a scene key, KEY=VALUE (VALUE is TOML; a bare word is a string); repeatable";
+
+  CLI::App* check_cmd = app.add_subcommand("check", "Validate a scene, build it and print the resolved scene");
+  check_cmd->add_option("scene", scene_file, "Scene file (TOML)")->required();
+  check_cmd->add_option("--set", sets, set_help)->allow_extra_args(false);
+
+  CLI::App* run_cmd = app.add_subcommand("run", "Run a scene (the embedded default scene without a file)");
+  run_cmd->add_option("scene", scene_file, "Scene file (TOML); omitted: the default scene");
+  run_cmd->add_option("--out", out_dir, "Output directory (default: the scene's output.directory)");
+  run_cmd->add_option("--set", sets, set_help)->allow_extra_args(false);
+
+  app.add_subcommand("keys", "Print the reference of every scene key (Markdown)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    report("tangle: error: ", e.what());
+    std::cerr << "Run with --help for usage.\n";
+    return kExitBadInput;
+  }
+
+  try {
+    if (*check_cmd) return check(scene_file, sets);
+    if (*run_cmd) return run(scene_file, out_dir, sets);
+    std::cout << tangle::schema::key_reference_markdown();
+    return kExitOk;
+  } catch (const tangle::InputError& e) {
+    report("tangle: error: ", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    report("tangle: run failed: ", e.what());
+    return kExitRunFailed;
+  }
+}

@@ -1,0 +1,85 @@
+# tangle tests: GoogleTest executables (test_core, test_models) and command-line tests that
+# run the built `tangle` binary through tests/run_cli_expect.cmake.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+file(GLOB TANGLE_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
+add_executable(test_core ${TANGLE_CORE_TESTS})
+target_link_libraries(test_core PRIVATE tangle_core GTest::gtest_main)
+target_compile_definitions(test_core PRIVATE TANGLE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_options(test_core PRIVATE ${TANGLE_WARNINGS})
+gtest_discover_tests(test_core DISCOVERY_MODE PRE_TEST)
+
+file(GLOB TANGLE_MODEL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/models/*.cpp)
+if(TANGLE_MODEL_TESTS)
+  add_executable(test_models ${TANGLE_MODEL_TESTS})
+  target_link_libraries(test_models PRIVATE tangle_models GTest::gtest_main)
+  target_compile_definitions(test_models PRIVATE TANGLE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_options(test_models PRIVATE ${TANGLE_WARNINGS})
+  gtest_discover_tests(test_models DISCOVERY_MODE PRE_TEST)
+endif()
+
+# --- Command-line tests: run `tangle` and check its exit code and output ---
+# tangle_cli_test(NAME EXIT CODE ARGS a|b|c [STDERR text] [STDOUT text] [STDOUT_FILE path])
+# ARGS are separated by '|'.
+set(TANGLE_CLI_RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/run_cli_expect.cmake)
+function(tangle_cli_test name)
+  cmake_parse_arguments(T "" "EXIT;ARGS;STDERR;STDOUT;STDOUT_FILE" "" ${ARGN})
+  add_test(NAME cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DTANGLE=$<TARGET_FILE:tangle> "-DARGS=${T_ARGS}" -DEXIT=${T_EXIT}
+      "-DSTDERR=${T_STDERR}" "-DSTDOUT=${T_STDOUT}" "-DSTDOUT_FILE=${T_STDOUT_FILE}"
+      -P ${TANGLE_CLI_RUNNER}
+    WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(cli.${name} PROPERTIES LABELS cli)
+endfunction()
+
+tangle_cli_test(version EXIT 0 ARGS "--version" STDOUT "tangle ${PROJECT_VERSION}")
+tangle_cli_test(help EXIT 0 ARGS "--help" STDOUT "check")
+tangle_cli_test(check_help EXIT 0 ARGS "check|--help" STDOUT "--set")
+tangle_cli_test(run_help EXIT 0 ARGS "run|--help" STDOUT "--out")
+tangle_cli_test(keys_help EXIT 0 ARGS "keys|--help" STDOUT "keys")
+tangle_cli_test(no_subcommand EXIT 2 ARGS "" STDERR "tangle: error: ")
+tangle_cli_test(unknown_subcommand EXIT 2 ARGS "frobnicate" STDERR "tangle: error: ")
+tangle_cli_test(check_without_scene EXIT 2 ARGS "check" STDERR "tangle: error: ")
+tangle_cli_test(check_missing_file EXIT 2 ARGS "check|no_such_scene.toml" STDERR "no_such_scene.toml: cannot read")
+tangle_cli_test(keys EXIT 0 ARGS "keys" STDOUT_FILE "${PROJECT_SOURCE_DIR}/docs/scene-keys.md")
+# Bad input on `run` is refused before any work is done.
+tangle_cli_test(run_bad_set EXIT 2 ARGS "run|--set|contact.friction=-1"
+  STDERR "tangle: error: --set: key 'contact.friction' = -1: must be >= 0")
+tangle_cli_test(run_unknown_set_key EXIT 2 ARGS "run|--set|contact.frction=0"
+  STDERR "did you mean 'contact.friction'?")
+tangle_cli_test(check_set_applied EXIT 0
+  ARGS "check|${PROJECT_SOURCE_DIR}/configs/default.toml|--set|shapes.staple.theta=60|--set|contact.law=hooke"
+  STDOUT "theta = 60.0")
+
+# Every scene in configs/ is valid and builds.
+file(GLOB TANGLE_CONFIG_SCENES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/configs/*.toml ${PROJECT_SOURCE_DIR}/configs/examples/*.toml)
+foreach(scene ${TANGLE_CONFIG_SCENES})
+  file(RELATIVE_PATH rel ${PROJECT_SOURCE_DIR} ${scene})
+  string(REGEX REPLACE "[/.]" "_" tname "${rel}")
+  tangle_cli_test(${tname} EXIT 0 ARGS "check|${scene}" STDOUT "is valid:")
+endforeach()
+
+# Every broken scene is refused with exit code 2 and a message naming what is wrong. The first
+# line of each is `# expect: TEXT` (a substring of the message); an optional second line
+# `# args: A|B` adds command-line arguments.
+file(GLOB TANGLE_BROKEN_SCENES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenes/broken/*.toml)
+foreach(scene ${TANGLE_BROKEN_SCENES})
+  get_filename_component(stem ${scene} NAME_WE)
+  file(STRINGS ${scene} head LIMIT_COUNT 2)
+  list(GET head 0 first)
+  if(NOT first MATCHES "^# expect: (.+)$")
+    message(FATAL_ERROR "${scene}: the first line must be '# expect: TEXT'")
+  endif()
+  set(expect "${CMAKE_MATCH_1}")
+  set(args "check|${scene}")
+  list(LENGTH head n)
+  if(n GREATER 1)
+    list(GET head 1 second)
+    if(second MATCHES "^# args: (.+)$")
+      set(args "${args}|${CMAKE_MATCH_1}")
+    endif()
+  endif()
+  tangle_cli_test(broken_${stem} EXIT 2 ARGS "${args}" STDERR "${expect}")
+endforeach()

@@ -1,0 +1,30 @@
+# Runs the tangle binary and checks its exit code and output.
+#   cmake -DTANGLE=path -DARGS="a|b|c" -DEXIT=code [-DSTDERR=text] [-DSTDOUT=text]
+#         [-DSTDOUT_FILE=path] -P run_cli_expect.cmake
+# STDERR/STDOUT: a substring the stream must contain; STDOUT_FILE: a file stdout must equal.
+string(REPLACE "|" ";" args "${ARGS}")
+execute_process(COMMAND ${TANGLE} ${args}
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+set(shown "command: ${TANGLE} ${args}\nexit code: ${rc}\n--- stdout ---\n${out}\n--- stderr ---\n${err}")
+if(NOT "${rc}" STREQUAL "${EXIT}")
+  message(FATAL_ERROR "expected exit code ${EXIT}\n${shown}")
+endif()
+if(NOT "${STDERR}" STREQUAL "")
+  string(FIND "${err}" "${STDERR}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "stderr does not contain: ${STDERR}\n${shown}")
+  endif()
+endif()
+if(NOT "${STDOUT}" STREQUAL "")
+  string(FIND "${out}" "${STDOUT}" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "stdout does not contain: ${STDOUT}\n${shown}")
+  endif()
+endif()
+if(NOT "${STDOUT_FILE}" STREQUAL "")
+  file(READ "${STDOUT_FILE}" want)
+  if(NOT "${out}" STREQUAL "${want}")
+    message(FATAL_ERROR "stdout differs from ${STDOUT_FILE}\n${shown}")
+  endif()
+endif()
+message(STATUS "ok (exit ${rc})")
