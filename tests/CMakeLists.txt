@@ -20,14 +20,17 @@ if(TANGLE_MODEL_TESTS)
 endif()
 
 # --- Command-line tests: run `tangle` and check its exit code and output ---
-# tangle_cli_test(NAME EXIT CODE ARGS a|b|c [STDERR text] [STDOUT text] [STDOUT_FILE path])
-# ARGS are separated by '|'.
+# tangle_cli_test(NAME EXIT CODE ARGS a|b|c [STDERR text] [STDOUT text] [STDOUT_FILE path]
+#                 [EXPECT_FROM scene])
+# ARGS are separated by '|'; EXPECT_FROM: a scene whose `# expect:` line stderr must contain
+# and whose `# args:` line (if any) is appended to ARGS.
 set(TANGLE_CLI_RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/run_cli_expect.cmake)
 function(tangle_cli_test name)
-  cmake_parse_arguments(T "" "EXIT;ARGS;STDERR;STDOUT;STDOUT_FILE" "" ${ARGN})
+  cmake_parse_arguments(T "" "EXIT;ARGS;STDERR;STDOUT;STDOUT_FILE;EXPECT_FROM" "" ${ARGN})
   add_test(NAME cli.${name}
     COMMAND ${CMAKE_COMMAND} -DTANGLE=$<TARGET_FILE:tangle> "-DARGS=${T_ARGS}" -DEXIT=${T_EXIT}
       "-DSTDERR=${T_STDERR}" "-DSTDOUT=${T_STDOUT}" "-DSTDOUT_FILE=${T_STDOUT_FILE}"
+      "-DEXPECT_FROM=${T_EXPECT_FROM}"
       -P ${TANGLE_CLI_RUNNER}
     WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(cli.${name} PROPERTIES LABELS cli)
@@ -63,23 +66,9 @@ endforeach()
 
 # Every broken scene is refused with exit code 2 and a message naming what is wrong. The first
 # line of each is `# expect: TEXT` (a substring of the message); an optional second line
-# `# args: A|B` adds command-line arguments.
+# `# args: A|B` adds command-line arguments. The runner reads both from the scene itself.
 file(GLOB TANGLE_BROKEN_SCENES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenes/broken/*.toml)
 foreach(scene ${TANGLE_BROKEN_SCENES})
   get_filename_component(stem ${scene} NAME_WE)
-  file(STRINGS ${scene} head LIMIT_COUNT 2)
-  list(GET head 0 first)
-  if(NOT first MATCHES "^# expect: (.+)$")
-    message(FATAL_ERROR "${scene}: the first line must be '# expect: TEXT'")
-  endif()
-  set(expect "${CMAKE_MATCH_1}")
-  set(args "check|${scene}")
-  list(LENGTH head n)
-  if(n GREATER 1)
-    list(GET head 1 second)
-    if(second MATCHES "^# args: (.+)$")
-      set(args "${args}|${CMAKE_MATCH_1}")
-    endif()
-  endif()
-  tangle_cli_test(broken_${stem} EXIT 2 ARGS "${args}" STDERR "${expect}")
+  tangle_cli_test(broken_${stem} EXIT 2 ARGS "check|${scene}" EXPECT_FROM ${scene})
 endforeach()

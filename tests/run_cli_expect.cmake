@@ -1,7 +1,20 @@
 # Runs the tangle binary and checks its exit code and output.
 #   cmake -DTANGLE=path -DARGS="a|b|c" -DEXIT=code [-DSTDERR=text] [-DSTDOUT=text]
-#         [-DSTDOUT_FILE=path] -P run_cli_expect.cmake
-# STDERR/STDOUT: a substring the stream must contain; STDOUT_FILE: a file stdout must equal.
+#         [-DSTDOUT_FILE=path] [-DEXPECT_FROM=scene] -P run_cli_expect.cmake
+# STDERR/STDOUT: a substring the stream must contain; STDOUT_FILE: a file stdout must equal;
+# EXPECT_FROM: a scene whose first line `# expect: TEXT` gives STDERR and whose optional
+# second line `# args: A|B` adds arguments. (Read here, never as a CMake list: messages hold
+# brackets and semicolons.)
+if(NOT "${EXPECT_FROM}" STREQUAL "")
+  file(READ "${EXPECT_FROM}" scene_text)
+  if(NOT scene_text MATCHES "^# expect: ([^\n]+)\n")
+    message(FATAL_ERROR "${EXPECT_FROM}: the first line must be '# expect: TEXT'")
+  endif()
+  set(STDERR "${CMAKE_MATCH_1}")
+  if(scene_text MATCHES "^[^\n]*\n# args: ([^\n]+)\n")
+    set(ARGS "${ARGS}|${CMAKE_MATCH_1}")
+  endif()
+endif()
 string(REPLACE "|" ";" args "${ARGS}")
 execute_process(COMMAND ${TANGLE} ${args}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)

@@ -27,16 +27,29 @@ using schema::Type;
 
 // ---------------------------------------------------------------- value text
 
+/// The shortest text that reads back as exactly v, as a TOML float: fixed notation for
+/// 1e-4 <= |v| < 1e6, else d.ddde<exp>.
 std::string float_text(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  if (v == 0) return std::signbit(v) ? "-0.0" : "0.0";
   char buf[64];
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+  int digits = 1;
+  for (; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*e", digits - 1, v);
     if (std::strtod(buf, nullptr) == v) break;
   }
-  std::string s = buf;
-  if (s.find_first_of(".en") == std::string::npos) s += ".0";
+  const std::string sci = buf;
+  const std::size_t e = sci.find('e');
+  const int exponent = std::stoi(sci.substr(e + 1));
+  std::string s;
+  if (exponent >= -4 && exponent < 6) {
+    std::snprintf(buf, sizeof buf, "%.*f", std::max(0, digits - 1 - exponent), v);
+    s = buf;
+  } else {
+    s = sci.substr(0, e) + "e" + std::to_string(exponent);
+  }
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s;
 }
 
