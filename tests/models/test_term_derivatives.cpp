@@ -1,0 +1,359 @@
+// Every term through the derivative harness, regime by regime.
+#include <gtest/gtest.h>
+
+#include "derivative_harness.hpp"
+#include "fixtures.hpp"
+#include "models/bond.hpp"
+#include "models/contact_normal.hpp"
+#include "models/friction.hpp"
+#include "models/rod.hpp"
+#include "models/wall.hpp"
+
+namespace tangle::test {
+namespace {
+
+constexpr double kD = 0.45e-3;  // sphere diameter [m]
+
+Mat3 rotation(const Vec3& axis_angle) { return exp_map(axis_angle).toRotationMatrix(); }
+
+// ---- bond --------------------------------------------------------------------------------
+
+struct BondCase {
+  Bond bond;
+  Vec3 psi_p_old = Vec3::Zero();
+};
+
+/// A staple-wire bond of length d between two spheres with unrelated reference orientations
+/// (so Q0 != I and b_i != -b_j in body coordinates).
+BondCase staple_bond(double yield = std::numeric_limits<double>::infinity()) {
+  BeamStiffness st = rectangular_section(0.48e-3, 0.43e-3);
+  st.yield_moment = yield;
+  const Quat qi = exp_map(Vec3(0.3, -0.7, 0.2)), qj = exp_map(Vec3(-1.1, 0.4, 0.9));
+  return {make_bond(0, 1, Vec3(0, 0, 0), qi, Vec3(kD, 0, 0), qj, Vec3::UnitZ(), st)};
+}
+
+StencilState bond_reference() {
+  return {{Vec3(0, 0, 0), Vec3(kD, 0, 0)},
+          {exp_map(Vec3(0.3, -0.7, 0.2)), exp_map(Vec3(-1.1, 0.4, 0.9))}};
+}
+
+Stencil bond_stencil(const std::string& name, const BondCase& c, const StencilState& s) {
+  Stencil st;
+  st.name = name;
+  st.state = s;
+  st.length = kD;
+  st.energy = [c](const StencilState& z) { return bond_energy(c.bond, z.x[0], z.q[0], z.x[1], z.q[1], c.psi_p_old); };
+  st.gradient = [c](const StencilState& z) -> Eigen::VectorXd {
+    return bond_gradient(c.bond, z.x[0], z.q[0], z.x[1], z.q[1], c.psi_p_old);
+  };
+  st.hessian = [c](const StencilState& z) -> Eigen::MatrixXd {
+    return bond_hessian(c.bond, z.x[0], z.q[0], z.x[1], z.q[1], c.psi_p_old);
+  };
+  return st;
+}
+
+/// Rotate sphere j about a world axis by angle (left).
+StencilState rotate_j(StencilState s, const Vec3& axis_angle) {
+  s.q[1] = (exp_map(axis_angle) * s.q[1]).normalized();
+  return s;
+}
+
+TEST(BondDerivatives, Reference) {
+  HarnessOptions o;
+  o.must_load = false;
+  o.grad_atol = 1e-12;
+  const Stencil st = bond_stencil("reference", staple_bond(), bond_reference());
+  EXPECT_LT(st.gradient(st.state).norm(), 1e-9);
+  check_derivatives(st, o);
+}
+
+TEST(BondDerivatives, Stretch) {
+  StencilState s = bond_reference();
+  s.x[1].x() += 0.01 * kD;
+  check_derivatives(bond_stencil("stretch", staple_bond(), s));
+}
+
+TEST(BondDerivatives, Shear) {
+  StencilState s = bond_reference();
+  s.x[1] += Vec3(0, 0.03, 0.02) * kD;
+  check_derivatives(bond_stencil("shear", staple_bond(), s));
+}
+
+TEST(BondDerivatives, BendAboutE1) {
+  check_derivatives(bond_stencil("bend e1", staple_bond(), rotate_j(bond_reference(), 0.2 * Vec3::UnitZ())));
+}
+
+TEST(BondDerivatives, BendAboutE2) {
+  check_derivatives(bond_stencil("bend e2", staple_bond(), rotate_j(bond_reference(), 0.2 * Vec3::UnitY())));
+}
+
+TEST(BondDerivatives, Twist) {
+  check_derivatives(bond_stencil("twist", staple_bond(), rotate_j(bond_reference(), 0.3 * Vec3::UnitX())));
+}
+
+TEST(BondDerivatives, TinyRotationUsesSmallAngleBranch) {
+  check_derivatives(bond_stencil("tiny bend", staple_bond(), rotate_j(bond_reference(), Vec3(1e-6, 2e-6, -1e-6))));
+}
+
+StencilState combined_large(const StencilState& ref, const Mat3& Q) {
+  StencilState s = rotate_j(ref, Vec3(0.25, 0.4, -0.3));  // bend + twist
+  s.x[1] += Vec3(0.02, -0.03, 0.04) * kD;                 // stretch + shear
+  s.q[0] = (exp_map(Vec3(0.05, -0.02, 0.03)) * s.q[0]).normalized();
+  return moved_state(s, Q, Vec3(1e-3, -2e-3, 5e-4));
+}
+
+TEST(BondDerivatives, CombinedLargeRotation) {
+  const Mat3 Q = rotation(Vec3(1, 2, -1).normalized() * 2.2);  // 126 degrees of the whole pair
+  check_derivatives(bond_stencil("combined large", staple_bond(), combined_large(bond_reference(), Q)));
+}
+
+TEST(BondDerivatives, Objectivity) {
+  const StencilState s = combined_large(bond_reference(), Mat3::Identity());
+  const Mat3 Q = rotation(Vec3(-0.3, 1, 0.5).normalized() * 2.7);
+  const Stencil a = bond_stencil("objectivity", staple_bond(), s);
+  const Stencil b = bond_stencil("objectivity", staple_bond(), moved_state(s, Q, Vec3(0.01, 0.02, -0.03)));
+  check_objectivity(a, b, Q);
+}
+
+TEST(BondDerivatives, PlasticHingeYielding) {
+  // Yield moment well below the elastic moment of a 0.2 rad bend, anisotropic k_b.
+  BondCase c = staple_bond(0.05);
+  c.psi_p_old = 0.01 * c.bond.e1 - 0.02 * c.bond.e2;
+  const StencilState s = rotate_j(bond_reference(), Vec3(0.02, 0.15, 0.2));
+  const Vec3 pp = bond_plastic_rotation(c.bond, s.q[0], s.q[1], c.psi_p_old);
+  ASSERT_GT((pp - c.psi_p_old).norm(), 1e-3) << "the hinge must yield in this regime";
+  HarnessOptions o;
+  o.hess_energy_rtol = 1e-3;
+  check_derivatives(bond_stencil("plastic", c, s), o);
+  // moment on the yield surface
+  const Vec3 psi = bond_rotation(c.bond, s.q[0], s.q[1]);
+  const double m1 = c.bond.k_b1 * (psi - pp).dot(c.bond.e1), m2 = c.bond.k_b2 * (psi - pp).dot(c.bond.e2);
+  EXPECT_NEAR(std::hypot(m1, m2), 0.05, 1e-12);
+  EXPECT_NEAR(pp.dot(c.bond.t), 0, 1e-15);
+}
+
+// ---- normal contact ------------------------------------------------------------------------
+
+Stencil contact_stencil(const std::string& name, const NormalLaw& law, double gap, double L) {
+  const double r = 0.5 * kD;
+  Stencil st;
+  st.name = name;
+  const Vec3 dir = Vec3(0.3, -0.5, 0.8).normalized();
+  st.state = {{Vec3(1e-3, 2e-3, 0), Vec3(1e-3, 2e-3, 0) + (kD + gap) * dir}, {Quat::Identity(), exp_map(Vec3(0.1, 0.2, 0.3))}};
+  st.length = L;
+  st.energy = [=](const StencilState& z) { return contact_normal_energy(law, z.x[0], r, z.x[1], r); };
+  st.gradient = [=](const StencilState& z) -> Eigen::VectorXd { return contact_normal_gradient(law, z.x[0], r, z.x[1], r); };
+  st.hessian = [=](const StencilState& z) -> Eigen::MatrixXd { return contact_normal_hessian(law, z.x[0], r, z.x[1], r); };
+  return st;
+}
+
+TEST(ContactNormalDerivatives, Separated) {
+  for (auto kind : {NormalLaw::Kind::Hertz, NormalLaw::Kind::Hooke}) {
+    const Stencil st = contact_stencil("separated", {kind, 1e5}, 0.01 * kD, kD);
+    HarnessOptions o;
+    o.must_load = false;
+    check_derivatives(st, o);
+    EXPECT_EQ(st.energy(st.state), 0.0);
+    EXPECT_EQ(st.gradient(st.state).norm(), 0.0);
+    EXPECT_EQ(st.hessian(st.state).norm(), 0.0);
+  }
+}
+
+/// Touching (delta = 1e-6 d): steps are taken relative to delta, so looser tolerances.
+HarnessOptions touching_options() {
+  HarnessOptions o;
+  o.step = 1e-3;
+  o.energy_step = 1e-2;
+  o.grad_rtol = 1e-5;
+  o.hess_rtol = 1e-4;
+  o.hess_energy_rtol = 1e-3;
+  return o;
+}
+
+TEST(ContactNormalDerivatives, Touching) {
+  const double delta = 1e-6 * kD;
+  for (auto kind : {NormalLaw::Kind::Hertz, NormalLaw::Kind::Hooke})
+    check_derivatives(contact_stencil("touching", {kind, 1e5}, -delta, delta), touching_options());
+}
+
+TEST(ContactNormalDerivatives, Deep) {
+  for (auto kind : {NormalLaw::Kind::Hertz, NormalLaw::Kind::Hooke})
+    check_derivatives(contact_stencil("deep", {kind, 1e5}, -0.2 * kD, kD));
+}
+
+TEST(ContactNormalDerivatives, Objectivity) {
+  const Stencil a = contact_stencil("objectivity", {NormalLaw::Kind::Hertz, 1e5}, -0.05 * kD, kD);
+  const Mat3 Q = rotation(Vec3(0.4, -2.0, 0.7));
+  Stencil b = a;
+  b.state = moved_state(a.state, Q, Vec3(0.3, 0.2, 0.1));
+  check_objectivity(a, b, Q);
+}
+
+// ---- walls and rods ------------------------------------------------------------------------
+
+Stencil wall_stencil(const std::string& name, const Wall& w, double delta, double L) {
+  const double r = 0.5 * kD;
+  Stencil st;
+  st.name = name;
+  st.state = {{w.point + (r - delta) * w.normal + Vec3(1e-3, -2e-3, 3e-3).cross(w.normal)}, {Quat::Identity()}};
+  st.length = L;
+  const NormalLaw law{NormalLaw::Kind::Hertz, 1e5};
+  st.energy = [=](const StencilState& z) { return wall_energy(law, w, z.x[0], r); };
+  st.gradient = [=](const StencilState& z) -> Eigen::VectorXd { return wall_gradient(law, w, z.x[0], r); };
+  st.hessian = [=](const StencilState& z) -> Eigen::MatrixXd { return wall_hessian(law, w, z.x[0], r); };
+  return st;
+}
+
+TEST(WallDerivatives, Regimes) {
+  Wall w;
+  w.point = Vec3(0.01, 0.02, -0.005);
+  w.normal = Vec3(0.2, -0.3, 0.9).normalized();
+  HarnessOptions apart;
+  apart.must_load = false;
+  check_derivatives(wall_stencil("wall separated", w, -0.01 * kD, kD), apart);
+  check_derivatives(wall_stencil("wall touching", w, 1e-6 * kD, 1e-6 * kD), touching_options());
+  check_derivatives(wall_stencil("wall deep", w, 0.2 * kD, kD));
+  // Hertz on a plane: d_eff = 2 d
+  const Stencil st = wall_stencil("wall force", w, 0.01 * kD, kD);
+  const double delta = 0.01 * kD;
+  EXPECT_NEAR(st.gradient(st.state).head<3>().norm(), 1e5 * std::pow(delta, 1.5) / std::sqrt(2 * kD), 1e-12);
+}
+
+TEST(WallDerivatives, Objectivity) {
+  Wall w;
+  w.point = Vec3(0.01, 0.02, -0.005);
+  w.normal = Vec3(0.2, -0.3, 0.9).normalized();
+  const Mat3 Q = rotation(Vec3(1.0, 0.5, -2.0));
+  const Vec3 c(0.1, 0.2, 0.3);
+  Wall wm = w;
+  wm.point = Q * w.point + c;
+  wm.normal = Q * w.normal;
+  const Stencil a = wall_stencil("wall", w, 0.05 * kD, kD);
+  Stencil b = wall_stencil("wall", wm, 0.05 * kD, kD);
+  b.state = moved_state(a.state, Q, c);
+  check_objectivity(a, b, Q);
+}
+
+Stencil rod_stencil(const std::string& name, const Rod& c, double delta, double L) {
+  const double r = 0.5 * kD;
+  Stencil st;
+  st.name = name;
+  const Vec3 u = Vec3(0.6, -0.8, 0);
+  st.state = {{Vec3(c.x, c.y, 0.004) + (r + c.radius - delta) * u}, {exp_map(Vec3(0.5, 0, 0))}};
+  st.length = L;
+  const NormalLaw law{NormalLaw::Kind::Hertz, 1e5};
+  st.energy = [=](const StencilState& z) { return rod_energy(law, c, z.x[0], r); };
+  st.gradient = [=](const StencilState& z) -> Eigen::VectorXd { return rod_gradient(law, c, z.x[0], r); };
+  st.hessian = [=](const StencilState& z) -> Eigen::MatrixXd { return rod_hessian(law, c, z.x[0], r); };
+  return st;
+}
+
+TEST(RodDerivatives, Regimes) {
+  Rod c;
+  c.x = 0.02;
+  c.y = -0.01;
+  c.radius = 0.5e-3;
+  HarnessOptions apart;
+  apart.must_load = false;
+  check_derivatives(rod_stencil("rod separated", c, -0.01 * kD, kD), apart);
+  check_derivatives(rod_stencil("rod touching", c, 1e-6 * kD, 1e-6 * kD), touching_options());
+  check_derivatives(rod_stencil("rod deep", c, 0.2 * kD, kD));
+}
+
+TEST(RodDerivatives, ObjectivityAboutTheAxisDirection) {
+  Rod c;
+  c.x = 0.02;
+  c.y = -0.01;
+  const Mat3 Q = rotation(Vec3(0, 0, 1.3));  // rods are vertical: rotations about z
+  const Vec3 t(0.01, -0.02, 0.5);
+  Rod cm = c;
+  const Vec3 axis = Q * Vec3(c.x, c.y, 0) + t;
+  cm.x = axis.x();
+  cm.y = axis.y();
+  const Stencil a = rod_stencil("rod", c, 0.05 * kD, kD);
+  Stencil b = rod_stencil("rod", cm, 0.05 * kD, kD);
+  b.state = moved_state(a.state, Q, t);
+  check_objectivity(a, b, Q);
+}
+
+// ---- friction, quasi-static (Huber) form ----------------------------------------------------
+
+struct FrictionCase {
+  StencilState start;  // increment start
+  StencilState now;    // current iterate
+  Vec3 xi0;
+  double Fn;
+};
+
+Stencil friction_stencil(const std::string& name, const FrictionCase& c) {
+  const double r = 0.5 * kD;
+  FrictionIncrement f;
+  f.law = {2.0 / 7.0 * 1e5, 0.3};
+  f.xi0 = c.xi0;
+  f.Fn = c.Fn;
+  f.anchor = friction_anchor(c.start.x[0], c.start.q[0], r, c.start.x[1], c.start.q[1], r);
+  Stencil st;
+  st.name = name;
+  st.state = c.now;
+  st.length = kD;
+  st.energy = [=](const StencilState& z) { return friction_qs_energy(f, z.x[0], z.q[0], z.x[1], z.q[1]); };
+  st.gradient = [=](const StencilState& z) -> Eigen::VectorXd {
+    return friction_qs_gradient(f, z.x[0], z.q[0], z.x[1], z.q[1]);
+  };
+  st.hessian = [=](const StencilState& z) -> Eigen::MatrixXd {
+    return friction_qs_hessian(f, z.x[0], z.q[0], z.x[1], z.q[1]);
+  };
+  return st;
+}
+
+/// Two spheres overlapping by 5 % of d along z, the current iterate moved tangentially by
+/// `slide` (x direction, [m]) and rolled slightly, the normal tilted a little.
+FrictionCase friction_case(double xi0_x, double slide) {
+  const Vec3 a(0, 0, 0), b(0, 0, 0.95 * kD);
+  FrictionCase c;
+  c.start = {{a, b}, {exp_map(Vec3(0.2, 0.1, -0.3)), exp_map(Vec3(-0.4, 0.3, 0.1))}};
+  c.now = c.start;
+  c.now.x[1] += Vec3(slide, 0.3 * slide, 0.002 * kD);
+  c.now.x[0] += Vec3(-0.2 * slide, 0, 0);
+  c.now.q[0] = (exp_map(Vec3(0.01, -0.02, 0.005)) * c.now.q[0]).normalized();
+  c.now.q[1] = (exp_map(Vec3(-0.015, 0.01, 0.02)) * c.now.q[1]).normalized();
+  c.xi0 = Vec3(xi0_x, 0.2 * xi0_x, 0);
+  c.Fn = 1e5 * std::pow(0.05 * kD, 1.5) / std::sqrt(kD);
+  return c;
+}
+
+double cap(const FrictionCase& c) { return 0.3 * c.Fn / (2.0 / 7.0 * 1e5); }
+
+TEST(FrictionDerivatives, Stick) {
+  FrictionCase c = friction_case(0, 0);
+  const double xc = cap(c);
+  c = friction_case(0.2 * xc, 0.2 * xc);
+  check_derivatives(friction_stencil("stick", c));
+}
+
+TEST(FrictionDerivatives, Slip) {
+  const double xc = cap(friction_case(0, 0));
+  check_derivatives(friction_stencil("slip", friction_case(0.8 * xc, 1.5 * xc)));
+}
+
+TEST(FrictionDerivatives, Reversal) {
+  const double xc = cap(friction_case(0, 0));
+  // spring at the cap one way, motion back: stick while |xi| < xi_c, then slip the other way
+  check_derivatives(friction_stencil("reversal, sticking", friction_case(0.95 * xc, -0.8 * xc)));
+  check_derivatives(friction_stencil("reversal, slipping", friction_case(0.95 * xc, -3.0 * xc)));
+}
+
+TEST(FrictionDerivatives, Objectivity) {
+  const double xc = cap(friction_case(0, 0));
+  const FrictionCase c = friction_case(0.5 * xc, 1.2 * xc);
+  const Mat3 Q = rotation(Vec3(0.7, -1.4, 2.0));
+  const Vec3 t(0.05, 0.01, -0.02);
+  FrictionCase m = c;
+  m.start = moved_state(c.start, Q, t);
+  m.now = moved_state(c.now, Q, t);
+  m.xi0 = Q * c.xi0;
+  check_objectivity(friction_stencil("friction", c), friction_stencil("friction", m), Q);
+}
+
+}  // namespace
+}  // namespace tangle::test
