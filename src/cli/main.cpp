@@ -51,7 +51,9 @@ int run(const std::string& scene_file, const std::string& out_dir, const std::ve
 
 int main(int argc, char** argv) {
   CLI::App app{"tangle: discrete-element simulation of entangled staple-like particles"};
-  app.set_version_flag("--version", std::string("tangle ") + TANGLE_VERSION + "\n" + tangle::dependency_versions());
+  std::string version = std::string("tangle ") + TANGLE_VERSION + "\n" + tangle::dependency_versions();
+  while (!version.empty() && version.back() == '\n') version.pop_back();
+  app.set_version_flag("--version", version, "Print the version of tangle and of the libraries it uses");
   app.require_subcommand(1);
 
   std::string scene_file, out_dir;

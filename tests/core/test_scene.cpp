@@ -485,6 +485,31 @@ TEST(SceneLoader, RequiredKeysAndStructure) {
             std::string::npos);
 }
 
+TEST(SceneLoader, CrossChecks) {
+  const std::string base = kMinimal;
+  EXPECT_NE(load_error(base + "[[groups]]\nname = \"g\"\nvelocity = [1, 0, 0]\n")
+                .find("key 'groups[0].velocity' = [1, 0, 0]: does not apply to motion = \"clamp\" (only to motion = "
+                      "\"velocity\")"),
+            std::string::npos);
+  EXPECT_NE(load_error(base + "[[groups]]\nname = \"g\"\nbox_min = [0, 0, 0]\nbox_max = [1, -1, 1]\n")
+                .find("key 'groups[0].box_max' = [1.0, -1.0, 1.0]: every component must be >= box_min"),
+            std::string::npos);
+  EXPECT_NE(load_error(base + "[[groups]]\nname = \"g\"\n[[groups]]\nname = \"g\"\n")
+                .find("key 'groups[1].name' = \"g\": duplicate group name (also groups[0])"),
+            std::string::npos);
+  EXPECT_NE(load_error(base + "[[rods]]\nx = 0\ny = 0\n[[rods]]\nname = \"rod0\"\nx = 1\ny = 0\n")
+                .find("key 'rods[1].name' = \"rod0\": duplicate rod name (also rods[0])"),
+            std::string::npos);
+  // A name that clashes with a generated one.
+  EXPECT_EQ(load_error(base + "[[particles]]\nname = \"p0\"\nshape = \"staple\"\n"),
+            "s.toml:17:8: key 'particles[2].name' = \"p0\": duplicate particle name (also particles[0])");
+  // Defaults follow the kind: a staple turned into a rod gets a rod's keys, not a staple's.
+  const SceneSpec rod = load_scene_text(base, "s.toml", {"shapes.staple.kind=rod"});
+  EXPECT_EQ(rod.shapes.at("staple").kind, ShapeSpec::Kind::Rod);
+  EXPECT_EQ(rod.shapes.at("staple").length, 10e-3);
+  EXPECT_EQ(rod.resolved_toml.find("theta"), std::string::npos);
+}
+
 TEST(SceneLoader, MalformedTomlNamesLineAndColumn) {
   const std::string e = load_error("[scene]\nname = \"x\n");
   EXPECT_EQ(e.rfind("s.toml:2:", 0), 0u) << e;
