@@ -6,10 +6,12 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include <toml++/toml.h>
 
@@ -491,7 +493,8 @@ std::vector<Entry> validate_structure(toml::table& root, Diagnostics& diag) {
     const Section* s = schema::find_section(name);
     if (!s) {
       const std::string what = node.is_table() || node.is_array_of_tables() ? "unknown section" : "unknown key";
-      diag.add_value(&node, &root, key_text(name), node.is_table() ? "(table)" : value_text(node),
+      diag.add_value(&node, &root, key_text(name),
+                     node.is_table() ? "(table)" : node.is_array_of_tables() ? "(array of tables)" : value_text(node),
                what + suggestion(name, section_names(), ""));
       continue;
     }
@@ -553,23 +556,7 @@ void fill_defaults(toml::table& root, std::vector<Entry>& entries) {
     toml::table& t = *e.table;
     const std::size_t i = e.section->layout == Layout::ArrayOfTables ? index[e.section->name]++ : 0;
     for (const Key* k : schema::section_keys(e.section->name)) {
-      toml::node* n = t.get(k->name);
-      if (n) {
-        // Floats given as integers are stored as floats, so the resolved scene shows their type.
-        if (k->type == Type::Float && n->is_integer()) t.insert_or_assign(k->name, to_double(*n));
-        if ((k->type == Type::Vec3 || k->type == Type::Vec3List) && n->is_array()) {
-          auto to_float = [](toml::array& a) {
-            for (std::size_t j = 0; j < a.size(); ++j)
-              if (a.get(j)->is_integer()) a.replace(a.cbegin() + static_cast<std::ptrdiff_t>(j), to_double(*a.get(j)));
-          };
-          if (k->type == Type::Vec3) {
-            to_float(*n->as_array());
-          } else {
-            for (auto& p : *n->as_array()) to_float(*p.as_array());
-          }
-        }
-        continue;
-      }
+      if (t.get(k->name)) continue;
       if (applies(*k, t) != Applies::Yes) continue;
       if (k->presence == Presence::Default) {
         default_node(*k).visit([&](auto&& v) { t.insert_or_assign(k->name, v); });
@@ -583,6 +570,24 @@ void fill_defaults(toml::table& root, std::vector<Entry>& entries) {
       }
     }
   }
+}
+
+/// Floats given as integers are stored as floats, so the resolved scene shows their type.
+/// (After the checks: a replaced node loses its place in the file.)
+void store_floats_as_floats(std::vector<Entry>& entries) {
+  auto to_float = [](toml::array& a) {
+    for (std::size_t j = 0; j < a.size(); ++j)
+      if (a.get(j)->is_integer()) a.replace(a.cbegin() + static_cast<std::ptrdiff_t>(j), to_double(*a.get(j)));
+  };
+  for (Entry& e : entries)
+    for (const Key* k : schema::section_keys(e.section->name)) {
+      toml::node* n = e.table->get(k->name);
+      if (!n) continue;
+      if (k->type == Type::Float && n->is_integer()) e.table->insert_or_assign(k->name, to_double(*n));
+      if (k->type == Type::Vec3) to_float(*n->as_array());
+      if (k->type == Type::Vec3List)
+        for (auto& p : *n->as_array()) to_float(*p.as_array());
+    }
 }
 
 // ---------------------------------------------------------------- scene checks
@@ -873,6 +878,7 @@ SceneSpec load_scene_text(const std::string& text, const std::string& source_nam
   fill_defaults(root, entries);
   Checker{diag, root}.run();
   diag.throw_if_any();
+  store_floats_as_floats(entries);
 
   // Wall normals are stored as unit vectors.
   if (auto* walls = root.get_as<toml::array>("walls"))

@@ -492,13 +492,20 @@ TEST(SceneLoader, CrossChecks) {
                       "\"velocity\")"),
             std::string::npos);
   EXPECT_NE(load_error(base + "[[groups]]\nname = \"g\"\nbox_min = [0, 0, 0]\nbox_max = [1, -1, 1]\n")
-                .find("key 'groups[0].box_max' = [1.0, -1.0, 1.0]: every component must be >= box_min"),
+                .find("key 'groups[0].box_max' = [1, -1, 1]: every component must be >= box_min"),
             std::string::npos);
   EXPECT_NE(load_error(base + "[[groups]]\nname = \"g\"\n[[groups]]\nname = \"g\"\n")
                 .find("key 'groups[1].name' = \"g\": duplicate group name (also groups[0])"),
             std::string::npos);
   EXPECT_NE(load_error(base + "[[rods]]\nx = 0\ny = 0\n[[rods]]\nname = \"rod0\"\nx = 1\ny = 0\n")
                 .find("key 'rods[1].name' = \"rod0\": duplicate rod name (also rods[0])"),
+            std::string::npos);
+  // An integer given for a float keeps its place in messages, from the file or from --set.
+  EXPECT_EQ(load_error("spacing = 1\n" + base), "s.toml:1:11: key 'spacing' = 1: unknown key");
+  EXPECT_EQ(load_error(base, {"shapes.staple.spacing=1"}),
+            "--set: key 'shapes.staple.spacing' = 1: sphere spacing s must not exceed sphere_diameter d = 0.00045 [m]");
+  EXPECT_NE(load_error(std::string(base).replace(base.find("kind = \"staple\""), 15, "kind = \"staple\"\nspacing = 1"))
+                .find("s.toml:9:11: key 'shapes.staple.spacing' = 1: sphere spacing s must not exceed"),
             std::string::npos);
   // A name that clashes with a generated one.
   EXPECT_EQ(load_error(base + "[[particles]]\nname = \"p0\"\nshape = \"staple\"\n"),
