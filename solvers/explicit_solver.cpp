@@ -1,0 +1,173 @@
+#include "solvers/explicit_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "models/rotation.hpp"
+#include "src/core/errors.hpp"
+
+namespace tangle {
+namespace {
+
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+/// The option's skin, or a quarter of the smallest sphere diameter. Validates the options first.
+double neighbour_skin(const System& system, const ExplicitOptions& options) {
+  options.validate();
+  if (options.skin > 0) return options.skin;
+  double d_min = std::numeric_limits<double>::infinity();
+  for (double r : system.spheres.radius) d_min = std::min(d_min, 2 * r);
+  return std::isfinite(d_min) ? 0.25 * d_min : 0.0;
+}
+
+}  // namespace
+
+void ExplicitOptions::validate() const {
+  if (!(time_step >= 0) || !std::isfinite(time_step))
+    throw InputError("key 'solver.time_step' = " + number(time_step) + ": must be >= 0 (0 = automatic) [s]");
+  if (!(safety > 0 && safety <= 1))
+    throw InputError("key 'solver.safety' = " + number(safety) + ": must be in (0, 1]");
+  if (!(local_damping >= 0 && local_damping < 1))
+    throw InputError("key 'solver.local_damping' = " + number(local_damping) + ": must be in [0, 1)");
+  if (!(skin >= 0) || !std::isfinite(skin))
+    throw InputError("key 'solver.skin' = " + number(skin) + ": must be >= 0 (0 = automatic) [m]");
+}
+
+double stable_time_step(const System& system, const Model& model, double contact_overlap) {
+  const Spheres& s = system.spheres;
+  double dt = std::numeric_limits<double>::infinity();
+  for (const Bond& b : system.bonds) {
+    const double m = std::min(s.mass[b.i], s.mass[b.j]);
+    const double inertia = std::min(s.inertia[b.i], s.inertia[b.j]);
+    const double k_rot = std::max({b.k_b1, b.k_b2, b.k_t}) + 0.25 * b.k_s * b.r0 * b.r0;
+    dt = std::min({dt, std::sqrt(m / std::max(b.k_r, b.k_s)), std::sqrt(inertia / k_rot)});
+  }
+  const bool contacts = model.has_term("contact_normal") || model.has_term("wall") || model.has_term("rod");
+  if (contacts) {
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      const double d = 2 * s.radius[i];
+      // Sphere-sphere (d_eff = d) and sphere-plane (d_eff = 2d, stiffer for Hertz at equal overlap).
+      const double k = std::max(model.normal_law().stiffness(contact_overlap * d, d),
+                                model.normal_law().stiffness(contact_overlap * d, 2 * d)) +
+                       model.friction_law().k_t;
+      dt = std::min(dt, std::sqrt(0.5 * s.mass[i] / k));
+    }
+  }
+  return dt;
+}
+
+void scale_masses(Spheres& spheres, double factor) {
+  TANGLE_CHECK(factor > 0 && std::isfinite(factor), "mass scale must be positive");
+  for (double& m : spheres.mass) m *= factor;
+  for (double& j : spheres.inertia) j *= factor;
+}
+
+ExplicitSolver::ExplicitSolver(System& system, Model& model, std::vector<PrescribedGroup> groups,
+                               const ExplicitOptions& options)
+    : system_(system),
+      model_(model),
+      groups_(std::move(groups)),
+      options_(options),
+      neighbours_(neighbour_skin(system, options)) {
+  const std::size_t n = system_.spheres.size();
+  model_.check_state(system_.spheres);
+  dt_stable_ = stable_time_step(system_, model_);
+  if (options_.time_step > 0) {
+    if (options_.time_step > dt_stable_)
+      throw InputError("key 'solver.time_step' = " + number(options_.time_step) +
+                       ": above the stable estimate " + number(dt_stable_) +
+                       " s of the stiffest bond or contact (reduce it, or scale the masses up)");
+    dt_ = options_.time_step;
+  } else {
+    dt_ = options_.safety * dt_stable_;
+  }
+  TANGLE_CHECK(std::isfinite(dt_) && dt_ > 0, "no finite stable time step (no bonds and no contacts?)");
+  prescribed_.assign(n, 0);
+  for (const PrescribedGroup& g : groups_)
+    for (int i : g.spheres) prescribed_[i] = 1;
+  external_.assign(n, Vec3::Zero());
+  impose_prescribed();
+  compute_forces();
+}
+
+void ExplicitSolver::impose_prescribed() {
+  Spheres& s = system_.spheres;
+  for (const PrescribedGroup& g : groups_)
+    for (int i : g.spheres) {
+      s.v[i] = g.velocity;
+      s.omega[i].setZero();
+    }
+}
+
+void ExplicitSolver::compute_forces() {
+  if (model_.has_term("contact_normal") && neighbours_.update(system_)) history_.rebind(neighbours_.pairs());
+  stats_ = model_.accumulate_forces(system_.spheres, neighbours_.pairs(), history_, dt_, f_, tau_);
+  const Spheres& s = system_.spheres;
+  const double alpha = options_.local_damping;
+  for (std::size_t i = 0; i < f_.size(); ++i) {
+    f_[i] += external_[i];
+    if (alpha > 0 && !prescribed_[i]) {
+      for (int a = 0; a < 3; ++a) {
+        if (s.v[i][a] != 0) f_[i][a] -= alpha * std::abs(f_[i][a]) * (s.v[i][a] > 0 ? 1 : -1);
+        if (s.omega[i][a] != 0) tau_[i][a] -= alpha * std::abs(tau_[i][a]) * (s.omega[i][a] > 0 ? 1 : -1);
+      }
+    }
+  }
+}
+
+void ExplicitSolver::step() {
+  Spheres& s = system_.spheres;
+  const std::size_t n = s.size();
+  const double h = 0.5 * dt_;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!prescribed_[i]) {
+      s.v[i] += (h / s.mass[i]) * f_[i];
+      s.omega[i] += (h / s.inertia[i]) * tau_[i];
+    }
+    s.x[i] += dt_ * s.v[i];
+    if (!prescribed_[i]) s.q[i] = (exp_map(dt_ * s.omega[i]) * s.q[i]).normalized();
+  }
+  compute_forces();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (prescribed_[i]) continue;
+    s.v[i] += (h / s.mass[i]) * f_[i];
+    s.omega[i] += (h / s.inertia[i]) * tau_[i];
+  }
+  time_ += dt_;
+  ++steps_;
+}
+
+Vec3 ExplicitSolver::reaction(const std::string& group) const {
+  for (const PrescribedGroup& g : groups_) {
+    if (g.name != group) continue;
+    Vec3 total = Vec3::Zero();
+    for (int i : g.spheres) total -= f_[i];
+    return total;
+  }
+  TANGLE_CHECK(false, "no prescribed group named '" + group + "'");
+  return Vec3::Zero();
+}
+
+void ExplicitSolver::set_external_force(int sphere, const Vec3& force) {
+  TANGLE_CHECK(sphere >= 0 && sphere < static_cast<int>(external_.size()), "external force on a missing sphere");
+  external_[sphere] = force;
+}
+
+double ExplicitSolver::kinetic_energy() const {
+  const Spheres& s = system_.spheres;
+  double e = 0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    e += 0.5 * (s.mass[i] * s.v[i].squaredNorm() + s.inertia[i] * s.omega[i].squaredNorm());
+  return e;
+}
+
+double ExplicitSolver::potential_energy() const {
+  return model_.energy(system_.spheres, neighbours_.pairs(), history_);
+}
+
+}  // namespace tangle

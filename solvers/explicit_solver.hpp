@@ -1,0 +1,85 @@
+#pragma once
+// Explicit DEM path (DESIGN 1): velocity Verlet for translations and a quaternion update
+// for rotations (spheres: isotropic inertia, so no gyroscopic term), forces and torques
+// from Model::accumulate_forces (minus the gradient of the energy, explicit friction law,
+// contact damping), optional Cundall local damping, prescribed groups (clamped or moving
+// at constant velocity), neighbour list rebuilt by the skin criterion.
+#include <string>
+#include <vector>
+
+#include "models/model.hpp"
+#include "src/core/neighbours.hpp"
+#include "src/core/state.hpp"
+
+namespace tangle {
+
+struct ExplicitOptions {
+  double time_step = 0;       ///< dt [s]; 0 = safety * stable estimate
+  double safety = 0.5;        ///< fraction of the stable estimate used when time_step = 0
+  double local_damping = 0;   ///< Cundall coefficient alpha in [0, 1): F -= alpha |F| sign(v)
+  double skin = 0;            ///< neighbour skin [m]; 0 = 0.25 of the smallest sphere diameter
+  /// Throws InputError naming the option (solver.time_step, ...) for a bad value.
+  void validate() const;
+};
+
+/// Spheres whose 6 dofs are prescribed: rigid translation at `velocity` (zero = clamp), no rotation.
+struct PrescribedGroup {
+  std::string name;
+  std::vector<int> spheres;
+  Vec3 velocity = Vec3::Zero();  ///< [m/s]
+};
+
+/// Estimate of the largest stable Verlet time step [s]: min over bonds of sqrt(m/k) for the
+/// axial, shear and rotational (bending/twist + shear coupling k_s r0^2/4, over I) modes, and
+/// over contacts of sqrt(m/k_c) with k_c the normal stiffness at an overlap of
+/// `contact_overlap` (a fraction of the smaller diameter). sqrt(m/k) = 2/omega_max of a chain.
+double stable_time_step(const System& system, const Model& model, double contact_overlap = 0.05);
+
+/// Multiplies every sphere mass and rotational inertia by `factor` (density scaling).
+void scale_masses(Spheres& spheres, double factor);
+
+class ExplicitSolver {
+ public:
+  /// Throws InputError for bad options or a time step above the stable estimate.
+  ExplicitSolver(System& system, Model& model, std::vector<PrescribedGroup> groups, const ExplicitOptions& options);
+
+  /// One velocity-Verlet step of dt.
+  void step();
+
+  double time() const { return time_; }
+  long steps() const { return steps_; }
+  double time_step() const { return dt_; }
+  double stable_estimate() const { return dt_stable_; }
+  const std::vector<Vec3>& forces() const { return f_; }
+  const std::vector<Vec3>& torques() const { return tau_; }
+  const ForceStats& last_stats() const { return stats_; }
+  const NeighbourList& neighbours() const { return neighbours_; }
+  const ContactHistory& history() const { return history_; }
+
+  /// Force the prescription applies to the group to hold it [N]: -(sum of model forces).
+  Vec3 reaction(const std::string& group) const;
+  /// External force on sphere i [N], added to the model's forces from the next step on.
+  void set_external_force(int sphere, const Vec3& force);
+
+  double kinetic_energy() const;  ///< translational + rotational [J]
+  /// Potential energy of the conservative terms [J] (meaningful without friction).
+  double potential_energy() const;
+
+ private:
+  void compute_forces();
+  void impose_prescribed();
+
+  System& system_;
+  Model& model_;
+  std::vector<PrescribedGroup> groups_;
+  ExplicitOptions options_;
+  std::vector<char> prescribed_;
+  NeighbourList neighbours_;
+  ContactHistory history_;
+  std::vector<Vec3> f_, tau_, external_;
+  ForceStats stats_;
+  double dt_ = 0, dt_stable_ = 0, time_ = 0;
+  long steps_ = 0;
+};
+
+}  // namespace tangle

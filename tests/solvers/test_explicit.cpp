@@ -1,0 +1,202 @@
+// Explicit path: energy conservation, restitution, static deflection under local damping.
+#include <gtest/gtest.h>
+
+#include <Eigen/SparseCholesky>
+#include <cmath>
+#include <random>
+
+#include "models/dofs.hpp"
+#include "models/model.hpp"
+#include "solvers/explicit_solver.hpp"
+#include "src/core/builder.hpp"
+#include "src/core/errors.hpp"
+
+namespace tangle {
+namespace {
+
+SceneSpec steel_scene(const ShapeSpec& shape) {
+  SceneSpec scene;
+  scene.source = "<test>";
+  MaterialSpec steel;
+  steel.name = "steel";
+  scene.materials["steel"] = steel;
+  scene.shapes[shape.name] = shape;
+  return scene;
+}
+
+ShapeSpec staple(double theta) {
+  ShapeSpec s;
+  s.name = "staple";
+  s.kind = ShapeSpec::Kind::Staple;
+  s.theta_deg = theta;
+  s.material = "steel";
+  return s;
+}
+
+void place(SceneSpec& scene, const std::string& name, const std::string& shape, const Vec3& at) {
+  PlacementSpec p;
+  p.name = name;
+  p.shape = shape;
+  p.position = at;
+  scene.particles.push_back(p);
+}
+
+// Velocity Verlet conserves a shadow energy: the total energy oscillates, without drift, with a
+// relative amplitude bounded by (omega_max dt)^2 / 8 (the error in the fastest mode), where
+// omega_max dt = 2 safety for dt = safety sqrt(m/k). The fluctuation scales as dt^2.
+double max_energy_deviation(double safety, double* drift) {
+  SceneSpec scene = steel_scene(staple(60));
+  scene.contact.friction = 0;
+  scene.contact.restitution = 1;
+  place(scene, "A", "staple", Vec3::Zero());
+  BuiltScene built = build_scene(scene);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> g(0, 1);
+  Spheres& s = built.system.spheres;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    s.v[i] = Vec3(g(rng), g(rng), g(rng)) * 0.05;
+    s.omega[i] = Vec3(g(rng), g(rng), g(rng)) * 50.0;
+  }
+  Model model(built.system, scene);
+  ExplicitOptions options;
+  options.safety = safety;
+  ExplicitSolver solver(built.system, model, {}, options);
+  const double e0 = solver.kinetic_energy() + solver.potential_energy();
+  double max_dev = 0, early = 0, late = 0;
+  const int steps = 10000;
+  for (int k = 0; k < steps; ++k) {
+    solver.step();
+    const double e = solver.kinetic_energy() + solver.potential_energy();
+    max_dev = std::max(max_dev, std::abs(e - e0) / e0);
+    if (k < 1000) early += e / 1000;
+    if (k >= steps - 1000) late += e / 1000;
+  }
+  EXPECT_GT(solver.potential_energy(), 0.1 * e0) << "the staple must actually deform";
+  *drift = std::abs(late - early) / e0;
+  return max_dev;
+}
+
+TEST(Explicit, EnergyIsConservedWithoutDamping) {
+  double drift_coarse, drift_fine;
+  const double coarse = max_energy_deviation(0.5, &drift_coarse);
+  const double fine = max_energy_deviation(0.25, &drift_fine);
+  EXPECT_LT(coarse, 1.0 / 8);  // (omega_max dt)^2 / 8 with omega_max dt = 1
+  EXPECT_LT(fine, 0.25 / 8);
+  EXPECT_NEAR(coarse / fine, 4.0, 1.0) << "the fluctuation must scale as dt^2";
+  EXPECT_LT(drift_coarse, 0.1 * coarse);
+  EXPECT_LT(drift_fine, 0.1 * fine);
+}
+
+// Two single-sphere particles meeting head on: the rebound speed ratio is the set restitution.
+// The damping force sees half-step velocities, an O(omega dt) error: at dt = 0.02 sqrt(m/2k)
+// it is 1 % for Hooke (measured 0.9 %) and below 0.1 % for Hertz.
+double measured_restitution(ContactSpec::Law law, double e) {
+  SceneSpec scene;
+  scene.source = "<test>";
+  scene.contact.law = law;
+  scene.contact.restitution = e;
+  scene.contact.friction = 0;
+  scene.contact.normal_stiffness = law == ContactSpec::Law::Hertz ? 1e5 : 1e3;
+  System system;
+  system.spheres.resize(2);
+  for (int i = 0; i < 2; ++i) {
+    Particle p;
+    p.name = "s" + std::to_string(i);
+    p.first_sphere = i;
+    p.sphere_count = 1;
+    system.particles.push_back(p);
+    system.spheres.radius[i] = 0.225e-3;
+    system.spheres.mass[i] = 7.3e-7;
+    system.spheres.inertia[i] = 0.4 * 7.3e-7 * 0.225e-3 * 0.225e-3;
+    system.spheres.particle[i] = i;
+  }
+  system.spheres.x[1] = Vec3(0.46e-3, 0, 0);
+  system.spheres.v[0] = Vec3(0.01, 0, 0);
+  system.spheres.v[1] = Vec3(-0.01, 0, 0);
+  system.exclusions.finalize();
+  Model model(system, scene);
+  ExplicitOptions options;
+  options.safety = 0.02;
+  ExplicitSolver solver(system, model, {}, options);
+  bool touched = false;
+  for (int k = 0; k < 2000000; ++k) {
+    solver.step();
+    const double gap = (system.spheres.x[1] - system.spheres.x[0]).norm() - 0.45e-3;
+    if (gap < 0) touched = true;
+    if (touched && gap > 0.005e-3) break;
+  }
+  EXPECT_TRUE(touched);
+  return (system.spheres.v[1].x() - system.spheres.v[0].x()) / 0.02;
+}
+
+TEST(Explicit, CollisionReproducesRestitution) {
+  for (double e : {0.3, 0.5, 0.9}) {
+    EXPECT_NEAR(measured_restitution(ContactSpec::Law::Hooke, e), e, 0.015 * e) << "hooke e=" << e;
+    EXPECT_NEAR(measured_restitution(ContactSpec::Law::Hertz, e), e, 0.005 * e) << "hertz e=" << e;
+  }
+  EXPECT_NEAR(measured_restitution(ContactSpec::Law::Hertz, 1.0), 1.0, 1e-3);
+}
+
+// A cantilever rod under a small tip load, with Cundall damping, comes to rest at the
+// deflection of the linear static problem K u = f of the same model.
+TEST(Explicit, LocalDampingSettlesToStaticDeflection) {
+  ShapeSpec rod;
+  rod.name = "rod";
+  rod.kind = ShapeSpec::Kind::Rod;
+  rod.length = 8e-3;
+  rod.material = "steel";
+  SceneSpec scene = steel_scene(rod);
+  place(scene, "R", "rod", Vec3::Zero());
+  scene.contact.self_contact = false;
+  BuiltScene built = build_scene(scene);
+  const int n = static_cast<int>(built.system.spheres.size());
+  const int tip = n - 1;
+  const Vec3 load(0, 0, -2e-3);  // 2 mN
+
+  Model model(built.system, scene);
+  EXPECT_FALSE(model.has_term("contact_normal"));
+  DofMask mask(n);
+  mask.fix_sphere(0);
+  Eigen::VectorXd f = Eigen::VectorXd::Zero(6 * n);
+  f.segment<3>(6 * tip) = load;
+  const Eigen::SparseMatrix<double> K = mask.restrict(model.hessian(built.system.spheres, {}, ContactHistory{}));
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(K);
+  ASSERT_EQ(ldlt.info(), Eigen::Success);
+  const Eigen::VectorXd u = mask.expand(ldlt.solve(mask.restrict(f)));
+  const double static_tip = u[6 * tip + 2];
+
+  ExplicitOptions options;
+  options.local_damping = 0.7;
+  ExplicitSolver solver(built.system, model, {{"clamp", {0}, Vec3::Zero()}}, options);
+  solver.set_external_force(tip, load);
+  const double z0 = built.system.spheres.x[tip].z();
+  for (int k = 0; k < 200000; ++k) solver.step();
+  const double tip_deflection = built.system.spheres.x[tip].z() - z0;
+  EXPECT_LT(static_tip, 0);
+  EXPECT_NEAR(tip_deflection, static_tip, 0.005 * std::abs(static_tip));
+  EXPECT_NEAR(solver.reaction("clamp").z(), -load.z(), 0.005 * std::abs(load.z()));
+  EXPECT_LT(solver.kinetic_energy(), 1e-6 * std::abs(load.z() * static_tip));
+}
+
+TEST(Explicit, TimeStepAboveStableEstimateIsRefused) {
+  SceneSpec scene = steel_scene(staple(90));
+  place(scene, "A", "staple", Vec3::Zero());
+  BuiltScene built = build_scene(scene);
+  Model model(built.system, scene);
+  const double dt = stable_time_step(built.system, model);
+  EXPECT_GT(dt, 1e-8);
+  EXPECT_LT(dt, 1e-6);
+  ExplicitOptions options;
+  options.time_step = 2 * dt;
+  try {
+    ExplicitSolver solver(built.system, model, {}, options);
+    FAIL() << "an unstable time step must be refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver.time_step"), std::string::npos);
+  }
+  options.time_step = -1;
+  EXPECT_THROW(ExplicitSolver(built.system, model, {}, options), InputError);
+}
+
+}  // namespace
+}  // namespace tangle
