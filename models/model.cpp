@@ -17,6 +17,9 @@ namespace {
 
 using Triplets = std::vector<Eigen::Triplet<double>>;
 
+/// Work items (bonds + pairs + spheres) below which a force evaluation stays serial.
+constexpr long kParallelWork = 4096;
+
 template <class Block>
 void add_block(Triplets& t, int row0, int col0, const Block& b) {
   for (int c = 0; c < b.cols(); ++c)
@@ -193,12 +196,13 @@ ForceStats Model::accumulate_forces(const Spheres& s, const PairList& pairs, Con
   TANGLE_CHECK(!contact_ || h.size() == pairs.size(), "contact history is not bound to the pair list");
   f.resize(n);
   tau.resize(n);
-  const int threads = omp_get_max_threads();
-  buf_f_.resize(threads);
-  buf_t_.resize(threads);
   const auto& bonds = system_->bonds;
   const long nb = bonds_ ? static_cast<long>(bonds.size()) : 0;
   const long np = contact_ ? static_cast<long>(pairs.size()) : 0;
+  // Small systems (the pair test) run serially: a parallel region costs more than the work.
+  const int threads = nb + np + static_cast<long>(n) >= kParallelWork ? omp_get_max_threads() : 1;
+  buf_f_.resize(threads);
+  buf_t_.resize(threads);
   int active = 0;
   double max_overlap = 0;
 #pragma omp parallel num_threads(threads) reduction(+ : active) reduction(max : max_overlap)
@@ -412,12 +416,12 @@ Eigen::SparseMatrix<double> Model::hessian(const Spheres& s, const PairList& pai
   check_state(s);
   TANGLE_CHECK(!friction_on_ || (h.size() == pairs.size() && start_x_.size() == s.size()),
                "friction needs a bound contact history and an increment start");
-  const int threads = omp_get_max_threads();
-  std::vector<Triplets> trip(threads);
   const auto& bonds = system_->bonds;
   const long nb = static_cast<long>(bonds.size());
   const long np = contact_ ? static_cast<long>(pairs.size()) : 0;
   const long n = static_cast<long>(s.size());
+  const int threads = nb + np + n >= kParallelWork ? omp_get_max_threads() : 1;
+  std::vector<Triplets> trip(threads);
 #pragma omp parallel num_threads(threads)
   {
     Triplets& t = trip[omp_get_thread_num()];

@@ -77,8 +77,10 @@ class Model {
   /// Overwrites f, tau (resized to the sphere count) with the total force [N] and torque
   /// [N m] on every sphere: minus the gradient of all energy terms, the explicit friction law
   /// (history advanced in place by the motion over dt, from s.v and s.omega) and normal
-  /// damping. Also commits the plastic hinges. OpenMP over bonds and contacts; the result is
-  /// bitwise reproducible for a given thread count. Debug builds assert finite input.
+  /// damping. Also commits the plastic hinges. OpenMP over bonds and contacts (serial below
+  /// 4096 bonds + pairs + spheres), per-thread buffers reduced in thread order: the result is
+  /// bitwise reproducible for a given thread count. Debug builds assert finite input; call
+  /// check_state() now and then for an always-on check.
   ForceStats accumulate_forces(const Spheres& s, const PairList& pairs, ContactHistory& history, double dt,
                                std::vector<Vec3>& f, std::vector<Vec3>& tau);
 

@@ -1,0 +1,359 @@
+// The assembled Model: which terms a scene gets, hot-loop forces = minus the gradient,
+// determinism, global Hessian, dof reduction, closed forms, bad input, damping, plasticity.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "fixtures.hpp"
+#include "models/damping.hpp"
+#include "models/dofs.hpp"
+#include "models/model.hpp"
+#include "src/core/errors.hpp"
+
+namespace tangle::test {
+namespace {
+
+constexpr double kD = 0.45e-3, kR = 0.5 * kD;
+
+/// Two particles: A straight along x on z = 0; B bent (along y, then up) crossing over A's
+/// third sphere with 8 % overlap. Perturbed so that bonds are loaded.
+System two_particles(bool perturb = true) {
+  System sys;
+  const BeamStiffness st = rectangular_section(0.48e-3, 0.43e-3);
+  add_chain(sys, "A", straight(Vec3::Zero(), Vec3::UnitX(), 6, kD), kR, st);
+  std::vector<Vec3> b = straight(Vec3(2 * kD, -2 * kD, 0.92 * kD), Vec3::UnitY(), 5, kD);
+  b.push_back(b.back() + Vec3(0, 0, kD));
+  std::vector<Quat> qb;
+  for (std::size_t k = 0; k < b.size(); ++k) qb.push_back(exp_map(Vec3(0.1 * k, -0.2, 0.3)));
+  add_chain(sys, "B", b, kR, st, Vec3::UnitX(), qb);
+  if (perturb) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (std::size_t i = 0; i < sys.spheres.size(); ++i) {
+      sys.spheres.x[i] += 0.01 * kD * Vec3(u(rng), u(rng), u(rng));
+      sys.spheres.q[i] = (exp_map(0.02 * Vec3(u(rng), u(rng), u(rng))) * sys.spheres.q[i]).normalized();
+    }
+  }
+  return sys;
+}
+
+std::vector<std::string> names(const Model& m) { return m.term_names(); }
+
+TEST(ModelTerms, TwoParticlesWithoutBoundaries) {
+  const System sys = two_particles();
+  EXPECT_EQ(names(Model(sys, bare_scene(0.3))), (std::vector<std::string>{"bond", "contact_normal", "friction"}));
+}
+
+TEST(ModelTerms, NoFrictionWhenMuIsZero) {
+  const System sys = two_particles();
+  EXPECT_EQ(names(Model(sys, bare_scene(0.0))), (std::vector<std::string>{"bond", "contact_normal"}));
+}
+
+TEST(ModelTerms, OneParticleWithoutSelfContactHasNoContactTerm) {
+  System sys;
+  add_chain(sys, "rod", straight(Vec3::Zero(), Vec3::UnitX(), 8, kD), kR, circular_section(kD));
+  sys.self_contact = false;
+  EXPECT_EQ(names(Model(sys, bare_scene(0.3))), (std::vector<std::string>{"bond"}));
+  sys.self_contact = true;  // spheres 0 and 7 could meet
+  EXPECT_EQ(names(Model(sys, bare_scene(0.3))), (std::vector<std::string>{"bond", "contact_normal", "friction"}));
+  System short_rod;  // 2 spheres at spacing d: its only pair touches in the rest shape
+  add_chain(short_rod, "rod", straight(Vec3::Zero(), Vec3::UnitX(), 2, kD), kR, circular_section(kD));
+  EXPECT_EQ(names(Model(short_rod, bare_scene(0.3))), (std::vector<std::string>{"bond"}));
+}
+
+TEST(ModelTerms, BoundariesAndGravity) {
+  const System sys = two_particles();
+  SceneSpec sc = bare_scene(0.3);
+  sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
+  sc.rods.push_back({"claw", 0.0, 0.0, 0.5e-3});
+  sc.gravity = Vec3(0, 0, -9.81);
+  EXPECT_EQ(names(Model(sys, sc)),
+            (std::vector<std::string>{"bond", "contact_normal", "friction", "wall", "rod", "gravity"}));
+}
+
+/// Scene with everything: floor under A (A's spheres sink 2 % of d), a rod touching B's last
+/// sphere, gravity, friction.
+SceneSpec full_scene(const System& sys) {
+  SceneSpec sc = bare_scene(0.3);
+  sc.walls.push_back({"floor", Vec3(0, 0, -kR + 0.02 * kD), Vec3::UnitZ()});
+  const Vec3 tip = sys.spheres.x.back();
+  sc.rods.push_back({"claw", tip.x() + kR + 0.5e-3 - 0.03 * kD, tip.y(), 0.5e-3});
+  sc.gravity = Vec3(0, 0, -9.81);
+  return sc;
+}
+
+/// History with springs inside the Coulomb cap, consistent with the current state.
+void prepare_history(Model& m, const System& sys, const PairList& pairs, ContactHistory& h) {
+  h.rebind(pairs);
+  m.set_increment_start(sys.spheres);
+  m.lag_normal_forces(sys.spheres, pairs, h);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const Vec3 n = (sys.spheres.x[pairs[k].second] - sys.spheres.x[pairs[k].first]).normalized();
+    h.n[k] = n;
+    if (h.fn[k] <= 0) continue;
+    const double xc = m.friction_law().mu * h.fn[k] / m.friction_law().k_t;
+    h.xi[k] = 0.4 * xc * n.unitOrthogonal();
+  }
+}
+
+TEST(ModelForces, HotLoopEqualsMinusGradient) {
+  const System sys = two_particles();
+  Model m(sys, full_scene(sys));
+  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  ContactHistory h;
+  prepare_history(m, sys, pairs, h);
+  int loaded = 0;
+  for (double fn : h.fn) loaded += fn > 0;
+  ASSERT_GE(loaded, 1);
+  const Eigen::VectorXd g = m.gradient(sys.spheres, pairs, h);
+  std::vector<Vec3> f, t;
+  ContactHistory he = h;
+  const ForceStats stats = m.accumulate_forces(sys.spheres, pairs, he, 0.0, f, t);
+  EXPECT_EQ(stats.active_contacts, loaded);
+  double fmax = 0, tmax = 0, ferr = 0, terr = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    fmax = std::max(fmax, g.segment<3>(6 * i).norm());
+    tmax = std::max(tmax, g.segment<3>(6 * i + 3).norm());
+    ferr = std::max(ferr, (f[i] + g.segment<3>(6 * i)).norm());
+    terr = std::max(terr, (t[i] + g.segment<3>(6 * i + 3)).norm());
+  }
+  EXPECT_GT(fmax, 0);
+  EXPECT_LE(ferr, 1e-10 * fmax);
+  EXPECT_LE(terr, 1e-10 * tmax);
+  // friction springs unchanged by a zero-length step inside the cap
+  for (std::size_t k = 0; k < pairs.size(); ++k) EXPECT_LE((he.xi[k] - h.xi[k]).norm(), 1e-15);
+}
+
+/// Random packing of short bent chains with velocities: many contacts, friction, damping.
+System packing(int chains) {
+  System sys;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  const BeamStiffness st = rectangular_section(0.48e-3, 0.43e-3);
+  for (int c = 0; c < chains; ++c) {
+    const double side = 6 * kD * std::cbrt(chains / 30.0);
+    const Vec3 o(u(rng) * side, u(rng) * side, u(rng) * side);
+    const Quat q = exp_map(3 * Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5));
+    std::vector<Vec3> pts;
+    for (int k = 0; k < 8; ++k) pts.push_back(o + q * Vec3(k < 5 ? k * kD : 4 * kD, k < 5 ? 0 : (k - 4) * kD, 0));
+    add_chain(sys, "c" + std::to_string(c), pts, kR, st, q * Vec3::UnitZ(), std::vector<Quat>(pts.size(), q));
+  }
+  std::normal_distribution<double> nrm(0, 1);
+  for (std::size_t i = 0; i < sys.spheres.size(); ++i) {
+    sys.spheres.v[i] = 0.01 * Vec3(nrm(rng), nrm(rng), nrm(rng));
+    sys.spheres.omega[i] = 10 * Vec3(nrm(rng), nrm(rng), nrm(rng));
+  }
+  return sys;
+}
+
+TEST(ModelForces, DeterministicForAGivenThreadCount) {
+  const System sys = packing(600);  // above the serial threshold
+  Model m(sys, bare_scene(0.3));
+  const PairList pairs = brute_pairs(sys, 0.05 * kD);
+  ContactHistory h0;
+  h0.rebind(pairs);
+  std::vector<Vec3> f[3], t[3];
+  ContactHistory h[3] = {h0, h0, h0};
+  const int threads[3] = {2, 2, 1};
+  int active = 0;
+  for (int r = 0; r < 3; ++r) {
+    omp_set_num_threads(threads[r]);
+    for (int step = 0; step < 3; ++step) active = m.accumulate_forces(sys.spheres, pairs, h[r], 1e-7, f[r], t[r]).active_contacts;
+  }
+  omp_set_num_threads(2);
+  ASSERT_GT(active, 200);
+  for (std::size_t i = 0; i < f[0].size(); ++i) {
+    EXPECT_EQ(f[0][i], f[1][i]);  // bitwise
+    EXPECT_EQ(t[0][i], t[1][i]);
+    EXPECT_LE((f[0][i] - f[2][i]).norm(), 1e-12 * (1 + f[0][i].norm()));
+  }
+  for (std::size_t k = 0; k < pairs.size(); ++k) EXPECT_EQ(h[0].xi[k], h[1].xi[k]);
+}
+
+TEST(ModelHessian, SymmetricAndEqualToDifferencesOfTheGradient) {
+  const System sys = two_particles();
+  Model m(sys, full_scene(sys));
+  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  ContactHistory h;
+  prepare_history(m, sys, pairs, h);
+  // move away from the increment start so the friction potential is loaded beyond xi_0
+  Spheres s = sys.spheres;
+  s.x.back() += Vec3(0.002, 0.001, 0) * kD;
+  const Eigen::SparseMatrix<double> H = m.hessian(s, pairs, h);
+  const Eigen::MatrixXd Hd(H);
+  const double scale = Hd.cwiseAbs().maxCoeff();
+  EXPECT_LE((Hd - Hd.transpose()).cwiseAbs().maxCoeff(), 1e-12 * scale);
+  const Eigen::VectorXd g = m.gradient(s, pairs, h);
+  const int n = static_cast<int>(g.size());
+  Eigen::MatrixXd Hfd(n, n);
+  const double hx = 1e-7 * kD, ht = 1e-7;
+  for (int k = 0; k < n; ++k) {
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
+    const double step = k % 6 < 3 ? hx : ht;
+    dq[k] = step;
+    Spheres sp = s, sm = s;
+    apply_increment(sp, dq);
+    apply_increment(sm, -dq);
+    Hfd.col(k) = (m.gradient(sp, pairs, h) - m.gradient(sm, pairs, h)) / (2 * step);
+  }
+  for (int i = 0; i < n / 6; ++i) Hfd.block<3, 3>(6 * i + 3, 6 * i + 3) += 0.5 * skew(g.segment<3>(6 * i + 3));
+  double err = 0, sc = 0;
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const double w = (r % 6 < 3 ? kD : 1.0) * (c % 6 < 3 ? kD : 1.0);
+      err = std::max(err, w * std::abs(Hd(r, c) - Hfd(r, c)));
+      sc = std::max(sc, w * std::abs(Hd(r, c)));
+    }
+  EXPECT_LE(err, 1e-5 * sc);
+}
+
+TEST(ModelHessian, ReductionToFreeDofs) {
+  const System sys = two_particles(false);
+  Model m(sys, bare_scene(0));
+  ContactHistory h;
+  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  h.rebind(pairs);
+  const Eigen::SparseMatrix<double> H = m.hessian(sys.spheres, pairs, h);
+  DofMask mask(sys.spheres.size());
+  mask.fix_sphere(0);
+  mask.fix_dof(6 * 3 + 2);
+  EXPECT_EQ(mask.free_count(), static_cast<int>(6 * sys.spheres.size()) - 7);
+  const Eigen::SparseMatrix<double> Hr = mask.restrict(H);
+  const Eigen::MatrixXd Hd(H), Hrd(Hr);
+  for (int r = 0; r < mask.free_count(); ++r)
+    for (int c = 0; c < mask.free_count(); ++c) EXPECT_EQ(Hrd(r, c), Hd(mask.free_dofs()[r], mask.free_dofs()[c]));
+  Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(H.rows(), 1, 2);
+  const Eigen::VectorXd back = mask.expand(mask.restrict(v));
+  for (int d = 0; d < H.rows(); ++d) EXPECT_EQ(back[d], mask.is_free(d) ? v[d] : 0.0);
+}
+
+TEST(ModelClosedForms, HertzPair) {
+  System sys;
+  add_chain(sys, "a", {Vec3::Zero()}, kR, circular_section(kD));
+  const double delta = 0.03 * kD;
+  const Vec3 n = Vec3(1, 2, 2) / 3;
+  add_chain(sys, "b", {(kD - delta) * n}, kR, circular_section(kD));
+  for (auto law : {ContactSpec::Law::Hertz, ContactSpec::Law::Hooke}) {
+    SceneSpec sc = bare_scene(0);
+    sc.contact.law = law;
+    sc.contact.normal_stiffness = 1e5;
+    sc.contact.restitution = 1;
+    Model m(sys, sc);
+    const PairList pairs = {{0, 1}};
+    ContactHistory h;
+    h.rebind(pairs);
+    std::vector<Vec3> f, t;
+    m.accumulate_forces(sys.spheres, pairs, h, 1e-7, f, t);
+    const bool hertz = law == ContactSpec::Law::Hertz;
+    const double F = hertz ? 1e5 * std::pow(delta, 1.5) / std::sqrt(kD) : 1e5 * delta;
+    EXPECT_NEAR((f[1] - F * n).norm(), 0, 1e-12 * F);
+    EXPECT_NEAR((f[0] + F * n).norm(), 0, 1e-12 * F);
+    const double E = hertz ? 0.4 * 1e5 * std::pow(delta, 2.5) / std::sqrt(kD) : 0.5 * 1e5 * delta * delta;
+    EXPECT_NEAR(m.energy(sys.spheres, pairs, h), E, 1e-12 * E);
+    if (hertz) {  // LAMMPS pair granular hertz: F = k_n sqrt(R_eff) delta^1.5, k_n = K_n / sqrt(R_eff d_eff)
+      const double R_eff = kR / 2, d_eff = kD, k_n = 1e5 / std::sqrt(R_eff * d_eff);
+      EXPECT_NEAR(k_n * std::sqrt(R_eff) * std::pow(delta, 1.5), F, 1e-12 * F);
+    }
+  }
+}
+
+TEST(ModelDamping, NormalDampingFromRestitution) {
+  System sys;
+  add_chain(sys, "a", {Vec3::Zero()}, kR, circular_section(kD), Vec3::UnitZ(), {}, 2e-6);
+  const double delta = 0.02 * kD;
+  add_chain(sys, "b", {Vec3(0, 0, kD - delta)}, kR, circular_section(kD), Vec3::UnitZ(), {}, 1e-6);
+  sys.spheres.v[1] = Vec3(0.3, 0, -0.1);  // approaching at 0.1 m/s (tangential part not damped)
+  SceneSpec sc = bare_scene(0);
+  sc.contact.restitution = 0.5;
+  Model m(sys, sc);
+  ASSERT_TRUE(m.has_damping());
+  const PairList pairs = {{0, 1}};
+  ContactHistory h;
+  h.rebind(pairs);
+  std::vector<Vec3> f, t;
+  m.accumulate_forces(sys.spheres, pairs, h, 1e-7, f, t);
+  const double l = std::log(0.5), beta = -l / std::sqrt(M_PI * M_PI + l * l);
+  const double m_eff = 2e-6 * 1e-6 / 3e-6, Sn = 1.5 * 1e5 * std::sqrt(delta / kD);
+  const double c = 2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(m_eff * Sn);
+  const double Fel = 1e5 * std::pow(delta, 1.5) / std::sqrt(kD);
+  EXPECT_NEAR(f[1].z(), Fel + c * 0.1, 1e-12 * Fel);
+  EXPECT_NEAR(f[1].x(), 0, 1e-15);
+  EXPECT_NEAR(normal_damping_coefficient({NormalLaw::Kind::Hooke, 1e5}, beta, delta, kD, m_eff),
+              2 * beta * std::sqrt(m_eff * 1e5), 1e-15);
+  EXPECT_DOUBLE_EQ(damping_ratio_from_restitution(1.0), 0.0);
+  EXPECT_DOUBLE_EQ(damping_ratio_from_restitution(0.0), 1.0);
+}
+
+TEST(ModelPlasticity, HingeMomentSaturatesAndLeavesPermanentSet) {
+  System sys;
+  BeamStiffness st = circular_section(kD);
+  const double My = 2e-3;
+  st.yield_moment = My;
+  add_chain(sys, "hinge", straight(Vec3::Zero(), Vec3::UnitX(), 2, kD), kR, st);
+  Model m(sys, bare_scene(0));
+  const double kb = sys.bonds[0].k_b1, phi_y = My / kb;
+  Spheres s = sys.spheres;
+  std::vector<Vec3> f, t;
+  ContactHistory h;
+  const Bond& b = sys.bonds[0];
+  auto moment_at = [&](double phi) {  // bending moment k_b (psi - psi_p).e1 after the step
+    s.q[1] = exp_map(phi * Vec3::UnitZ());
+    m.accumulate_forces(s, {}, h, 1e-7, f, t);
+    return kb * (bond_rotation(b, s.q[0], s.q[1]) - m.plastic_rotations()[0]).dot(b.e1);
+  };
+  double peak = 0;
+  for (int k = 1; k <= 60; ++k) peak = std::max(peak, std::abs(moment_at(3 * phi_y * k / 60)));
+  EXPECT_NEAR(peak, My, 1e-9 * My);
+  const double set = m.plastic_rotations()[0].norm();
+  EXPECT_NEAR(set, 2 * phi_y, 1e-6 * phi_y);
+  for (int k = 1; k <= 20; ++k) moment_at(3 * phi_y - (phi_y * k / 20));  // elastic unloading
+  EXPECT_NEAR(moment_at(2 * phi_y), 0, 1e-9 * My);
+}
+
+TEST(ModelBadInput, ZeroRadiusNamesParticleAndSphere) {
+  System sys = two_particles(false);
+  sys.spheres.radius[8] = 0;
+  try {
+    Model m(sys, bare_scene());
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("particle 'B'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sphere 2"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("radius"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ModelBadInput, ZeroRestLength) {
+  System sys = two_particles(false);
+  sys.bonds[3].r0 = 0;
+  try {
+    Model m(sys, bare_scene());
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("particle 'A'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("rest length"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ModelBadInput, NonFiniteState) {
+  System sys = two_particles(false);
+  Model m(sys, bare_scene());
+  Spheres s = sys.spheres;
+  s.x[4].y() = std::nan("");
+  ContactHistory h;
+  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  h.rebind(pairs);
+  m.set_increment_start(sys.spheres);
+  try {
+    m.gradient(s, pairs, h);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("particle 'A' (#0), sphere 4"), std::string::npos) << e.what();
+  }
+  System bad = two_particles(false);
+  bad.spheres.q[9] = Quat(std::nan(""), 0, 0, 0);
+  EXPECT_THROW(Model(bad, bare_scene()), InputError);
+}
+
+}  // namespace
+}  // namespace tangle::test
