@@ -1,0 +1,132 @@
+// The explicit (history) and quasi-static (Huber incremental potential) friction laws give
+// the same force history over many small steps: loading to slip, reversal, slip back; the
+// contact normal tilts and the overlap varies along the way, and sphere b rolls.
+#include <gtest/gtest.h>
+
+#include "models/contact_normal.hpp"
+#include "models/friction.hpp"
+#include "models/rotation.hpp"
+
+namespace tangle {
+namespace {
+
+constexpr double kD = 0.45e-3, kR = 0.5 * kD;
+
+struct Pose {
+  Vec3 x;
+  Quat q;
+};
+
+/// Prescribed motion of b on a fixed a at the origin: tangential slide u(t) along (1, 0.2, 0)
+/// (0 -> +3 xi_c -> -3 xi_c -> 0), rolling about y, overlap 5 % +- 1 % of d.
+Pose path(double t, double xc) {
+  double u;
+  if (t < 1.0 / 3)
+    u = 9 * xc * t;
+  else if (t < 5.0 / 6)
+    u = 3 * xc - 12 * xc * (t - 1.0 / 3);
+  else
+    u = -3 * xc + 18 * xc * (t - 5.0 / 6);
+  const double gap = kD * (0.95 + 0.01 * std::sin(6 * t));
+  return {Vec3(u, 0.2 * u, gap), exp_map(Vec3(0, 0.3 * u / kR, 0))};
+}
+
+struct Trace {
+  std::vector<Vec3> force;  // on b
+  std::vector<double> cap;  // mu F_n
+};
+
+TEST(FrictionLaws, ExplicitAndQuasiStaticAgreeOverSmallSteps) {
+  const NormalLaw normal{NormalLaw::Kind::Hertz, 1e5};
+  const FrictionLaw law{2.0 / 7.0 * 1e5, 0.3};
+  const double fn0 = normal.force(0.05 * kD, kD), xc = law.mu * fn0 / law.k_t;
+  const int steps = 3000;
+  const double dt = 1e-6;
+  const Pose a{Vec3::Zero(), Quat::Identity()};
+
+  auto normal_force = [&](const Pose& b) { return normal.force(sphere_overlap(a.x, kR, b.x, kR), kD); };
+
+  // explicit law
+  Trace ex;
+  Vec3 xi = Vec3::Zero();
+  Pose prev = path(0, xc);
+  for (int k = 1; k <= steps; ++k) {
+    const Pose b = path(double(k) / steps, xc);
+    const Vec3 vb = (b.x - prev.x) / dt;
+    const Vec3 wb = log_map(QuatT<double>::from(b.q) * QuatT<double>::from(prev.q).conj()) / dt;
+    const Vec3 du = friction_slip_increment(a.x, Vec3::Zero(), Vec3::Zero(), kR, b.x, vb, wb, kR, dt);
+    const double fn = normal_force(b);
+    xi = friction_update(law, xi, prev.x.normalized(), b.x.normalized(), du, fn);
+    ex.force.push_back(friction_loads(law, xi, a.x, kR, b.x, kR).segment<3>(6));
+    ex.cap.push_back(law.mu * fn);
+    prev = b;
+  }
+
+  // quasi-static law, increments of `stride` steps
+  auto quasi_static = [&](int stride) {
+    Trace qs;
+    Vec3 xi0 = Vec3::Zero();
+    Pose start = path(0, xc);
+    for (int k = stride; k <= steps; k += stride) {
+      const Pose b = path(double(k) / steps, xc);
+      FrictionIncrement f;
+      f.law = law;
+      f.xi0 = xi0;
+      f.Fn = normal_force(b);  // converged lag
+      f.anchor = friction_anchor(a.x, a.q, kR, start.x, start.q, kR);
+      qs.force.push_back(-friction_qs_gradient(f, a.x, a.q, b.x, b.q).segment<3>(6));
+      xi0 = friction_qs_committed(f, a.x, a.q, b.x, b.q);
+      start = b;
+    }
+    return qs;
+  };
+
+  // the history does stick, slip and reverse
+  int slipping = 0;
+  for (int k = 0; k < steps; ++k) slipping += ex.force[k].norm() > (1 - 1e-9) * ex.cap[k];
+  EXPECT_GT(slipping, steps / 3);
+  EXPECT_LT(slipping, 3 * steps / 4);
+  EXPECT_LT(ex.force[steps / 3].x(), -0.9 * ex.cap[steps / 3]);          // slipping forward: F_b opposes
+  EXPECT_GT(ex.force[5 * steps / 6 - 1].x(), 0.9 * ex.cap[5 * steps / 6 - 1]);  // after reversal
+
+  const Trace qs1 = quasi_static(1);
+  double worst = 0;
+  for (int k = 0; k < steps; ++k) worst = std::max(worst, (qs1.force[k] - ex.force[k]).norm() / ex.cap[k]);
+  RecordProperty("worst_relative_difference_1", std::to_string(worst));
+  EXPECT_LT(worst, 1e-4) << "one step per increment";
+
+  const int stride = 10;
+  const Trace qs10 = quasi_static(stride);
+  double worst10 = 0;
+  for (std::size_t m = 0; m < qs10.force.size(); ++m) {
+    const int k = static_cast<int>((m + 1) * stride) - 1;
+    worst10 = std::max(worst10, (qs10.force[m] - ex.force[k]).norm() / ex.cap[k]);
+  }
+  RecordProperty("worst_relative_difference_10", std::to_string(worst10));
+  EXPECT_LT(worst10, 2e-3) << "ten steps per increment";
+}
+
+TEST(FrictionLaws, ExplicitUpdateRotatesWithTheFrameAndCaps) {
+  const FrictionLaw law{1e4, 0.5};
+  const Vec3 n_old = Vec3::UnitZ(), n_new = Vec3(0.3, 0, 1).normalized();
+  const Vec3 xi = friction_update(law, Vec3(1e-6, 0, 0), n_old, n_new, Vec3::Zero(), 1.0);
+  EXPECT_NEAR(xi.dot(n_new), 0, 1e-20);
+  EXPECT_NEAR(xi.norm(), 1e-6, 1e-20);
+  const Vec3 capped = friction_update(law, Vec3::Zero(), n_old, n_old, Vec3(1e-3, 0, 0), 1.0);
+  EXPECT_NEAR(law.k_t * capped.norm(), 0.5, 1e-14);
+}
+
+TEST(FrictionLaws, StickSlipQueryAndCommittedSpring) {
+  FrictionIncrement f;
+  f.law = {1e4, 0.5};
+  f.Fn = 1.0;  // xi_c = 5e-5 m
+  const Vec3 xa = Vec3::Zero(), xb(0, 0, 0.9 * kD);
+  f.anchor = friction_anchor(xa, Quat::Identity(), kR, xb, Quat::Identity(), kR);
+  const Vec3 small(2e-5, 0, 0), large(2e-4, 0, 0);
+  EXPECT_FALSE(friction_qs_slipping(f, xa, Quat::Identity(), xb + small, Quat::Identity()));
+  EXPECT_TRUE(friction_qs_slipping(f, xa, Quat::Identity(), xb + large, Quat::Identity()));
+  EXPECT_NEAR(friction_qs_committed(f, xa, Quat::Identity(), xb + large, Quat::Identity()).norm(), 5e-5, 1e-12);
+}
+
+}  // namespace
+}  // namespace tangle
