@@ -10,7 +10,7 @@ namespace {
 TEST(Neighbours, MatchesBruteForceOnRandomStaplePackings) {
   for (unsigned seed : {1u, 2u, 3u}) {
     for (bool self_contact : {true, false}) {
-      SceneSpec scene = test::random_staples(40, 0.02, 30 + 30.0 * seed, seed);
+      SceneSpec scene = test::random_staples(40, 0.012, 30 + 30.0 * seed, seed);
       scene.contact.self_contact = self_contact;
       const BuiltScene built = build_scene(scene);
       const double skin = 0.1e-3;
