@@ -1,0 +1,228 @@
+#include "solvers/newton_minimizer.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "src/core/errors.hpp"
+
+namespace tangle {
+
+namespace {
+
+[[noreturn]] void bad_option(const char* name, double value, const char* requirement) {
+  std::ostringstream os;
+  os << "newton option " << name << " = " << value << " is invalid: must be " << requirement;
+  throw InputError(os.str());
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void check_problem_scales(const MinimizationProblem& problem) {
+  const double F = problem.force_scale(), L = problem.length_scale();
+  if (!(F > 0.0) || !std::isfinite(F)) {
+    std::ostringstream os;
+    os << "problem force_scale() = " << F << " must be finite and > 0";
+    throw InvariantError(os.str());
+  }
+  if (!(L > 0.0) || !std::isfinite(L)) {
+    std::ostringstream os;
+    os << "problem length_scale() = " << L << " must be finite and > 0";
+    throw InvariantError(os.str());
+  }
+}
+
+}  // namespace
+
+void NewtonOptions::validate() const {
+  if (!(rtol > 0.0) || !std::isfinite(rtol)) bad_option("rtol", rtol, "finite and > 0");
+  if (!(decrement_tolerance > 0.0)) bad_option("decrement_tolerance", decrement_tolerance, "> 0");
+  if (max_iterations < 1) bad_option("max_iterations", max_iterations, ">= 1");
+  if (!(armijo_c1 > 0.0 && armijo_c1 < 1.0)) bad_option("armijo_c1", armijo_c1, "in (0, 1)");
+  if (!(backtracking > 0.0 && backtracking < 1.0)) bad_option("backtracking", backtracking, "in (0, 1)");
+  if (!(min_step > 0.0 && min_step <= 1.0)) bad_option("min_step", min_step, "in (0, 1]");
+  if (!(regularization >= 0.0) || !std::isfinite(regularization))
+    bad_option("regularization", regularization, "finite and >= 0");
+  if (!(max_step > 0.0)) bad_option("max_step", max_step, "> 0");
+  if (!(stability_shift >= 0.0) || !std::isfinite(stability_shift))
+    bad_option("stability_shift", stability_shift, "finite and >= 0");
+  cholesky.validate();
+}
+
+Eigen::VectorXd diagonal_scale(const MinimizationProblem& problem, const Eigen::SparseMatrix<double>& H) {
+  const Eigen::Index n = problem.size();
+  const std::vector<bool> rot = problem.rotation_mask();
+  double sum[2] = {0.0, 0.0};
+  long count[2] = {0, 0};
+  for (Eigen::Index j = 0; j < n; ++j) ++count[rot[static_cast<size_t>(j)] ? 1 : 0];
+  for (Eigen::Index j = 0; j < H.outerSize(); ++j)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(H, j); it; ++it)
+      if (it.row() == j) sum[rot[static_cast<size_t>(j)] ? 1 : 0] += std::abs(it.value());
+  const double F = problem.force_scale(), L = problem.length_scale();
+  const double fallback[2] = {F / L, F * L};
+  double mean[2];
+  for (int k = 0; k < 2; ++k) {
+    mean[k] = count[k] ? sum[k] / static_cast<double>(count[k]) : fallback[k];
+    if (!(mean[k] > 0.0) || !std::isfinite(mean[k])) mean[k] = fallback[k];
+  }
+  Eigen::VectorXd m(n);
+  for (Eigen::Index j = 0; j < n; ++j) m[j] = mean[rot[static_cast<size_t>(j)] ? 1 : 0];
+  return m;
+}
+
+Stability check_stability(MinimizationProblem& problem, SparseCholesky& cholesky, double shift,
+                          std::string* diagnosis) {
+  Eigen::SparseMatrix<double> H;
+  problem.exact_hessian(H);
+  const Eigen::VectorXd m = diagonal_scale(problem, H);
+  if (cholesky.is_positive_definite(H, shift, &m)) return Stability::Stable;
+  if (diagnosis) {
+    std::ostringstream os;
+    os << "unstable equilibrium: the exact Hessian is not positive definite (saddle or maximum)";
+    if (!cholesky.last_error().empty()) os << " [" << cholesky.last_error() << "]";
+    const Eigen::VectorXd d = H.diagonal();
+    if (d.size() && (d.array() < 0.0).any()) {
+      Eigen::VectorXd neg = (-d).cwiseMax(0.0);
+      os << "; most negative diagonal entries at " << dominant_dofs(problem, neg, m);
+    }
+    *diagnosis = os.str();
+  }
+  return Stability::Unstable;
+}
+
+NewtonMinimizer::NewtonMinimizer(const NewtonOptions& options)
+    : options_((options.validate(), options)),
+      cholesky_(options.cholesky),
+      stability_cholesky_(options.cholesky) {}
+
+SolveResult NewtonMinimizer::solve(MinimizationProblem& problem) {
+  const auto t0 = std::chrono::steady_clock::now();
+  check_problem_scales(problem);
+  const NewtonOptions& o = options_;
+  const Eigen::Index n = problem.size();
+  const Eigen::VectorXd fscale = problem.dof_force_scales();
+  const Eigen::VectorXd lscale = problem.dof_length_scales();
+  const double F = problem.force_scale(), L = problem.length_scale();
+  const double energy_scale = F * L;
+  const double eps_mach = std::numeric_limits<double>::epsilon();
+
+  SolveResult res;
+  Eigen::VectorXd g(n), g_trial(n), p(n), sd(n);
+  Eigen::SparseMatrix<double> H;
+
+  double E = problem.energy();
+  problem.gradient(g);
+  ++res.function_evaluations;
+  double r = scaled_max_norm(g, fscale);
+
+  auto finish = [&](bool converged, const std::string& reason, const std::string& diagnosis) {
+    res.converged = converged;
+    res.reason = reason;
+    res.diagnosis = diagnosis;
+    res.residual = n ? g.cwiseAbs().maxCoeff() : 0.0;
+    res.scaled_residual = r;
+    res.energy = E;
+    if (converged && o.check_stability) {
+      std::string diag;
+      res.stability = check_stability(problem, stability_cholesky_, o.stability_shift, &diag);
+      if (res.stability == Stability::Unstable) res.diagnosis = diag;
+    }
+    res.wall_seconds = seconds_since(t0);
+    return res;
+  };
+  auto where = [&](const char* what) {
+    std::ostringstream os;
+    os << what << "; scaled residual " << r << " (tolerance " << o.rtol << "), largest at "
+       << dominant_dofs(problem, g, fscale);
+    return os.str();
+  };
+
+  for (int it = 0;; ++it) {
+    res.residual_history.push_back(r);
+    if (!std::isfinite(E) || !std::isfinite(r))
+      return finish(false, "non-finite energy or gradient", where("non-finite energy or gradient"));
+    const bool grad_ok = r <= o.rtol;
+    if (grad_ok && std::isinf(o.decrement_tolerance))
+      return finish(true, "gradient below tolerance", "");
+    if (it >= o.max_iterations && !grad_ok)
+      return finish(false, "maximum number of iterations reached", where("no convergence"));
+
+    // Newton direction on the regularised, shifted Hessian.
+    problem.hessian(H);
+    TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem Hessian has the wrong size");
+    const Eigen::VectorXd m = diagonal_scale(problem, H);
+    const double eps = o.regularization * std::min(1.0, r);
+    bool solved = cholesky_.factorize(H, &m, eps);
+    ++res.linear_solves;
+    res.shifts += cholesky_.last_shift_count();
+    if (solved) {
+      p = cholesky_.solve(-g);
+      solved = p.allFinite();
+    }
+    if (solved && grad_ok) {
+      // lambda^2 = g^T (H + eps M + tau M)^-1 g >= 0 (up to rounding).
+      const double lambda = std::sqrt(std::max(-g.dot(p), 0.0));
+      if (lambda / std::sqrt(energy_scale) <= o.decrement_tolerance)
+        return finish(true, "gradient and Newton decrement below tolerance", "");
+    }
+    const bool newton = solved && -g.dot(p) > 1e-12 * g.norm() * p.norm();
+    sd = -(g.array() / m.array()).matrix();
+    if (it >= o.max_iterations)
+      return finish(false, "maximum number of iterations reached (Newton decrement above tolerance)",
+                    where("no convergence"));
+
+    // Line search along Newton, then (once) along steepest descent.
+    bool accepted = false;
+    for (int attempt = newton ? 0 : 1; attempt < 2 && !accepted; ++attempt) {
+      if (attempt == 1) {
+        p = sd;
+        ++res.steepest_descent_steps;
+      }
+      const double pmax = scaled_max_norm(p, lscale);
+      if (pmax > o.max_step) p *= o.max_step / pmax;
+      const double slope = g.dot(p);
+      if (!(slope < 0.0)) continue;
+      problem.save();
+      for (double alpha = 1.0; alpha >= o.min_step; alpha *= o.backtracking) {
+        problem.apply_step(alpha * p);
+        const double E_trial = problem.energy();
+        bool ok = false;
+        bool have_gradient = false;
+        if (std::isfinite(E_trial)) {
+          const double predicted = o.armijo_c1 * alpha * std::abs(slope);
+          if (predicted < 100.0 * eps_mach * std::max(std::abs(E), energy_scale)) {
+            problem.gradient(g_trial);
+            ++res.function_evaluations;
+            have_gradient = true;
+            ok = E_trial <= E + 100.0 * eps_mach * std::max(std::abs(E), energy_scale) &&
+                 scaled_max_norm(g_trial, fscale) < r;
+          } else {
+            ok = E_trial <= E + o.armijo_c1 * alpha * slope;
+          }
+        }
+        if (ok) {
+          if (!have_gradient) {
+            problem.gradient(g_trial);
+            ++res.function_evaluations;
+          }
+          E = E_trial;
+          g.swap(g_trial);
+          r = scaled_max_norm(g, fscale);
+          accepted = true;
+          break;
+        }
+        problem.restore();
+      }
+    }
+    if (!accepted) {
+      if (grad_ok)  // the residual is below tolerance and no step improves: the best we can do
+        return finish(true, "gradient below tolerance (Newton decrement test limited by rounding)", "");
+      return finish(false, "line search failed", where("line search failed (no decrease along Newton or steepest descent)"));
+    }
+    ++res.iterations;
+  }
+}
+
+}  // namespace tangle

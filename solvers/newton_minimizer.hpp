@@ -1,0 +1,84 @@
+#pragma once
+// Newton energy minimiser with CHOLMOD, backtracking Armijo line search and a stability
+// check of the equilibrium it reaches.
+//
+// Notation: g = gradient, H = problem.hessian() (projected), r = max_i |g_i| / f_i the
+// scaled residual with f = problem.dof_force_scales(), F = force_scale(),
+// L = length_scale(), M = diag(m) the "diagonal scale" of H: m_i is the mean |H_jj| over
+// the dofs j of the same kind as i (translation or rotation); a kind whose mean is zero or
+// not finite uses F/L (translations) or F L (rotations).
+//
+// Iteration k (state u_k):
+//  1. g, r. If r <= rtol and decrement_tolerance is infinite: converged.
+//  2. H; regularisation eps = regularization * min(1, r) (dimensionless, times M): it vanishes
+//     at convergence (and with it the perturbation of the Newton step, which stays O(r^2)),
+//     but removes the singularity of floppy modes (zero-stiffness directions) far from it.
+//  3. Factorise H + eps M with shift-and-retry (SparseCholesky; shifts in units of M) and
+//     solve p = -(H + eps M + tau M)^-1 g.
+//  4. Newton decrement lambda = sqrt(-g.p) = sqrt(p^T (H + eps M + tau M) p).
+//     CONVERGED iff r <= rtol AND lambda / sqrt(F L) <= decrement_tolerance
+//     (and p is the Newton direction); the step is then not taken, and the reported state is
+//     the one whose residual satisfied the test. The reported residual is always the
+//     unregularised gradient.
+//  5. If the factorisation failed or p is not a descent direction
+//     (-g.p <= 1e-12 |g| |p|), use steepest descent in the metric M: p = -M^-1 g.
+//  6. If max_i |p_i| / l_i > max_step (l = dof_length_scales()), scale p down to max_step.
+//  7. Backtracking Armijo line search: alpha = 1, backtracking, ...; accept when
+//     E(u + alpha p) <= E(u) + armijo_c1 alpha g.p. When the predicted decrease is below the
+//     rounding of E (armijo_c1 alpha |g.p| < 100 eps_mach max(|E|, F L)), the Armijo test cannot
+//     discriminate and the step is accepted iff the scaled residual decreases. Rejected trial
+//     states are restored. If alpha falls below min_step along the Newton direction, the
+//     line search is repeated once along steepest descent; if that fails too: failure.
+// After convergence (check_stability): the exact Hessian is factorised without shift (but
+// for a tolerance, stability_shift, relative to M): positive definite -> Stable, else
+// Unstable (saddle or maximum; a diagnosis is written, converged stays true).
+#include <limits>
+
+#include "solvers/minimization_problem.hpp"
+#include "solvers/sparse_cholesky.hpp"
+
+namespace tangle {
+
+struct NewtonOptions {
+  double rtol = 1e-8;                 ///< scaled residual tolerance; > 0
+  double decrement_tolerance = 1e-6;  ///< lambda / sqrt(F L) tolerance; > 0 (+inf: no test)
+  int max_iterations = 50;            ///< >= 1
+  double armijo_c1 = 1e-4;            ///< sufficient-decrease constant; in (0, 1)
+  double backtracking = 0.5;          ///< step reduction factor; in (0, 1)
+  double min_step = 1e-10;            ///< smallest line-search alpha; in (0, 1]
+  double regularization = 1e-6;       ///< floppy-mode regularisation factor; >= 0
+  double max_step = std::numeric_limits<double>::infinity();  ///< scaled max step; > 0
+  bool check_stability = true;
+  double stability_shift = 1e-10;     ///< tolerance of the stability check; >= 0
+  CholeskyOptions cholesky;
+  /// Throws InputError naming the offending option and its value.
+  void validate() const;
+};
+
+class NewtonMinimizer {
+ public:
+  explicit NewtonMinimizer(const NewtonOptions& options = {});  ///< validates the options
+  /// Minimise from the problem's current state; leaves the problem at the final state.
+  SolveResult solve(MinimizationProblem& problem);
+  const NewtonOptions& options() const { return options_; }
+  /// Statistics of the factorisations used for steps (accumulated over solve() calls, so a
+  /// load stepper reuses the symbolic analysis across increments).
+  const CholeskyStats& cholesky_stats() const { return cholesky_.stats(); }
+
+ private:
+  NewtonOptions options_;
+  SparseCholesky cholesky_;
+  SparseCholesky stability_cholesky_;
+};
+
+// ---- Shared by NewtonMinimizer and KinsolSolver -----------------------------------------
+
+/// The per-kind diagonal scale m of H described at the top of this file.
+Eigen::VectorXd diagonal_scale(const MinimizationProblem& problem, const Eigen::SparseMatrix<double>& H);
+
+/// Stability of the problem's current state: positive definiteness of exact_hessian() + 
+/// shift M (M = diagonal_scale of the exact Hessian). Writes a diagnosis when Unstable.
+Stability check_stability(MinimizationProblem& problem, SparseCholesky& cholesky, double shift,
+                          std::string* diagnosis);
+
+}  // namespace tangle

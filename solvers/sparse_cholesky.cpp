@@ -1,0 +1,203 @@
+#include "solvers/sparse_cholesky.hpp"
+
+#include <Eigen/CholmodSupport>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include "src/core/errors.hpp"
+
+namespace tangle {
+
+namespace {
+std::string option_message(const char* name, double value, const char* requirement) {
+  std::ostringstream os;
+  os << "cholesky option " << name << " = " << value << " is invalid: must be " << requirement;
+  return os.str();
+}
+}  // namespace
+
+void CholeskyOptions::validate() const {
+  if (!(initial_shift > 0.0) || !std::isfinite(initial_shift))
+    throw InputError(option_message("initial_shift", initial_shift, "finite and > 0"));
+  if (!(shift_growth > 1.0) || !std::isfinite(shift_growth))
+    throw InputError(option_message("shift_growth", shift_growth, "finite and > 1"));
+  if (!(max_shift >= initial_shift) || !std::isfinite(max_shift))
+    throw InputError(option_message("max_shift", max_shift, "finite and >= initial_shift"));
+}
+
+struct SparseCholesky::Impl {
+  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> llt;
+  SparseMatrix A;                      // lower triangle of H with every diagonal entry stored first
+  Eigen::VectorXd diagonal;            // H_jj
+  Eigen::VectorXd metric;              // M_jj
+  std::vector<int> analysed_outer;     // pattern of the last analysis
+  std::vector<int> analysed_inner;
+  bool analysed = false;
+
+  Impl() {
+    llt.cholmod().print = 0;  // silent: failures ("not positive definite") are reported by return values
+  }
+};
+
+SparseCholesky::SparseCholesky(const CholeskyOptions& options)
+    : options_(options), impl_(std::make_unique<Impl>()) {
+  options_.validate();
+}
+
+SparseCholesky::~SparseCholesky() = default;
+
+bool SparseCholesky::prepare(const SparseMatrix& H, const Eigen::VectorXd* metric) {
+  TANGLE_CHECK(H.rows() == H.cols(), "SparseCholesky: matrix is not square");
+  const Eigen::Index n = H.rows();
+  Impl& im = *impl_;
+  factor_ok_ = false;
+
+  // Lower triangle plus the full diagonal, diagonal first in each column.
+  std::vector<int> outer(static_cast<size_t>(n) + 1, 0);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    int count = 1;
+    for (SparseMatrix::InnerIterator it(H, j); it; ++it)
+      if (it.row() > j) ++count;
+    outer[static_cast<size_t>(j) + 1] = outer[static_cast<size_t>(j)] + count;
+  }
+  const int nnz = outer.back();
+  im.A.resize(n, n);
+  im.A.resizeNonZeros(nnz);
+  im.diagonal.setZero(n);
+  int* Ao = im.A.outerIndexPtr();
+  int* Ai = im.A.innerIndexPtr();
+  double* Ax = im.A.valuePtr();
+  bool finite = true;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    int p = outer[static_cast<size_t>(j)];
+    Ao[j] = p;
+    const int pd = p++;
+    Ai[pd] = static_cast<int>(j);
+    Ax[pd] = 0.0;
+    for (SparseMatrix::InnerIterator it(H, j); it; ++it) {
+      if (!std::isfinite(it.value())) finite = false;
+      if (it.row() == j) {
+        Ax[pd] += it.value();
+      } else if (it.row() > j) {
+        Ai[p] = static_cast<int>(it.row());
+        Ax[p++] = it.value();
+      }
+    }
+    im.diagonal[j] = Ax[pd];
+  }
+  Ao[n] = nnz;
+  // Row indices within a column must be sorted for CHOLMOD's packed format.
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const int b = Ao[j] + 1, e = Ao[j + 1];
+    bool sorted = true;
+    for (int p = b + 1; p < e; ++p)
+      if (Ai[p - 1] > Ai[p]) sorted = false;
+    if (!sorted) {
+      std::vector<std::pair<int, double>> col;
+      for (int p = b; p < e; ++p) col.emplace_back(Ai[p], Ax[p]);
+      std::sort(col.begin(), col.end());
+      for (int p = b; p < e; ++p) {
+        Ai[p] = col[static_cast<size_t>(p - b)].first;
+        Ax[p] = col[static_cast<size_t>(p - b)].second;
+      }
+    }
+  }
+
+  if (metric) {
+    TANGLE_CHECK(metric->size() == n, "SparseCholesky: metric has the wrong size");
+    TANGLE_CHECK((metric->array() > 0.0).all(), "SparseCholesky: metric entries must be > 0");
+    im.metric = *metric;
+  } else {
+    im.metric.setOnes(n);
+  }
+  mean_diagonal_ = n > 0 ? (im.diagonal.array().abs() / im.metric.array()).mean() : 1.0;
+  if (!(mean_diagonal_ > 0.0) || !std::isfinite(mean_diagonal_)) mean_diagonal_ = 1.0;
+
+  if (!finite) {
+    last_error_ = "matrix has non-finite entries";
+    return false;
+  }
+
+  const bool same = im.analysed && im.analysed_outer.size() == static_cast<size_t>(n) + 1 &&
+                    im.analysed_inner.size() == static_cast<size_t>(nnz) &&
+                    std::equal(Ao, Ao + n + 1, im.analysed_outer.begin()) &&
+                    std::equal(Ai, Ai + nnz, im.analysed_inner.begin());
+  if (!same) {
+    im.llt.analyzePattern(im.A);
+    ++stats_.analyses;
+    im.analysed_outer.assign(Ao, Ao + n + 1);
+    im.analysed_inner.assign(Ai, Ai + nnz);
+    im.analysed = im.llt.info() == Eigen::Success;
+    if (!im.analysed) {
+      last_error_ = "CHOLMOD symbolic analysis failed";
+      return false;
+    }
+  }
+  return true;
+}
+
+bool SparseCholesky::attempt(double shift) {
+  Impl& im = *impl_;
+  const Eigen::Index n = im.A.rows();
+  double* Ax = im.A.valuePtr();
+  const int* Ao = im.A.outerIndexPtr();
+  for (Eigen::Index j = 0; j < n; ++j) Ax[Ao[j]] = im.diagonal[j] + shift * im.metric[j];
+  ++stats_.factorizations;
+  im.llt.factorize(im.A);
+  return im.llt.info() == Eigen::Success;
+}
+
+bool SparseCholesky::factorize(const SparseMatrix& H, const Eigen::VectorXd* metric, double reg) {
+  TANGLE_CHECK(reg >= 0.0 && std::isfinite(reg), "SparseCholesky: regularisation must be finite and >= 0");
+  last_shift_count_ = 0;
+  last_error_.clear();
+  if (!prepare(H, metric)) {
+    ++stats_.failures;
+    return false;
+  }
+  if (attempt(reg)) {
+    stats_.last_shift = 0.0;
+    last_total_shift_ = reg;
+    factor_ok_ = true;
+    return true;
+  }
+  const double cap = options_.max_shift * mean_diagonal_;
+  for (double tau = options_.initial_shift * mean_diagonal_; tau <= cap * (1.0 + 1e-12);
+       tau *= options_.shift_growth) {
+    ++last_shift_count_;
+    ++stats_.shifts;
+    if (attempt(reg + tau)) {
+      stats_.last_shift = tau;
+      last_total_shift_ = reg + tau;
+      ++stats_.shifted_solves;
+      factor_ok_ = true;
+      return true;
+    }
+  }
+  ++stats_.failures;
+  std::ostringstream os;
+  os << "not positive definite even with a diagonal shift of " << cap << " (" << options_.max_shift
+     << " x the mean diagonal " << mean_diagonal_ << ") after " << last_shift_count_ << " shifts";
+  last_error_ = os.str();
+  return false;
+}
+
+Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
+  TANGLE_CHECK(factor_ok_, "SparseCholesky::solve without a successful factorisation");
+  TANGLE_CHECK(b.size() == impl_->A.rows(), "SparseCholesky::solve: right-hand side has the wrong size");
+  Eigen::VectorXd x = impl_->llt.solve(b);
+  return x;
+}
+
+bool SparseCholesky::is_positive_definite(const SparseMatrix& H, double shift,
+                                          const Eigen::VectorXd* metric) {
+  last_error_.clear();
+  if (!prepare(H, metric)) return false;
+  const bool ok = attempt(shift * mean_diagonal_);
+  factor_ok_ = false;  // the factor is of H + shift M, not for solve()
+  return ok;
+}
+
+}  // namespace tangle

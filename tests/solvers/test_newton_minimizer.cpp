@@ -1,0 +1,233 @@
+// NewtonMinimizer on analytic problems.
+#include <gtest/gtest.h>
+
+#include "solvers/newton_minimizer.hpp"
+#include "src/core/errors.hpp"
+#include "tests/solvers/analytic_problems.hpp"
+
+namespace tangle {
+namespace {
+
+using namespace tangle::test;
+
+/// Largest r_{k+1} / r_k^2 over the iterates with r_k <= r_max whose successor is above the
+/// rounding floor: bounded for quadratic convergence.
+double quadratic_rate_constant(const std::vector<double>& r, double r_max, double floor) {
+  double c = 0.0;
+  for (size_t k = 0; k + 1 < r.size(); ++k)
+    if (r[k] <= r_max && r[k + 1] > floor) c = std::max(c, r[k + 1] / (r[k] * r[k]));
+  return c;
+}
+
+/// Number of iterates with r_k <= r_max whose successor is above the floor (the steps the
+/// rate test above actually looked at).
+int rate_samples(const std::vector<double>& r, double r_max, double floor) {
+  int n = 0;
+  for (size_t k = 0; k + 1 < r.size(); ++k)
+    if (r[k] <= r_max && r[k + 1] > floor) ++n;
+  return n;
+}
+
+TEST(NewtonMinimizer, ConvexQuadraticInOneExactStep) {
+  QuadraticProblem p(40);
+  NewtonOptions o;
+  o.rtol = 1e-12;
+  o.regularization = 0.0;  // pure Newton: the regularisation eps M perturbs the first step
+  NewtonMinimizer newton(o);
+  const SolveResult r = newton.solve(p);
+  ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_EQ(r.linear_solves, 2);  // the step, then the decrement test at the solution
+  EXPECT_EQ(r.shifts, 0);
+  EXPECT_EQ(r.steepest_descent_steps, 0);
+  const Eigen::VectorXd x_star = Eigen::MatrixXd(p.A).ldlt().solve(p.b);
+  EXPECT_LT((p.x - x_star).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_LE(r.scaled_residual, 1e-12);
+  EXPECT_NEAR(r.energy, -0.5 * p.b.dot(x_star), 1e-13);
+  EXPECT_EQ(r.stability, Stability::Stable);
+  ASSERT_EQ(r.residual_history.size(), 2u);
+  // Symbolic analysis done once for both factorisations.
+  EXPECT_EQ(newton.cholesky_stats().analyses, 1);
+  EXPECT_EQ(newton.cholesky_stats().factorizations, 2);
+
+  // With the default regularisation (eps = 1e-6 min(1, r) M) the first step is off by
+  // O(1e-6) and a second one lands on the solution.
+  QuadraticProblem q(40);
+  NewtonOptions d;
+  d.rtol = 1e-12;
+  const SolveResult rd = NewtonMinimizer(d).solve(q);
+  ASSERT_TRUE(rd.converged);
+  EXPECT_EQ(rd.iterations, 2);
+  EXPECT_LT((q.x - x_star).cwiseAbs().maxCoeff(), 1e-13);
+}
+
+TEST(NewtonMinimizer, RosenbrockConvergesQuadraticallyToTheKnownMinimum) {
+  RosenbrockProblem p;
+  NewtonOptions o;
+  o.rtol = 1e-12;
+  NewtonMinimizer newton(o);
+  const SolveResult r = newton.solve(p);
+  ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_NEAR(p.x[0], 1.0, 1e-10);
+  EXPECT_NEAR(p.x[1], 1.0, 1e-10);
+  EXPECT_LT(r.iterations, 40);
+  EXPECT_EQ(r.stability, Stability::Stable);
+  // Quadratic rate near the minimum: r_{k+1} <= C r_k^2 with C of the order of
+  // |E'| |H^-1|^2 / 2 = 2400 * 2.5^2 / 2 ~ 7.5e3 (H^-1 has norm ~2.5 at (1, 1)). A
+  // linear rate would make r_{k+1} / r_k^2 blow up as r_k -> 0 (the samples reach r_k ~ 1e-6).
+  EXPECT_GE(rate_samples(r.residual_history, 1e-1, 1e-13), 3);
+  EXPECT_LT(quadratic_rate_constant(r.residual_history, 1e-1, 1e-13), 1e4);
+}
+
+TEST(NewtonMinimizer, IndefiniteStartIsShiftedAndStillReachesTheMinimum) {
+  DoubleWellChain p(6);
+  SpMat H0;
+  p.hessian(H0);
+  SparseCholesky probe;
+  ASSERT_FALSE(probe.is_positive_definite(H0));  // the premise: indefinite at the start
+  NewtonOptions o;
+  o.rtol = 1e-12;
+  NewtonMinimizer newton(o);
+  const SolveResult r = newton.solve(p);
+  ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_GT(r.shifts, 0);
+  EXPECT_GT(newton.cholesky_stats().shifted_solves, 0);
+  EXPECT_LT((p.x.array() - 1.0).abs().maxCoeff(), 1e-10);
+  EXPECT_NEAR(r.energy, 0.0, 1e-20);
+  EXPECT_EQ(r.stability, Stability::Stable);
+}
+
+TEST(NewtonMinimizer, VonMisesTrussSnapsThroughAtTheClosedFormLimitLoad) {
+  // Load-controlled sweep on the shallow truss: the apex follows the upper stable branch
+  // up to the limit load and jumps to the inverted branch (y < -h) just beyond it.
+  const double a = 1.0, h = 0.5, k = 100.0;
+  VonMisesTruss t(a, h, k, 0.0);
+  const double P_lim = t.limit_load();
+  const double y_lim = t.limit_height();
+  // Closed form, checked against the branch P(y) itself: a maximum at y_lim.
+  EXPECT_GT(P_lim, t.load_at(y_lim * 0.99));
+  EXPECT_GT(P_lim, t.load_at(y_lim * 1.01));
+  NewtonOptions o;
+  o.rtol = 1e-12;
+  o.max_iterations = 200;
+  NewtonMinimizer newton(o);
+  for (double f : {0.2, 0.4, 0.6, 0.8, 0.9, 0.95, 0.99}) {
+    t.P = f * P_lim;
+    const SolveResult r = newton.solve(t);
+    ASSERT_TRUE(r.converged) << f << ": " << r.reason << ": " << r.diagnosis;
+    EXPECT_EQ(r.stability, Stability::Stable);
+    EXPECT_GT(t.x[1], y_lim) << "left the upper branch below the limit load, f = " << f;
+    EXPECT_NEAR(t.load_at(t.x[1]), t.P, 1e-9 * P_lim);
+    EXPECT_NEAR(t.x[0], 0.0, 1e-12);
+  }
+  t.P = 1.01 * P_lim;
+  const SolveResult r = newton.solve(t);
+  ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_EQ(r.stability, Stability::Stable);
+  EXPECT_LT(t.x[1], -h);  // snapped through to the inverted branch
+  EXPECT_NEAR(t.load_at(t.x[1]), t.P, 1e-9 * P_lim);
+}
+
+TEST(NewtonMinimizer, VonMisesTrussDescendsFromNearTheSaddleToTheFarStableBranch) {
+  const double a = 1.0, h = 0.5, k = 100.0;
+  VonMisesTruss t(a, h, k, 0.0);
+  t.P = 0.8 * t.limit_load();
+  // The unstable equilibrium y2 in (0, y_lim): bisection on the branch.
+  double lo = 1e-9, hi = t.limit_height();
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (t.load_at(mid) < t.P ? lo : hi) = mid;
+  }
+  const double y2 = 0.5 * (lo + hi);
+  t.x << 0.0, y2 - 1e-3;  // just below the saddle: the energy decreases downwards
+  NewtonOptions o;
+  o.rtol = 1e-12;
+  o.max_iterations = 200;
+  NewtonMinimizer newton(o);
+  const SolveResult r = newton.solve(t);
+  ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_EQ(r.stability, Stability::Stable);
+  EXPECT_LT(t.x[1], -h);
+  EXPECT_NEAR(t.load_at(t.x[1]), t.P, 1e-9 * t.limit_load());
+}
+
+TEST(NewtonMinimizer, RigidBodyRotationWithTheExponentialRetraction) {
+  const Eigen::Vector3d x_star(0.3, -0.2, 0.5);
+  const Eigen::Matrix3d R_star = exp_so3(Eigen::Vector3d(0.9, -1.1, 0.6));  // 1.5 rad away
+  RigidBodyProblem p = make_rigid_body(x_star, R_star);
+  NewtonOptions o;
+  o.rtol = 1e-12;
+  NewtonMinimizer newton(o);
+  const SolveResult r = newton.solve(p);
+  ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_LT((p.x - x_star).norm(), 1e-10);
+  EXPECT_LT((p.R - R_star).norm(), 1e-10);
+  EXPECT_LT((p.R.transpose() * p.R - Eigen::Matrix3d::Identity()).norm(), 1e-13);  // still a rotation
+  EXPECT_EQ(r.stability, Stability::Stable);
+}
+
+TEST(NewtonMinimizer, ReportsNonConvergenceWithTheDominantDofs) {
+  const Eigen::Matrix3d R_star = exp_so3(Eigen::Vector3d(0.0, 0.0, 1.0));
+  RigidBodyProblem p = make_rigid_body(Eigen::Vector3d(0.0, 0.0, 0.0), R_star);
+  NewtonOptions o;
+  o.max_iterations = 1;
+  o.rtol = 1e-14;
+  NewtonMinimizer newton(o);
+  const SolveResult r = newton.solve(p);
+  EXPECT_FALSE(r.converged);
+  EXPECT_NE(r.reason.find("maximum number of iterations"), std::string::npos);
+  EXPECT_NE(r.diagnosis.find("largest at body "), std::string::npos) << r.diagnosis;
+  EXPECT_EQ(r.stability, Stability::NotChecked);
+  EXPECT_GT(r.residual, 0.0);
+}
+
+TEST(NewtonMinimizer, OptionValidationNamesTheOptionAndValue) {
+  auto expect_bad = [](const NewtonOptions& o, const std::string& text) {
+    try {
+      NewtonMinimizer n(o);
+      ADD_FAILURE() << "no exception for " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  };
+  NewtonOptions o;
+  o.rtol = 0.0;
+  expect_bad(o, "rtol = 0");
+  o = {};
+  o.rtol = -1e-3;
+  expect_bad(o, "rtol = -0.001");
+  o = {};
+  o.decrement_tolerance = 0.0;
+  expect_bad(o, "decrement_tolerance");
+  o = {};
+  o.max_iterations = 0;
+  expect_bad(o, "max_iterations = 0");
+  o = {};
+  o.armijo_c1 = 1.0;
+  expect_bad(o, "armijo_c1 = 1");
+  o = {};
+  o.armijo_c1 = 0.0;
+  expect_bad(o, "armijo_c1");
+  o = {};
+  o.backtracking = 1.5;
+  expect_bad(o, "backtracking = 1.5");
+  o = {};
+  o.min_step = 0.0;
+  expect_bad(o, "min_step");
+  o = {};
+  o.regularization = -1.0;
+  expect_bad(o, "regularization");
+  o = {};
+  o.max_step = 0.0;
+  expect_bad(o, "max_step");
+  o = {};
+  o.stability_shift = -1.0;
+  expect_bad(o, "stability_shift");
+  o = {};
+  o.cholesky.shift_growth = 0.5;
+  expect_bad(o, "shift_growth");
+  EXPECT_NO_THROW(NewtonMinimizer(NewtonOptions{}));
+}
+
+}  // namespace
+}  // namespace tangle
