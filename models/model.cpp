@@ -15,32 +15,96 @@
 namespace tangle {
 namespace {
 
-using Triplets = std::vector<Eigen::Triplet<double>>;
-
-/// Work items (bonds + pairs + spheres) below which a force evaluation stays serial.
+/// Work items (bonds + pairs + spheres) below which an evaluation stays serial.
 constexpr long kParallelWork = 4096;
 
-template <class Block>
-void add_block(Triplets& t, int row0, int col0, const Block& b) {
-  for (int c = 0; c < b.cols(); ++c)
-    for (int r = 0; r < b.rows(); ++r) t.emplace_back(row0 + r, col0 + c, b(r, c));
-}
+/// Assembly of a symmetric matrix made of 6x6 sphere blocks, stored full (both triangles) in
+/// compressed columns. Pattern: every diagonal block plus blocks (a,b) and (b,a) of each
+/// coupled pair, fixed before any value is added.
+class BlockAssembler {
+ public:
+  /// Lays the pattern out in `out` (reusing its storage) with zero values.
+  BlockAssembler(int spheres, const std::vector<std::pair<int, int>>& couplings, Eigen::SparseMatrix<double>& out)
+      : n_(spheres), m_(out) {
+    std::vector<int> count(n_ + 1, 1);  // diagonal
+    for (const auto& c : couplings) {
+      ++count[c.first];
+      ++count[c.second];
+    }
+    start_.assign(n_ + 1, 0);
+    for (int b = 0; b < n_; ++b) start_[b + 1] = start_[b] + count[b];
+    rows_.resize(start_[n_]);
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (int b = 0; b < n_; ++b) rows_[fill[b]++] = b;
+    for (const auto& c : couplings) {
+      rows_[fill[c.second]++] = c.first;
+      rows_[fill[c.first]++] = c.second;
+    }
+    // sort and deduplicate each block column, then compact
+    std::vector<int> compact;
+    compact.reserve(rows_.size());
+    std::vector<int> new_start(n_ + 1, 0);
+    for (int b = 0; b < n_; ++b) {
+      std::sort(rows_.begin() + start_[b], rows_.begin() + start_[b + 1]);
+      const auto last = std::unique(rows_.begin() + start_[b], rows_.begin() + start_[b + 1]);
+      compact.insert(compact.end(), rows_.begin() + start_[b], last);
+      new_start[b + 1] = static_cast<int>(compact.size());
+    }
+    rows_ = std::move(compact);
+    start_ = std::move(new_start);
+    const int dofs = kDofsPerSphere * n_;
+    m_.resize(dofs, dofs);  // compressed, empty
+    m_.resizeNonZeros(kDofsPerSphere * kDofsPerSphere * static_cast<Eigen::Index>(rows_.size()));
+    int* outer = m_.outerIndexPtr();
+    outer[0] = 0;
+    for (int b = 0; b < n_; ++b) {
+      const int m = start_[b + 1] - start_[b];
+      for (int c = 0; c < kDofsPerSphere; ++c)
+        outer[kDofsPerSphere * b + c + 1] = outer[kDofsPerSphere * b + c] + kDofsPerSphere * m;
+    }
+    int* inner = m_.innerIndexPtr();
+    for (int b = 0; b < n_; ++b)
+      for (int c = 0; c < kDofsPerSphere; ++c) {
+        int* out = inner + outer[kDofsPerSphere * b + c];
+        for (int p = start_[b]; p < start_[b + 1]; ++p)
+          for (int r = 0; r < kDofsPerSphere; ++r) *out++ = kDofsPerSphere * rows_[p] + r;
+      }
+    std::fill(m_.valuePtr(), m_.valuePtr() + m_.nonZeros(), 0.0);
+  }
 
-/// Scatter a 2-sphere stencil matrix (12 x 12) onto spheres a, b.
-void add_stencil(Triplets& t, int a, int b, const Mat12& h) {
-  const int o[2] = {kDofsPerSphere * a, kDofsPerSphere * b};
-  for (int p = 0; p < 2; ++p)
-    for (int q = 0; q < 2; ++q) add_block(t, o[p], o[q], h.block<6, 6>(6 * p, 6 * q));
-}
+  /// Add blk (at most 6x6) to the top-left corner of block (a, b).
+  template <class Block>
+  void add(int a, int b, const Block& blk) {
+    const auto it = std::lower_bound(rows_.begin() + start_[b], rows_.begin() + start_[b + 1], a);
+    TANGLE_DEBUG_ASSERT(it != rows_.begin() + start_[b + 1] && *it == a);
+    const int pos = static_cast<int>(it - (rows_.begin() + start_[b]));
+    for (int c = 0; c < blk.cols(); ++c) {
+      double* v = m_.valuePtr() + m_.outerIndexPtr()[kDofsPerSphere * b + c] + kDofsPerSphere * pos;
+      for (int r = 0; r < blk.rows(); ++r) v[r] += blk(r, c);
+    }
+  }
 
-/// Translation blocks of a central contact: +k on (a,a), (b,b), -k on (a,b), (b,a).
-void add_translation_pair(Triplets& t, int a, int b, const Mat3& k) {
-  const int oa = kDofsPerSphere * a, ob = kDofsPerSphere * b;
-  add_block(t, oa, oa, k);
-  add_block(t, ob, ob, k);
-  add_block(t, oa, ob, (-k).eval());
-  add_block(t, ob, oa, (-k).eval());
-}
+  /// 2-sphere stencil matrix (12 x 12) onto spheres a, b.
+  void add_stencil(int a, int b, const Mat12& h) {
+    add(a, a, h.block<6, 6>(0, 0));
+    add(a, b, h.block<6, 6>(0, 6));
+    add(b, a, h.block<6, 6>(6, 0));
+    add(b, b, h.block<6, 6>(6, 6));
+  }
+
+  /// Central contact: +k on the translation blocks (a,a), (b,b), -k on (a,b), (b,a).
+  void add_translation_pair(int a, int b, const Mat3& k) {
+    add(a, a, k);
+    add(b, b, k);
+    add(a, b, (-k).eval());
+    add(b, a, (-k).eval());
+  }
+
+ private:
+  int n_;
+  Eigen::SparseMatrix<double>& m_;
+  std::vector<int> start_, rows_;  // block pattern: rows of block column b in [start_[b], start_[b+1])
+};
 
 bool finite(const Vec3& v) { return v.allFinite(); }
 
@@ -413,6 +477,13 @@ Eigen::VectorXd Model::gradient(const Spheres& s, const PairList& pairs, const C
 }
 
 Eigen::SparseMatrix<double> Model::hessian(const Spheres& s, const PairList& pairs, const ContactHistory& h) const {
+  Eigen::SparseMatrix<double> H;
+  hessian(s, pairs, h, H);
+  return H;
+}
+
+void Model::hessian(const Spheres& s, const PairList& pairs, const ContactHistory& h,
+                    Eigen::SparseMatrix<double>& H) const {
   check_state(s);
   TANGLE_CHECK(!friction_on_ || (h.size() == pairs.size() && start_x_.size() == s.size()),
                "friction needs a bound contact history and an increment start");
@@ -421,51 +492,62 @@ Eigen::SparseMatrix<double> Model::hessian(const Spheres& s, const PairList& pai
   const long np = contact_ ? static_cast<long>(pairs.size()) : 0;
   const long n = static_cast<long>(s.size());
   const int threads = nb + np + n >= kParallelWork ? omp_get_max_threads() : 1;
-  std::vector<Triplets> trip(threads);
+  // Which pairs contribute: 2 = full 12x12 (friction loaded), 1 = translation blocks only.
+  std::vector<char> kind(np, 0);
+  std::vector<std::pair<int, int>> couplings;
+  couplings.reserve(nb + np);
+  for (const Bond& b : bonds) couplings.emplace_back(b.i, b.j);
+  for (long k = 0; k < np; ++k) {
+    const int a = pairs[k].first, b = pairs[k].second;
+    if (friction_on_ && h.fn[k] > 0)
+      kind[k] = 2;
+    else if (sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]) > 0)
+      kind[k] = 1;
+    if (kind[k]) couplings.emplace_back(a, b);
+  }
+  const bool boundaries = !walls_.empty() || !rods_.empty();
+  std::vector<Mat12>& bond_h = hess_bond_;
+  std::vector<Mat12>& pair_h = hess_pair_;
+  std::vector<Mat3>& sphere_k = hess_sphere_;
+  bond_h.resize(nb);
+  pair_h.resize(np);
+  sphere_k.resize(boundaries ? n : 0);
 #pragma omp parallel num_threads(threads)
   {
-    Triplets& t = trip[omp_get_thread_num()];
 #pragma omp for schedule(static) nowait
     for (long k = 0; k < nb; ++k) {
       const Bond& b = bonds[k];
-      add_stencil(t, b.i, b.j, bond_hessian(b, s.x[b.i], s.q[b.i], s.x[b.j], s.q[b.j], plastic_[k]));
+      bond_h[k] = bond_hessian(b, s.x[b.i], s.q[b.i], s.x[b.j], s.q[b.j], plastic_[k]);
     }
 #pragma omp for schedule(static) nowait
     for (long k = 0; k < np; ++k) {
       const int a = pairs[k].first, b = pairs[k].second;
-      if (friction_on_ && h.fn[k] > 0) {
-        Mat12 hs = friction_qs_hessian(friction_increment(s, a, b, k, h), s.x[a], s.q[a], s.x[b], s.q[b]);
-        hs += contact_normal_hessian(law_, s.x[a], s.radius[a], s.x[b], s.radius[b]);
-        add_stencil(t, a, b, hs);
-      } else if (sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]) > 0) {
-        add_translation_pair(t, a, b, contact_normal_block(law_, s.x[a], s.radius[a], s.x[b], s.radius[b]));
+      if (kind[k] == 2) {
+        pair_h[k] = friction_qs_hessian(friction_increment(s, a, b, k, h), s.x[a], s.q[a], s.x[b], s.q[b]) +
+                    contact_normal_hessian(law_, s.x[a], s.radius[a], s.x[b], s.radius[b]);
+      } else if (kind[k] == 1) {
+        pair_h[k].topLeftCorner<3, 3>() = contact_normal_block(law_, s.x[a], s.radius[a], s.x[b], s.radius[b]);
       }
     }
+    if (boundaries) {
 #pragma omp for schedule(static)
-    for (long i = 0; i < n; ++i) {
-      Mat3 k = Mat3::Zero();
-      bool any = false;
-      for (const Wall& w : walls_)
-        if (w.active && wall_overlap(w, s.x[i], s.radius[i]) > 0) {
-          k += wall_hessian(law_, w, s.x[i], s.radius[i]).topLeftCorner<3, 3>();
-          any = true;
-        }
-      for (const Rod& c : rods_)
-        if (c.active && rod_overlap(c, s.x[i], s.radius[i]) > 0) {
-          k += rod_hessian(law_, c, s.x[i], s.radius[i]).topLeftCorner<3, 3>();
-          any = true;
-        }
-      if (any) add_block(t, kDofsPerSphere * static_cast<int>(i), kDofsPerSphere * static_cast<int>(i), k);
+      for (long i = 0; i < n; ++i) {
+        Mat3 k = Mat3::Zero();
+        for (const Wall& w : walls_)
+          if (w.active) k += wall_hessian(law_, w, s.x[i], s.radius[i]).topLeftCorner<3, 3>();
+        for (const Rod& c : rods_)
+          if (c.active) k += rod_hessian(law_, c, s.x[i], s.radius[i]).topLeftCorner<3, 3>();
+        sphere_k[i] = k;
+      }
     }
   }
-  std::size_t total = 0;
-  for (const Triplets& t : trip) total += t.size();
-  Triplets all;
-  all.reserve(total);
-  for (const Triplets& t : trip) all.insert(all.end(), t.begin(), t.end());
-  Eigen::SparseMatrix<double> H(kDofsPerSphere * n, kDofsPerSphere * n);
-  H.setFromTriplets(all.begin(), all.end());
-  return H;
+  BlockAssembler asm_(static_cast<int>(n), couplings, H);
+  for (long k = 0; k < nb; ++k) asm_.add_stencil(bonds[k].i, bonds[k].j, bond_h[k]);
+  for (long k = 0; k < np; ++k) {
+    if (kind[k] == 2) asm_.add_stencil(pairs[k].first, pairs[k].second, pair_h[k]);
+    if (kind[k] == 1) asm_.add_translation_pair(pairs[k].first, pairs[k].second, pair_h[k].topLeftCorner<3, 3>());
+  }
+  for (long i = 0; i < static_cast<long>(sphere_k.size()); ++i) asm_.add(int(i), int(i), sphere_k[i]);
 }
 
 }  // namespace tangle

@@ -97,9 +97,15 @@ class Model {
   double energy(const Spheres& s, const PairList& pairs, const ContactHistory& history) const;
   /// Global gradient, size 6N (dofs.hpp layout) [N, N m].
   Eigen::VectorXd gradient(const Spheres& s, const PairList& pairs, const ContactHistory& history) const;
-  /// Global Hessian 6N x 6N, both triangles stored (symmetric) [N/m, N, N m/rad].
+  /// Global Hessian 6N x 6N, both triangles stored (symmetric), compressed columns [N/m, N,
+  /// N m/rad]. Pattern: all 6x6 diagonal blocks, plus both blocks of every bond and of every
+  /// contact that is loaded (overlapping, or with a lagged friction force).
   Eigen::SparseMatrix<double> hessian(const Spheres& s, const PairList& pairs,
                                       const ContactHistory& history) const;
+  /// Same, into H (its storage is reused: the fast form for repeated Newton iterations).
+  /// Not re-entrant: one Hessian assembly per Model at a time.
+  void hessian(const Spheres& s, const PairList& pairs, const ContactHistory& history,
+               Eigen::SparseMatrix<double>& H) const;
 
   /// Always-on check of a state: finite x, q (unit), v, omega; throws InputError naming the
   /// particle and sphere.
@@ -123,6 +129,8 @@ class Model {
   std::vector<Vec3> start_x_;
   std::vector<Quat> start_q_;
   std::vector<std::vector<Vec3>> buf_f_, buf_t_;  // per-thread accumulation buffers
+  mutable std::vector<Mat12> hess_bond_, hess_pair_;  // per-stencil Hessians (reused storage)
+  mutable std::vector<Mat3> hess_sphere_;
 };
 
 }  // namespace tangle

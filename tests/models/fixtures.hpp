@@ -38,10 +38,11 @@ inline BeamStiffness rectangular_section(double b, double h, double E = 200e9, d
 
 /// Append a particle: spheres at `points` (orientations `q`, or all identity), radius r,
 /// bonds between consecutive spheres with section axis e1 = `e1_world` (made normal to each
-/// bond), exclusions for pairs that overlap or touch in this stress-free shape.
+/// bond), exclusions for pairs that overlap or touch in this stress-free shape. With
+/// finalize = false the caller calls sys.exclusions.finalize() after the last particle.
 inline void add_chain(System& sys, const std::string& name, const std::vector<Vec3>& points, double r,
                       const BeamStiffness& stiff, const Vec3& e1_world = Vec3::UnitZ(),
-                      std::vector<Quat> q = {}, double mass = 1e-6) {
+                      std::vector<Quat> q = {}, double mass = 1e-6, bool finalize = true) {
   if (q.empty()) q.assign(points.size(), Quat::Identity());
   Particle p;
   p.name = name;
@@ -72,7 +73,7 @@ inline void add_chain(System& sys, const std::string& name, const std::vector<Ve
   for (int a = 0; a < p.sphere_count; ++a)
     for (int b = a + 1; b < p.sphere_count; ++b)
       if ((points[a] - points[b]).norm() <= 2 * r * (1 + 1e-12)) sys.exclusions.add(p.first_sphere + a, p.first_sphere + b);
-  sys.exclusions.finalize();
+  if (finalize) sys.exclusions.finalize();
   sys.particles.push_back(p);
 }
 
