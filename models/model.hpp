@@ -12,7 +12,9 @@
 // Contacts come as a candidate pair list (i < j, may_contact true), and their history as a
 // ContactHistory kept parallel to that list (rebind() it whenever the list is rebuilt).
 // Global dofs and reduction: see dofs.hpp. Forces are world-frame, torques world-frame about
-// the sphere centre.
+// the sphere centre. The Model keeps a reference to the System (bonds, particles, exclusions),
+// which must outlive it; the state (Spheres) is passed to every evaluation. The explicit
+// friction cap uses the elastic normal force (damping excluded), as the quasi-static law.
 #include <Eigen/Sparse>
 #include <cstdint>
 #include <string>
@@ -69,6 +71,12 @@ class Model {
   std::vector<Rod>& rods() { return rods_; }
   const std::vector<Wall>& walls() const { return walls_; }
   const std::vector<Rod>& rods() const { return rods_; }
+
+  /// Largest natural angular frequency [rad/s] of the stiffest bond mode (axial and shear
+  /// sqrt(k/m_red); bending, twist and shear-rotation sqrt(k/I_red) with k_s r0^2/4) and of a
+  /// contact of the lightest, smallest sphere at overlap `contact_overlap` [m] (tangent
+  /// stiffness dF_n/ddelta, d_eff = 2d, m_eff = m). Verlet is stable for dt < 2/omega.
+  double max_angular_frequency(const Spheres& s, double contact_overlap) const;
 
   /// Committed plastic bending rotation of each bond (i's body frame) [rad].
   const std::vector<Vec3>& plastic_rotations() const { return plastic_; }
