@@ -46,7 +46,7 @@ function(tangle_embed_text function_name source)
   configure_file(cmake/embed_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/${function_name}.cpp @ONLY)
   target_sources(tangle_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/${function_name}.cpp)
 endfunction()
-tangle_embed_text(default_scene_text configs/default.toml)
+tangle_embed_text(default_scene_text configs/pair_strength.toml)
 tangle_embed_text(plot_script_text scripts/plot_csv.py)
 
 # One static library per layer; a layer without sources yet is an interface library.

@@ -27,6 +27,19 @@ double neighbour_skin(const System& system, const ExplicitOptions& options) {
 
 }  // namespace
 
+Vec3 PrescribedGroup::velocity_at(double t) const {
+  if (ramp_time <= 0 || t >= ramp_time) return velocity;
+  const double x = std::max(0.0, t / ramp_time);
+  return velocity * (x * x * (3 - 2 * x));
+}
+
+Vec3 PrescribedGroup::displacement_at(double t) const {
+  if (ramp_time <= 0) return velocity * t;
+  if (t >= ramp_time) return velocity * (t - 0.5 * ramp_time);  // the ramp covers half its time
+  const double x = std::max(0.0, t / ramp_time);
+  return velocity * (ramp_time * (x * x * x - 0.5 * x * x * x * x));
+}
+
 void ExplicitOptions::validate() const {
   if (!(time_step >= 0) || !std::isfinite(time_step))
     throw InputError("key 'solver.time_step' = " + number(time_step) + ": must be >= 0 (0 = automatic) [s]");
@@ -97,11 +110,14 @@ ExplicitSolver::ExplicitSolver(System& system, Model& model, std::vector<Prescri
 
 void ExplicitSolver::impose_prescribed() {
   Spheres& s = system_.spheres;
-  for (const PrescribedGroup& g : groups_)
+  for (const PrescribedGroup& g : groups_) {
+    // Velocity over the coming step such that x(t + dt) = x(0) + displacement_at(t + dt).
+    const Vec3 v = (g.displacement_at(time_ + dt_) - g.displacement_at(time_)) / dt_;
     for (int i : g.spheres) {
-      s.v[i] = g.velocity;
+      s.v[i] = v;
       s.omega[i].setZero();
     }
+  }
 }
 
 void ExplicitSolver::compute_forces() {
@@ -132,25 +148,27 @@ void ExplicitSolver::step() {
     s.x[i] += dt_ * s.v[i];
     if (!prescribed_[i]) s.q[i] = (exp_map(dt_ * s.omega[i]) * s.q[i]).normalized();
   }
+  time_ += dt_;
+  ++steps_;
   compute_forces();
   for (std::size_t i = 0; i < n; ++i) {
     if (prescribed_[i]) continue;
     s.v[i] += (h / s.mass[i]) * f_[i];
     s.omega[i] += (h / s.inertia[i]) * tau_[i];
   }
-  time_ += dt_;
-  ++steps_;
+  impose_prescribed();
 }
 
-Vec3 ExplicitSolver::reaction(const std::string& group) const {
-  for (const PrescribedGroup& g : groups_) {
-    if (g.name != group) continue;
-    Vec3 total = Vec3::Zero();
-    for (int i : g.spheres) total -= f_[i];
-    return total;
-  }
-  TANGLE_CHECK(false, "no prescribed group named '" + group + "'");
-  return Vec3::Zero();
+const PrescribedGroup& ExplicitSolver::group(const std::string& name) const {
+  for (const PrescribedGroup& g : groups_)
+    if (g.name == name) return g;
+  throw InvariantError("no prescribed group named '" + name + "'");
+}
+
+Vec3 ExplicitSolver::reaction(const std::string& name) const {
+  Vec3 total = Vec3::Zero();
+  for (int i : group(name).spheres) total -= f_[i];
+  return total;
 }
 
 void ExplicitSolver::set_external_force(int sphere, const Vec3& force) {

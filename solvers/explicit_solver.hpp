@@ -22,11 +22,17 @@ struct ExplicitOptions {
   void validate() const;
 };
 
-/// Spheres whose 6 dofs are prescribed: rigid translation at `velocity` (zero = clamp), no rotation.
+/// Spheres whose 6 dofs are prescribed: rigid translation at `velocity` (zero = clamp), no
+/// rotation. With a ramp, the velocity grows smoothly from 0 to `velocity` over `ramp_time`
+/// (v(t) = velocity S(t / ramp_time), S(x) = 3x^2 - 2x^3), so the start sends no shock wave.
 struct PrescribedGroup {
   std::string name;
   std::vector<int> spheres;
   Vec3 velocity = Vec3::Zero();  ///< [m/s]
+  double ramp_time = 0;          ///< [s]
+  Vec3 velocity_at(double t) const;
+  /// Displacement of the group from t = 0 to t [m].
+  Vec3 displacement_at(double t) const;
 };
 
 /// Estimate of the largest stable Verlet time step [s]: min over bonds of sqrt(m/k) for the
@@ -58,6 +64,7 @@ class ExplicitSolver {
 
   /// Force the prescription applies to the group to hold it [N]: -(sum of model forces).
   Vec3 reaction(const std::string& group) const;
+  const PrescribedGroup& group(const std::string& name) const;
   /// External force on sphere i [N], added to the model's forces from the next step on.
   void set_external_force(int sphere, const Vec3& force);
 

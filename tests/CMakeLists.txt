@@ -52,7 +52,7 @@ tangle_cli_test(run_bad_set EXIT 2 ARGS "run|--set|contact.friction=-1"
 tangle_cli_test(run_unknown_set_key EXIT 2 ARGS "run|--set|contact.frction=0"
   STDERR "did you mean 'contact.friction'?")
 tangle_cli_test(check_set_applied EXIT 0
-  ARGS "check|${PROJECT_SOURCE_DIR}/configs/default.toml|--set|shapes.staple.theta=60|--set|contact.law=hooke"
+  ARGS "check|${PROJECT_SOURCE_DIR}/configs/pair_strength.toml|--set|shapes.staple.theta=60|--set|contact.law=hooke"
   STDOUT "theta = 60.0")
 
 # Every scene in configs/ is valid and builds.

@@ -69,6 +69,7 @@ struct GroupSpec {
   std::optional<Vec3> box_min, box_max;  ///< optional world box at build time [m]
   enum class Motion { Clamp, Velocity } motion = Motion::Clamp;
   Vec3 velocity = Vec3::Zero();          ///< prescribed velocity of a moving group [m/s]
+  double ramp_time = 0;                  ///< smooth start: the velocity is reached after this [s]
   std::size_t source_line = 0;
 };
 
@@ -97,6 +98,29 @@ struct OutputSpec {
   std::string directory = "out";
   bool vtk = true;
   bool plots = true;
+  int snapshots = 20;              ///< VTK snapshots over the run (first and last included)
+};
+
+/// The pair-strength protocol (DESIGN 4.1): places staples A, B, C of `shape` fully latched,
+/// clamps the far leg and far half crown of A and C, and pulls them apart along x.
+struct PairTestSpec {
+  std::string shape;
+  double gap_fraction = 0.01;      ///< g / d [-]
+  double pull_speed = 0.05;        ///< speed of each clamp [m/s] (explicit path)
+  double max_extension = 1.0;      ///< stop at u / l = this at the latest [-]
+  double release_extension = 0.02; ///< B is released after this u / l without contact past the peak [-]
+  double ramp_extension = 0.01;    ///< the pull speed is reached smoothly over this u / l [-]
+  double sample_extension = 1e-3;  ///< u / l between rows of the force series [-]
+};
+
+struct SolverSpec {
+  enum class Kind { Explicit } kind = Kind::Explicit;
+  double time_step = 0;            ///< [s]; 0 = safety * stable estimate
+  double safety = 0.5;             ///< fraction of the stable time step [-]
+  double mass_scale = 1;           ///< density scaling factor [-]
+  double local_damping = 0;        ///< Cundall coefficient [-]
+  double skin = 0;                 ///< neighbour skin [m]; 0 = d/4
+  double duration = 0;             ///< simulated time of a scene without a protocol [s]
 };
 
 struct SceneSpec {
@@ -111,6 +135,8 @@ struct SceneSpec {
   std::vector<WallSpec> walls;
   std::vector<RodSpec> rods;
   OutputSpec output;
+  std::optional<PairTestSpec> pair_test;
+  SolverSpec solver;
   std::string resolved_toml;       ///< the scene with every default filled in, as TOML text
 };
 

@@ -2,6 +2,8 @@
 // defaults, check cross references and physical sense, then fill SceneSpec and its resolved TOML.
 #include "src/scene/scene_loader.hpp"
 
+#include "src/core/pair_layout.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -357,7 +359,25 @@ const toml::node& default_node(const Key& k) {
   return *it->second.get("v");
 }
 
-/// Checks a value's type (and a float's bounds); returns false and reports when wrong.
+/// Checks a number against the key's bounds; returns false and reports when outside.
+bool check_bounds(const Key& k, const toml::node& n, const toml::node* entry, const std::string& key,
+                  Diagnostics& diag) {
+  const double v = to_double(n);
+  const bool lo = !k.min || (k.min->closed ? v >= k.min->value : v > k.min->value);
+  const bool hi = !k.max || (k.max->closed ? v <= k.max->value : v < k.max->value);
+  if (lo && hi) return true;
+  std::string what;
+  if (k.min && k.max)
+    what = "must be in " + k.bounds_text();
+  else if (k.min)
+    what = std::string("must be ") + (k.min->closed ? ">= " : "> ") + bound_text(k.min->value);
+  else
+    what = std::string("must be ") + (k.max->closed ? "<= " : "< ") + bound_text(k.max->value);
+  diag.add(&n, entry, key, what, k.unit);
+  return false;
+}
+
+/// Checks a value's type (and a number's bounds); returns false and reports when wrong.
 bool check_value(const Key& k, const toml::node& n, const toml::node* entry, const std::string& key,
                  Diagnostics& diag) {
   switch (k.type) {
@@ -370,22 +390,14 @@ bool check_value(const Key& k, const toml::node& n, const toml::node* entry, con
         diag.add(&n, entry, key, "must be finite", k.unit);
         return false;
       }
-      const double v = to_double(n);
-      const bool lo = !k.min || (k.min->closed ? v >= k.min->value : v > k.min->value);
-      const bool hi = !k.max || (k.max->closed ? v <= k.max->value : v < k.max->value);
-      if (!lo || !hi) {
-        std::string what;
-        if (k.min && k.max)
-          what = "must be in " + k.bounds_text();
-        else if (k.min)
-          what = std::string("must be ") + (k.min->closed ? ">= " : "> ") + bound_text(k.min->value);
-        else
-          what = std::string("must be ") + (k.max->closed ? "<= " : "< ") + bound_text(k.max->value);
-        diag.add(&n, entry, key, what, k.unit);
+      return check_bounds(k, n, entry, key, diag);
+    }
+    case Type::Int:
+      if (!n.is_integer()) {
+        diag.add(&n, entry, key, "must be an integer", k.unit);
         return false;
       }
-      return true;
-    }
+      return check_bounds(k, n, entry, key, diag);
     case Type::Bool:
       if (!n.is_boolean()) diag.add(&n, entry, key, "must be true or false");
       return n.is_boolean();
@@ -680,7 +692,21 @@ struct Checker {
     }
 
     const auto particles = listed("particles");
-    if (particles.empty()) diag.add(nullptr, &root, "particles", "the scene places no [[particles]]");
+    const toml::table* pair = root.get_as<toml::table>("pair_test");
+    if (pair) {
+      if (!particles.empty())
+        diag.add(particles.front(), &root, "particles", "[pair_test] places its own particles: remove [[particles]]");
+      if (!listed("groups").empty())
+        diag.add(listed("groups").front(), &root, "groups", "[pair_test] makes its own groups: remove [[groups]]");
+      reference(*pair, "pair_test.shape", "shape", "shape", shapes);
+      const toml::node* s = pair->get("shape");
+      const toml::table* all_shapes = root.get_as<toml::table>("shapes");
+      const toml::table* shape = all_shapes ? all_shapes->get_as<toml::table>(*s->value<std::string>()) : nullptr;
+      if (shape && *shape->get("kind")->value<std::string>() != "staple")
+        diag.add(s, pair, "pair_test.shape", "the pair test needs a shape of kind \"staple\"");
+    } else {
+      if (particles.empty()) diag.add(nullptr, &root, "particles", "the scene places no [[particles]]");
+    }
     const std::vector<std::string> particle_names = unique_names("particles", "particle");
     for (std::size_t i = 0; i < particles.size(); ++i)
       reference(*particles[i], "particles[" + std::to_string(i) + "].shape", "shape", "shape", shapes);
@@ -725,8 +751,54 @@ double num(const toml::table& t, const char* k) { return to_double(*t.get(k)); }
 Vec3 vec(const toml::table& t, const char* k) { return to_vec3(*t.get(k)); }
 bool flag(const toml::table& t, const char* k) { return *t.get(k)->value<bool>(); }
 
-SceneSpec to_spec(const toml::table& root) {
+/// The pair protocol's particles and groups: A, B, C fully latched (DESIGN 4.1); clamp_A
+/// (far leg and far half crown of A, x < x_A) moves to -x, clamp_C (x > x_C) to +x.
+void place_pair_test(SceneSpec& spec, std::size_t line) {
+  const PairTestSpec& p = *spec.pair_test;
+  const ShapeSpec& shape = spec.shapes.at(p.shape);
+  PairLayout layout;
+  try {
+    layout = fully_latched_layout(shape, p.gap_fraction);
+  } catch (const InputError& e) {
+    throw InputError(spec.source + ":" + std::to_string(line) + ": key 'pair_test.shape' = \"" + p.shape +
+                     "\": " + e.what());
+  }
+  const Vec3 rotations[3] = {layout.rotation_A_deg, layout.rotation_B_deg, layout.rotation_C_deg};
+  const Vec3 centres[3] = {Vec3(layout.x_A, 0, 0), Vec3(layout.x_B, layout.y_B, layout.z_B), Vec3(layout.x_C, 0, 0)};
+  const char* names[3] = {"A", "B", "C"};
+  for (int k = 0; k < 3; ++k) {
+    PlacementSpec placement;
+    placement.name = names[k];
+    placement.shape = p.shape;
+    placement.position = centres[k];
+    placement.rotation_deg = rotations[k];
+    placement.source_line = line;
+    spec.particles.push_back(placement);
+  }
+  const double far = 10 * (shape.crown + shape.legs), tiny = 1e-3 * shape.sphere_diameter;
+  GroupSpec a, c;
+  a.name = "clamp_A";
+  a.particles = {"A"};
+  a.box_min = Vec3(layout.x_A - far, -far, -far);
+  a.box_max = Vec3(layout.x_A - tiny, far, far);
+  a.motion = GroupSpec::Motion::Velocity;
+  a.velocity = Vec3(-p.pull_speed, 0, 0);
+  c.name = "clamp_C";
+  c.particles = {"C"};
+  c.box_min = Vec3(layout.x_C + tiny, -far, -far);
+  c.box_max = Vec3(layout.x_C + far, far, far);
+  c.motion = GroupSpec::Motion::Velocity;
+  c.velocity = Vec3(p.pull_speed, 0, 0);
+  // Over the ramp each clamp moves v T / 2: the separation reaches ramp_extension * l.
+  a.ramp_time = c.ramp_time = p.ramp_extension * shape.crown / p.pull_speed;
+  a.source_line = c.source_line = line;
+  spec.groups.push_back(a);
+  spec.groups.push_back(c);
+}
+
+SceneSpec to_spec(const toml::table& root, const std::string& source) {
   SceneSpec spec;
+  spec.source = source;
   spec.name = str(*root.get_as<toml::table>("scene"), "name");
   if (auto* mats = root.get_as<toml::table>("materials"))
     for (auto&& [k, v] : *mats) {
@@ -788,7 +860,10 @@ SceneSpec to_spec(const toml::table& root) {
       if (t.get("box_min")) g.box_min = vec(t, "box_min");
       if (t.get("box_max")) g.box_max = vec(t, "box_max");
       g.motion = str(t, "motion") == "velocity" ? GroupSpec::Motion::Velocity : GroupSpec::Motion::Clamp;
-      if (g.motion == GroupSpec::Motion::Velocity) g.velocity = vec(t, "velocity");
+      if (g.motion == GroupSpec::Motion::Velocity) {
+        g.velocity = vec(t, "velocity");
+        g.ramp_time = num(t, "ramp_time");
+      }
       g.source_line = t.source().begin.line;
       spec.groups.push_back(g);
     }
@@ -823,6 +898,27 @@ SceneSpec to_spec(const toml::table& root) {
   spec.output.directory = str(o, "directory");
   spec.output.vtk = flag(o, "vtk");
   spec.output.plots = flag(o, "plots");
+  spec.output.snapshots = static_cast<int>(*o.get("snapshots")->value<std::int64_t>());
+  const toml::table& sv = *root.get_as<toml::table>("solver");
+  spec.solver.kind = SolverSpec::Kind::Explicit;
+  spec.solver.time_step = num(sv, "time_step");
+  spec.solver.safety = num(sv, "safety");
+  spec.solver.mass_scale = num(sv, "mass_scale");
+  spec.solver.local_damping = num(sv, "local_damping");
+  spec.solver.skin = num(sv, "skin");
+  spec.solver.duration = num(sv, "duration");
+  if (auto* t = root.get_as<toml::table>("pair_test")) {
+    PairTestSpec p;
+    p.shape = str(*t, "shape");
+    p.gap_fraction = num(*t, "gap");
+    p.pull_speed = num(*t, "pull_speed");
+    p.max_extension = num(*t, "max_extension");
+    p.release_extension = num(*t, "release_extension");
+    p.sample_extension = num(*t, "sample_extension");
+    p.ramp_extension = num(*t, "ramp_extension");
+    spec.pair_test = p;
+    place_pair_test(spec, t->source().begin.line);
+  }
   return spec;
 }
 
@@ -888,8 +984,7 @@ SceneSpec load_scene_text(const std::string& text, const std::string& source_nam
       t.insert_or_assign("normal", toml::array{n.x(), n.y(), n.z()});
     }
 
-  SceneSpec spec = to_spec(root);
-  spec.source = source_name;
+  SceneSpec spec = to_spec(root, source_name);
   spec.resolved_toml = resolved_text(root, source_name);
   return spec;
 }

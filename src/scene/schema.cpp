@@ -93,6 +93,12 @@ std::vector<Section> make_sections() {
       {"rods", Layout::ArrayOfTables, false,
        "Vertical cylindrical rods (axis along z), one `[[rods]]` entry each."},
       {"output", Layout::Table, true, "What a run writes and where."},
+      {"pair_test", Layout::Table, false,
+       "The pair-strength protocol: three staples of one shape latched like chain links "
+       "(A, B, C along x), the far leg and far half crown of A and C clamped and pulled apart. "
+       "It places its own particles and groups: a scene with [pair_test] has no [[particles]] "
+       "or [[groups]]."},
+      {"solver", Layout::Table, true, "The solution path and its settings."},
   };
 }
 
@@ -164,6 +170,10 @@ std::vector<Key> make_keys() {
           "Boundary condition: clamp (all 6 DOF fixed) or a prescribed velocity."),
       when(of_type(Type::Vec3, "groups", "velocity", "", "m/s", "Prescribed velocity of the group."),
            "motion", {"velocity"}),
+      when(bounded(flt("groups", "ramp_time", "0.0", "s",
+                       "The velocity is reached smoothly (S-curve) over this time; 0 = at once."),
+                   closed(0)),
+           "motion", {"velocity"}),
 
       enm("contact", "law", {"hertz", "hooke"}, "\"hertz\"",
           "Normal law: hertz, F = K_n delta^(3/2) / sqrt(d_eff); hooke, F = K_n delta."),
@@ -197,6 +207,38 @@ std::vector<Key> make_keys() {
               "Directory of the run's results (`tangle run --out` overrides it)."),
       of_type(Type::Bool, "output", "vtk", "true", "", "Write VTK snapshots."),
       of_type(Type::Bool, "output", "plots", "true", "", "Draw plots of the results."),
+      bounded(of_type(Type::Int, "output", "snapshots", "20", "",
+                      "VTK snapshots over the run, the first and last included (0 = none)."),
+              closed(0)),
+
+      of_type(Type::String, "pair_test", "shape", "", "", "Name of the staple shape of A, B and C."),
+      bounded(flt("pair_test", "gap", "0.01", "-", "Gap g between latched staples, as a fraction of d."),
+              closed(0), open(1)),
+      bounded(flt("pair_test", "pull_speed", "0.05", "m/s", "Speed of each clamp (the separation grows at twice it)."),
+              open(0)),
+      bounded(flt("pair_test", "max_extension", "1.0", "-", "Largest extension u / l; the test stops there at the latest."),
+              open(0)),
+      bounded(flt("pair_test", "release_extension", "0.02", "-",
+                  "Past the peak, B counts as released after this extension u / l without contact force."),
+              open(0)),
+      bounded(flt("pair_test", "sample_extension", "1e-3", "-", "Extension u / l between rows of the force series."),
+              open(0)),
+      bounded(flt("pair_test", "ramp_extension", "0.01", "-",
+                  "The pull speed is reached smoothly over this extension u / l (no start-up shock)."),
+              closed(0)),
+
+      enm("solver", "kind", {"explicit"}, "\"explicit\"", "Solution path: explicit (velocity-Verlet DEM)."),
+      bounded(flt("solver", "time_step", "0.0", "s", "Time step; 0 = safety times the stable estimate."), closed(0)),
+      bounded(flt("solver", "safety", "0.5", "-", "Fraction of the stable time step used when time_step = 0."),
+              open(0), closed(1)),
+      bounded(flt("solver", "mass_scale", "1.0", "-", "Density scaling: every mass and inertia times this."), open(0)),
+      bounded(flt("solver", "local_damping", "0.0", "-", "Cundall local damping coefficient alpha."),
+              closed(0), open(1)),
+      bounded(flt("solver", "skin", "0.0", "m", "Neighbour-list skin; 0 = a quarter of the smallest sphere diameter."),
+              closed(0)),
+      bounded(flt("solver", "duration", "0.0", "s",
+                  "Simulated time of a scene without a protocol (required > 0 there)."),
+              closed(0)),
   };
 }
 
@@ -241,6 +283,7 @@ std::string Key::pattern() const {
 std::string Key::type_name() const {
   switch (type) {
     case Type::Float: return "float";
+    case Type::Int: return "integer";
     case Type::Bool: return "bool";
     case Type::String: return "string";
     case Type::Vec3: return "vec3";

@@ -25,7 +25,7 @@ struct Section {
   std::string key_prefix() const;
 };
 
-enum class Type { Float, Bool, String, Enum, Vec3, Vec3List, StringList };
+enum class Type { Float, Int, Bool, String, Enum, Vec3, Vec3List, StringList };
 
 /// A bound of a numeric key (a float, or each component of a vector it applies to).
 struct Bound {
@@ -49,7 +49,7 @@ struct Key {
   std::string default_toml;          ///< Presence::Default: the default as a TOML value
   std::string default_doc;           ///< Derived/Optional: what an absent key means
   std::string unit;                  ///< SI unit, "-" for dimensionless, "" for non-numbers
-  std::optional<Bound> min, max;     ///< Float only
+  std::optional<Bound> min, max;     ///< Float and Int only
   /// The key applies only when the entry's `when_key` has one of `when_values`
   /// (e.g. `crown` when kind = "staple"); empty when_key = always.
   std::string when_key;

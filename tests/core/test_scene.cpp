@@ -374,8 +374,8 @@ TEST(SceneLoader, EmbeddedDefaultScene) {
   EXPECT_EQ(s.contact.law, ContactSpec::Law::Hertz);
   EXPECT_EQ(s.contact.normal_stiffness, 1e5);
   EXPECT_EQ(s.contact.friction, 0.3);
-  // The embedded text is configs/default.toml.
-  EXPECT_EQ(std::string(default_scene_text()), read_file(kRoot / "configs" / "default.toml"));
+  // The embedded text is configs/pair_strength.toml.
+  EXPECT_EQ(std::string(default_scene_text()), read_file(kRoot / "configs" / "pair_strength.toml"));
 }
 
 TEST(SceneLoader, ResolvedTomlReloadsToTheSameScene) {
