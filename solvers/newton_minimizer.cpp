@@ -1,5 +1,6 @@
 #include "solvers/newton_minimizer.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -149,14 +150,24 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem) {
     if (it >= o.max_iterations && !grad_ok)
       return finish(false, "maximum number of iterations reached", where("no convergence"));
 
-    // Newton direction on the regularised, shifted Hessian.
-    problem.hessian(H);
-    TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem Hessian has the wrong size");
-    const Eigen::VectorXd m = diagonal_scale(problem, H);
-    const double eps = o.regularization * std::min(1.0, r);
-    bool solved = cholesky_.factorize(H, &m, eps);
+    // Newton direction on the regularised (and if need be shifted) Hessian.
+    const double eps = o.regularization * std::clamp(r, 1e-8, 1.0);
+    bool solved = false;
+    Eigen::VectorXd m;
+    if (o.hessian_strategy == HessianStrategy::ExactWhenDefinite) {
+      problem.exact_hessian(H);
+      TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem exact Hessian has the wrong size");
+      m = diagonal_scale(problem, H);
+      solved = cholesky_.try_factorize(H, &m, eps);
+    }
+    if (!solved) {
+      problem.hessian(H);
+      TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem Hessian has the wrong size");
+      m = diagonal_scale(problem, H);
+      solved = cholesky_.factorize(H, &m, eps);
+      res.shifts += cholesky_.last_shift_count();
+    }
     ++res.linear_solves;
-    res.shifts += cholesky_.last_shift_count();
     if (solved) {
       p = cholesky_.solve(-g);
       solved = p.allFinite();

@@ -10,11 +10,18 @@
 //
 // Iteration k (state u_k):
 //  1. g, r. If r <= rtol and decrement_tolerance is infinite: converged.
-//  2. H; regularisation eps = regularization * min(1, r) (dimensionless, times M): it vanishes
-//     at convergence (and with it the perturbation of the Newton step, which stays O(r^2)),
-//     but removes the singularity of floppy modes (zero-stiffness directions) far from it.
-//  3. Factorise H + eps M with shift-and-retry (SparseCholesky; shifts in units of M) and
-//     solve p = -(H + eps M + tau M)^-1 g.
+//  2. Regularisation eps = regularization * clamp(r, 1e-8, 1) (dimensionless, times M): it
+//     falls with the residual (the perturbation of the Newton step stays O(r^2), so the
+//     convergence stays quadratic) down to regularization * 1e-8 (1e-14 of the diagonal scale
+//     by default, below the accuracy of any step) and removes the singularity of floppy
+//     modes (zero-stiffness directions) at every iterate.
+//  3. Hessian and factorisation. hessian_strategy = ExactWhenDefinite (default): try
+//     exact_hessian() + eps M in one factorisation; if it is not positive definite, take
+//     hessian() (projected) + eps M with shift-and-retry (SparseCholesky; shifts tau in units
+//     of M). Near a stable minimum the exact Hessian is definite and Newton converges
+//     quadratically; a projected Hessian alone converges only linearly where the projection
+//     changes it (e.g. compressed springs). hessian_strategy = Projected: always hessian().
+//     Then p = -(H + eps M + tau M)^-1 g.
 //  4. Newton decrement lambda = sqrt(-g.p) = sqrt(p^T (H + eps M + tau M) p).
 //     CONVERGED iff r <= rtol AND lambda / sqrt(F L) <= decrement_tolerance
 //     (and p is the Newton direction); the step is then not taken, and the reported state is
@@ -39,7 +46,10 @@
 
 namespace tangle {
 
+enum class HessianStrategy { ExactWhenDefinite, Projected };
+
 struct NewtonOptions {
+  HessianStrategy hessian_strategy = HessianStrategy::ExactWhenDefinite;
   double rtol = 1e-8;                 ///< scaled residual tolerance; > 0
   double decrement_tolerance = 1e-6;  ///< lambda / sqrt(F L) tolerance; > 0 (+inf: no test)
   int max_iterations = 50;            ///< >= 1

@@ -184,6 +184,21 @@ bool SparseCholesky::factorize(const SparseMatrix& H, const Eigen::VectorXd* met
   return false;
 }
 
+bool SparseCholesky::try_factorize(const SparseMatrix& H, const Eigen::VectorXd* metric, double reg) {
+  TANGLE_CHECK(reg >= 0.0 && std::isfinite(reg), "SparseCholesky: regularisation must be finite and >= 0");
+  last_shift_count_ = 0;
+  last_error_.clear();
+  if (!prepare(H, metric)) return false;
+  factor_ok_ = attempt(reg);
+  if (factor_ok_) {
+    stats_.last_shift = 0.0;
+    last_total_shift_ = reg;
+  } else {
+    last_error_ = "not positive definite";
+  }
+  return factor_ok_;
+}
+
 Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   TANGLE_CHECK(factor_ok_, "SparseCholesky::solve without a successful factorisation");
   TANGLE_CHECK(b.size() == impl_->A.rows(), "SparseCholesky::solve: right-hand side has the wrong size");

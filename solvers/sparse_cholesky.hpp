@@ -51,7 +51,11 @@ class SparseCholesky {
   /// last_error() says why and solve() must not be called.
   bool factorize(const SparseMatrix& H, const Eigen::VectorXd* metric = nullptr, double reg = 0.0);
 
-  /// Solve (H + tau M) x = b with the last successful factorisation.
+  /// One attempt at H + reg M, no shift-and-retry: true (and a factor for solve()) iff it
+  /// is positive definite.
+  bool try_factorize(const SparseMatrix& H, const Eigen::VectorXd* metric = nullptr, double reg = 0.0);
+
+  /// Solve (H + (reg + tau) M) x = b with the last successful factorisation.
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
 
   /// One factorisation of H + shift * mean_diagonal() * M (no retries): true iff it is

@@ -245,4 +245,110 @@ inline RigidBodyProblem make_rigid_body(const Eigen::Vector3d& x_star, const Eig
   return RigidBodyProblem(a, b, 2.0);
 }
 
+/// (b') Geometrically nonlinear spring network: an m x m grid of nodes (spacing 1) with
+/// springs along the grid edges and both diagonals (rest length = initial length, stiffness
+/// k), the left column pinned (not dofs), a dead load (0, -f) on each node of the right
+/// column. Dofs: (x, y) of the free nodes. hessian() projects each spring's geometric term to
+/// be PSD; exact_hessian() does not.
+class SpringNetwork : public VectorProblem {
+ public:
+  SpringNetwork(int m, double k, double f) : VectorProblem(VectorXd()), m(m), k(k), f(f) {
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j) ref.emplace_back(i, j);
+    auto add = [&](int i0, int j0, int i1, int j1) {
+      if (i1 < 0 || i1 >= m || j1 < 0 || j1 >= m) return;
+      const int a = i0 * m + j0, b = i1 * m + j1;
+      if (i0 == 0 && i1 == 0) return;  // both pinned
+      springs.push_back({a, b, (ref[a] - ref[b]).norm()});
+    };
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < m; ++j) {
+        add(i, j, i + 1, j);
+        add(i, j, i, j + 1);
+        add(i, j, i + 1, j + 1);
+        add(i, j, i + 1, j - 1);
+      }
+    x.resize(2 * (m * m - m));
+    for (int n = m; n < m * m; ++n) x.segment<2>(2 * (n - m)) = ref[n];
+    saved = x;
+  }
+  Eigen::Vector2d pos(int node) const { return node < m ? ref[node] : Eigen::Vector2d(x.segment<2>(2 * (node - m))); }
+  int dof(int node) const { return node < m ? -1 : 2 * (node - m); }
+  double energy() override {
+    double e = 0;
+    for (const auto& s : springs) {
+      const double L = (pos(s.b) - pos(s.a)).norm();
+      e += 0.5 * k * (L - s.L0) * (L - s.L0);
+    }
+    for (int n = m * (m - 1); n < m * m; ++n) e += f * x[dof(n) + 1];
+    return e;
+  }
+  void gradient(VectorXd& g) override {
+    g = VectorXd::Zero(x.size());
+    for (const auto& s : springs) {
+      const Eigen::Vector2d d = pos(s.b) - pos(s.a);
+      const double L = d.norm();
+      const Eigen::Vector2d t = k * (L - s.L0) * d / L;
+      if (dof(s.a) >= 0) g.segment<2>(dof(s.a)) -= t;
+      if (dof(s.b) >= 0) g.segment<2>(dof(s.b)) += t;
+    }
+    for (int n = m * (m - 1); n < m * m; ++n) g[dof(n) + 1] += f;
+  }
+  void hessian(SpMat& H) override { H = hess(true); }
+  void exact_hessian(SpMat& H) override { H = hess(false); }
+  double force_scale() const override { return f; }
+
+  struct Spring {
+    int a, b;
+    double L0;
+  };
+  int m;
+  double k, f;
+  std::vector<Eigen::Vector2d> ref;
+  std::vector<Spring> springs;
+
+ private:
+  SpMat hess(bool project) const {
+    std::vector<Eigen::Triplet<double>> t;
+    for (const auto& s : springs) {
+      const Eigen::Vector2d d = pos(s.b) - pos(s.a);
+      const double L = d.norm();
+      const Eigen::Vector2d nn = d / L;
+      double geo = (L - s.L0) / L;
+      if (project) geo = std::max(geo, 0.0);
+      const Eigen::Matrix2d K = k * (nn * nn.transpose() + geo * (Eigen::Matrix2d::Identity() - nn * nn.transpose()));
+      const int ia = dof(s.a), ib = dof(s.b);
+      for (int r = 0; r < 2; ++r)
+        for (int c = 0; c < 2; ++c) {
+          if (ia >= 0) t.emplace_back(ia + r, ia + c, K(r, c));
+          if (ib >= 0) t.emplace_back(ib + r, ib + c, K(r, c));
+          if (ia >= 0 && ib >= 0) {
+            t.emplace_back(ia + r, ib + c, -K(r, c));
+            t.emplace_back(ib + r, ia + c, -K(r, c));
+          }
+        }
+    }
+    SpMat H(x.size(), x.size());
+    H.setFromTriplets(t.begin(), t.end());
+    return H;
+  }
+};
+
+/// A floppy direction: E = 1/2 k (x0 + x1 - 1)^2 + 1/2 k x2^2, singular PSD Hessian.
+class FloppyProblem : public VectorProblem {
+ public:
+  FloppyProblem() : VectorProblem(VectorXd::Zero(3)) { x << 0.3, 2.0, 0.5; }
+  double energy() override { return 0.5 * k * std::pow(x[0] + x[1] - 1, 2) + 0.5 * k * x[2] * x[2]; }
+  void gradient(VectorXd& g) override {
+    g.resize(3);
+    g << k * (x[0] + x[1] - 1), k * (x[0] + x[1] - 1), k * x[2];
+  }
+  void hessian(SpMat& H) override {
+    Eigen::Matrix3d h;
+    h << k, k, 0, k, k, 0, 0, 0, k;
+    H = dense_to_sparse(h);
+  }
+  double k = 10.0;
+};
+
 }  // namespace tangle::test

@@ -71,6 +71,16 @@ TEST(AnalyticProblems, GradientsAndHessiansMatchFiniteDifferences) {
   }
 }
 
+TEST(AnalyticProblems, SpringNetworkDerivatives) {
+  SpringNetwork p(3, 10.0, 1.0);
+  for (Index i = 0; i < p.x.size(); ++i) p.x[i] += 0.05 * std::sin(3.0 * static_cast<double>(i));
+  auto [gerr, D] = finite_differences(p, 1e-6);
+  SpMat H;
+  p.exact_hessian(H);
+  EXPECT_LT(gerr, 1e-7);
+  EXPECT_LT((D - Eigen::MatrixXd(H)).cwiseAbs().maxCoeff(), 1e-6);
+}
+
 TEST(AnalyticProblems, RigidBodyLeftPerturbationDerivatives) {
   RigidBodyProblem p = make_rigid_body(Eigen::Vector3d(0.3, -0.2, 0.5), exp_so3(Eigen::Vector3d(0.9, -1.1, 0.6)));
   p.x << -0.1, 0.4, 0.2;

@@ -46,6 +46,22 @@ TEST(KinsolSolver, RosenbrockSameMinimumAsNewton) {
   EXPECT_EQ(rk.residual_history.size(), static_cast<size_t>(rk.linear_solves) + 1);
 }
 
+TEST(KinsolSolver, SpringNetworkSameSolutionAsNewton) {
+  SpringNetwork pk(4, 100.0, 10.0);
+  KinsolOptions ko;
+  ko.rtol = 1e-12;
+  const SolveResult rk = KinsolSolver(ko).solve(pk);
+  ASSERT_TRUE(rk.converged) << rk.reason << ": " << rk.diagnosis;
+  EXPECT_EQ(rk.stability, Stability::Stable);
+  SpringNetwork pn(4, 100.0, 10.0);
+  NewtonOptions no;
+  no.rtol = 1e-12;
+  const SolveResult rn = NewtonMinimizer(no).solve(pn);
+  ASSERT_TRUE(rn.converged) << rn.reason << ": " << rn.diagnosis;
+  EXPECT_LT((pk.x - pn.x).norm() / pn.x.norm(), 1e-8);
+  EXPECT_NEAR(rk.energy, rn.energy, 1e-10 * std::abs(rn.energy));
+}
+
 TEST(KinsolSolver, RigidBodySameSolutionAsNewtonAndQuadraticConvergence) {
   // The fixed-base parametrisation R = exp([u_theta]) R0 with the Jacobian (H - 1/2 [g]x) J_l:
   // quadratic convergence of KINSOL's residual checks that Jacobian.

@@ -120,6 +120,7 @@ TEST(NewtonMinimizer, VonMisesTrussSnapsThroughAtTheClosedFormLimitLoad) {
     EXPECT_NEAR(t.load_at(t.x[1]), t.P, 1e-9 * P_lim);
     EXPECT_NEAR(t.x[0], 0.0, 1e-12);
   }
+  EXPECT_EQ(newton.cholesky_stats().analyses, 1);  // symbolic analysis reused across solves
   t.P = 1.01 * P_lim;
   const SolveResult r = newton.solve(t);
   ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
@@ -179,6 +180,49 @@ TEST(NewtonMinimizer, ReportsNonConvergenceWithTheDominantDofs) {
   EXPECT_NE(r.diagnosis.find("largest at body "), std::string::npos) << r.diagnosis;
   EXPECT_EQ(r.stability, Stability::NotChecked);
   EXPECT_GT(r.residual, 0.0);
+}
+
+TEST(NewtonMinimizer, SpringNetworkConvergesQuadratically) {
+  SpringNetwork p(4, 100.0, 10.0);
+  NewtonOptions o;
+  o.rtol = 1e-12;
+  NewtonMinimizer newton(o);
+  const SolveResult r = newton.solve(p);
+  ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_EQ(r.stability, Stability::Stable);
+  EXPECT_LE(r.scaled_residual, 1e-12);
+  EXPECT_LT(r.iterations, 30);
+  // The tip went down by a finite amount (the problem is really nonlinear).
+  EXPECT_LT(p.x[p.dof(15) + 1] - 3.0, -0.3);
+  EXPECT_GE(rate_samples(r.residual_history, 5e-2, 1e-13), 2);
+  EXPECT_LT(quadratic_rate_constant(r.residual_history, 5e-2, 1e-13), 10.0);
+  EXPECT_EQ(newton.cholesky_stats().analyses, 1);  // the pattern never changes
+
+  // The projected Hessian alone (compressed springs' geometric terms clamped) converges
+  // only linearly to the same minimum: this is why the exact Hessian is tried first.
+  SpringNetwork q(4, 100.0, 10.0);
+  o.hessian_strategy = HessianStrategy::Projected;
+  const SolveResult rp = NewtonMinimizer(o).solve(q);
+  ASSERT_TRUE(rp.converged) << rp.reason;
+  EXPECT_GT(rp.iterations, 2 * r.iterations);
+  EXPECT_LT((q.x - p.x).norm() / p.x.norm(), 1e-10);
+}
+
+TEST(NewtonMinimizer, FloppyModeIsRegularisedWithoutShifts) {
+  FloppyProblem p;
+  NewtonOptions o;
+  o.rtol = 1e-12;
+  NewtonMinimizer newton(o);
+  const SolveResult r = newton.solve(p);
+  ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_EQ(r.shifts, 0);  // eps M made the singular Hessian definite
+  EXPECT_NEAR(p.x[0] + p.x[1], 1.0, 1e-12);
+  EXPECT_NEAR(p.x[2], 0.0, 1e-12);
+  // The floppy direction (1, -1) is not moved: the step stays in range(H).
+  EXPECT_NEAR(p.x[0] - p.x[1], 0.3 - 2.0, 1e-6);
+  EXPECT_LE(r.iterations, 3);
+  // The exact Hessian is singular; within the stability tolerance it counts as stable.
+  EXPECT_EQ(r.stability, Stability::Stable);
 }
 
 TEST(NewtonMinimizer, OptionValidationNamesTheOptionAndValue) {
