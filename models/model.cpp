@@ -24,7 +24,8 @@ constexpr long kParallelWork = 4096;
 class BlockAssembler {
  public:
   /// Lays the pattern out in `out` (reusing its storage) with zero values.
-  BlockAssembler(int spheres, const std::vector<std::pair<int, int>>& couplings, Eigen::SparseMatrix<double>& out)
+  BlockAssembler(int spheres, const std::vector<std::pair<int, int>>& couplings, Eigen::SparseMatrix<double>& out,
+                 int threads)
       : n_(spheres), m_(out) {
     std::vector<int> count(n_ + 1, 1);  // diagonal
     for (const auto& c : couplings) {
@@ -63,18 +64,31 @@ class BlockAssembler {
         outer[kDofsPerSphere * b + c + 1] = outer[kDofsPerSphere * b + c] + kDofsPerSphere * m;
     }
     int* inner = m_.innerIndexPtr();
+    double* values = m_.valuePtr();
+#pragma omp parallel for schedule(static) num_threads(threads)
     for (int b = 0; b < n_; ++b)
       for (int c = 0; c < kDofsPerSphere; ++c) {
-        int* out = inner + outer[kDofsPerSphere * b + c];
+        const int first = outer[kDofsPerSphere * b + c];
+        int* out = inner + first;
         for (int p = start_[b]; p < start_[b + 1]; ++p)
           for (int r = 0; r < kDofsPerSphere; ++r) *out++ = kDofsPerSphere * rows_[p] + r;
+        std::fill(values + first, values + outer[kDofsPerSphere * b + c + 1], 0.0);
       }
-    std::fill(m_.valuePtr(), m_.valuePtr() + m_.nonZeros(), 0.0);
   }
 
-  /// Add blk (at most 6x6) to the top-left corner of block (a, b).
+  /// Block columns [lo, hi) owned by thread t of nt: each value is written by one thread only.
+  struct Columns {
+    int lo, hi;
+    bool has(int b) const { return b >= lo && b < hi; }
+  };
+  Columns columns(int t, int nt) const {
+    return {static_cast<int>(static_cast<long>(n_) * t / nt), static_cast<int>(static_cast<long>(n_) * (t + 1) / nt)};
+  }
+
+  /// Add blk (at most 6x6) to the top-left corner of block (a, b) if column b is owned.
   template <class Block>
-  void add(int a, int b, const Block& blk) {
+  void add(Columns own, int a, int b, const Block& blk) {
+    if (!own.has(b)) return;
     const auto it = std::lower_bound(rows_.begin() + start_[b], rows_.begin() + start_[b + 1], a);
     TANGLE_DEBUG_ASSERT(it != rows_.begin() + start_[b + 1] && *it == a);
     const int pos = static_cast<int>(it - (rows_.begin() + start_[b]));
@@ -85,19 +99,19 @@ class BlockAssembler {
   }
 
   /// 2-sphere stencil matrix (12 x 12) onto spheres a, b.
-  void add_stencil(int a, int b, const Mat12& h) {
-    add(a, a, h.block<6, 6>(0, 0));
-    add(a, b, h.block<6, 6>(0, 6));
-    add(b, a, h.block<6, 6>(6, 0));
-    add(b, b, h.block<6, 6>(6, 6));
+  void add_stencil(Columns own, int a, int b, const Mat12& h) {
+    add(own, a, a, h.block<6, 6>(0, 0));
+    add(own, a, b, h.block<6, 6>(0, 6));
+    add(own, b, a, h.block<6, 6>(6, 0));
+    add(own, b, b, h.block<6, 6>(6, 6));
   }
 
   /// Central contact: +k on the translation blocks (a,a), (b,b), -k on (a,b), (b,a).
-  void add_translation_pair(int a, int b, const Mat3& k) {
-    add(a, a, k);
-    add(b, b, k);
-    add(a, b, (-k).eval());
-    add(b, a, (-k).eval());
+  void add_translation_pair(Columns own, int a, int b, const Mat3& k) {
+    add(own, a, a, k);
+    add(own, b, b, k);
+    add(own, a, b, (-k).eval());
+    add(own, b, a, (-k).eval());
   }
 
  private:
@@ -558,13 +572,21 @@ void Model::hessian(const Spheres& s, const PairList& pairs, const ContactHistor
       }
     }
   }
-  BlockAssembler asm_(static_cast<int>(n), couplings, H);
-  for (long k = 0; k < nb; ++k) asm_.add_stencil(bonds[k].i, bonds[k].j, bond_h[k]);
-  for (long k = 0; k < np; ++k) {
-    if (kind[k] == 2) asm_.add_stencil(pairs[k].first, pairs[k].second, pair_h[k]);
-    if (kind[k] == 1) asm_.add_translation_pair(pairs[k].first, pairs[k].second, pair_h[k].topLeftCorner<3, 3>());
+  // Scatter: every thread visits all stencils in the same order and writes only the block
+  // columns it owns, so the sums are the same for any thread count.
+  BlockAssembler assembler(static_cast<int>(n), couplings, H, threads);
+#pragma omp parallel num_threads(threads)
+  {
+    const BlockAssembler::Columns own = assembler.columns(omp_get_thread_num(), omp_get_num_threads());
+    for (long k = 0; k < nb; ++k) assembler.add_stencil(own, bonds[k].i, bonds[k].j, bond_h[k]);
+    for (long k = 0; k < np; ++k) {
+      if (kind[k] == 2) assembler.add_stencil(own, pairs[k].first, pairs[k].second, pair_h[k]);
+      if (kind[k] == 1)
+        assembler.add_translation_pair(own, pairs[k].first, pairs[k].second, pair_h[k].topLeftCorner<3, 3>());
+    }
+    for (long i = own.lo; i < std::min<long>(own.hi, static_cast<long>(sphere_k.size())); ++i)
+      assembler.add(own, int(i), int(i), sphere_k[i]);
   }
-  for (long i = 0; i < static_cast<long>(sphere_k.size()); ++i) asm_.add(int(i), int(i), sphere_k[i]);
 }
 
 }  // namespace tangle

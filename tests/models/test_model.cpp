@@ -170,6 +170,27 @@ TEST(ModelForces, DeterministicForAGivenThreadCount) {
   for (std::size_t k = 0; k < pairs.size(); ++k) EXPECT_EQ(h[0].xi[k], h[1].xi[k]);
 }
 
+TEST(ModelHessian, SameBitsForAnyThreadCount) {
+  const System sys = packing(600);  // above the serial threshold
+  Model m(sys, bare_scene(0.3));
+  const PairList pairs = brute_pairs(sys, 0.05 * kD);
+  ContactHistory h;
+  h.rebind(pairs);
+  m.set_increment_start(sys.spheres);
+  m.lag_normal_forces(sys.spheres, pairs, h);
+  Eigen::SparseMatrix<double> H[2];
+  for (int t = 0; t < 2; ++t) {
+    omp_set_num_threads(t + 1);
+    m.hessian(sys.spheres, pairs, h, H[t]);
+  }
+  omp_set_num_threads(2);
+  ASSERT_EQ(H[0].nonZeros(), H[1].nonZeros());
+  for (Eigen::Index k = 0; k < H[0].nonZeros(); ++k) {
+    ASSERT_EQ(H[0].innerIndexPtr()[k], H[1].innerIndexPtr()[k]);
+    ASSERT_EQ(H[0].valuePtr()[k], H[1].valuePtr()[k]);
+  }
+}
+
 TEST(ModelHessian, SymmetricAndEqualToDifferencesOfTheGradient) {
   const System sys = two_particles();
   Model m(sys, full_scene(sys));
