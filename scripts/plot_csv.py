@@ -27,10 +27,11 @@ def main(argv):
         xs, ys = [], []
         for row in rows:
             try:
-                xs.append(float(row[x_col]))
-                ys.append(float(row[y_col]))
-            except (KeyError, ValueError):
-                continue
+                x, y = float(row[x_col]), float(row[y_col])
+            except (KeyError, ValueError, TypeError):
+                continue  # a missing value (e.g. a failed run) leaves a gap
+            xs.append(x)
+            ys.append(y)
         ax.plot(xs, ys, "o-" if markers else "-", ms=3, lw=1.2, label=y_col)
     ax.set_title(title)
     ax.set_xlabel(xlabel)

@@ -39,7 +39,7 @@ int run_dynamics(RunSetup& run) {
     record(0);
     for (int row = 1; row <= rows; ++row) {
       for (long k = 0; k < steps_per_row; ++k) solver.step();
-      run.model->check_state(sys.spheres);
+      run.check_health("t = " + std::to_string(solver.time()) + " s");
       record(row);
       progress.update(double(solver.steps()));
     }

@@ -54,9 +54,6 @@ int run_pair_test(RunSetup& run) {
   std::vector<double> us, forces;
   double force_max = 0, u_at_max = 0, u_last_contact = 0, next_snapshot = 0;
   bool released = false;
-  // Past an overlap of d/2 a sphere is half inside its neighbour: the sphere-chain contact no
-  // longer represents the wire, and a leg can slip through another staple.
-  const double max_overlap_allowed = 0.5 * shape.sphere_diameter;
   Progress progress(run.log, "pair test", u_end);
   auto record = [&](double u) {
     const double force = 0.5 * (solver.reaction("clamp_C").x() - solver.reaction("clamp_A").x());
@@ -81,11 +78,7 @@ int run_pair_test(RunSetup& run) {
       for (long k = 0; k < steps_per_sample; ++k) solver.step();
       const double u = solver.group("clamp_C").displacement_at(solver.time()).x() -
                        solver.group("clamp_A").displacement_at(solver.time()).x();
-      if (solver.last_stats().max_overlap > max_overlap_allowed)
-        throw InvariantError("contact overlap " + fmt("%.3g", solver.last_stats().max_overlap) +
-                             " m exceeds d/2 at u/l = " + fmt("%.4g", u / l) +
-                             ": the contact is too soft for this pull, or the time step too large for it");
-      run.model->check_state(sys.spheres);
+      run.check_health("u/l = " + fmt("%.4g", u / l) + " (F = " + fmt("%.4g", forces.back()) + " N)");
       record(u);
       progress.update(u, "F = " + fmt("%.4g", forces.back()) + " N");
       if (us.size() % 50 == 0) series.flush();

@@ -1,5 +1,7 @@
 #include "src/app/run.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "src/app/run_setup.hpp"
@@ -42,6 +44,21 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir)
   std::snprintf(line, sizeof line, "explicit path: dt = %.4g s (stable estimate %.4g s), skin %.3g m, local damping %.3g",
                 solver->time_step(), solver->stable_estimate(), solver->neighbours().skin(), scene.solver.local_damping);
   log.info(line);
+}
+
+void RunSetup::check_health(const std::string& where) const {
+  model->check_state(built.system.spheres);
+  double d_min = HUGE_VAL;
+  for (double r : built.system.spheres.radius) d_min = std::min(d_min, 2 * r);
+  const double overlap = solver->last_stats().max_overlap;
+  if (overlap > scene.solver.max_overlap * d_min) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "contact overlap %.3g m = %.3g d exceeds solver.max_overlap = %g d", overlap,
+                  overlap / d_min, scene.solver.max_overlap);
+    throw InvariantError(std::string(buf) + " at " + where +
+                         ": the contact is too soft for this force (raise contact.normal_stiffness), "
+                         "or the time step too large");
+  }
 }
 
 void RunSetup::plot(const std::string& csv, const std::string& png, const std::string& x, const std::string& y,

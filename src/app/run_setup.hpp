@@ -26,6 +26,9 @@ struct RunSetup {
   RunSetup(const SceneSpec& scene, const std::string& out_dir);
 
   std::string path(const std::string& file) const { return out_dir + "/" + file; }
+  /// Always-on checks after a stretch of steps: a finite state, and no contact overlap beyond
+  /// solver.max_overlap of the smallest sphere diameter. Throws InvariantError naming `where`.
+  void check_health(const std::string& where) const;
   /// Draws a plot, logging a warning (not failing) when it cannot be drawn.
   void plot(const std::string& csv, const std::string& png, const std::string& x, const std::string& y,
             const std::string& title, const std::string& x_label, const std::string& y_label);

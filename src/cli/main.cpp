@@ -1,6 +1,7 @@
 // The tangle command line: parsing and dispatch only.
 //   tangle check SCENE.toml [--set KEY=VALUE ...]
 //   tangle run [SCENE.toml] [--out DIR] [--set KEY=VALUE ...]
+//   tangle sweep SCENE.toml --param NAME=v1,v2,... [--param ...] [--jobs N] [--out DIR] [--set ...]
 //   tangle keys
 // Exit codes: 0 ok, 1 run failure, 2 bad input (scene or command line).
 #include <exception>
@@ -11,7 +12,10 @@
 
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
 #include "src/app/run.hpp"
+#include "src/app/sweep.hpp"
 #include "src/app/versions.hpp"
 #include "src/core/builder.hpp"
 #include "src/core/errors.hpp"
@@ -47,6 +51,12 @@ int run(const std::string& scene_file, const std::string& out_dir, const std::ve
   return tangle::run_job(scene, out_dir.empty() ? scene.output.directory : out_dir);
 }
 
+std::string own_executable(const char* argv0) {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  return n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string(argv0);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -69,6 +79,17 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--out", out_dir, "Output directory (default: the scene's output.directory)");
   run_cmd->add_option("--set", sets, set_help)->allow_extra_args(false);
 
+  tangle::SweepRequest sweep;
+  CLI::App* sweep_cmd = app.add_subcommand("sweep", "Run a scene over combinations of parameter values, in parallel");
+  sweep_cmd->add_option("scene", sweep.scene_file, "Scene file (TOML)")->required();
+  sweep_cmd->add_option("--param", sweep.params,
+                        "NAME=v1,v2,...: a scene key, or theta / mu / rate for the pair test; repeatable")
+      ->required()
+      ->allow_extra_args(false);
+  sweep_cmd->add_option("--jobs", sweep.jobs, "Combinations run at once")->capture_default_str();
+  sweep_cmd->add_option("--out", sweep.out_dir, "Output directory")->capture_default_str();
+  sweep_cmd->add_option("--set", sweep.sets, set_help)->allow_extra_args(false);
+
   app.add_subcommand("keys", "Print the reference of every scene key (Markdown)");
 
   try {
@@ -83,6 +104,10 @@ int main(int argc, char** argv) {
   try {
     if (*check_cmd) return check(scene_file, sets);
     if (*run_cmd) return run(scene_file, out_dir, sets);
+    if (*sweep_cmd) {
+      sweep.executable = own_executable(argv[0]);
+      return tangle::run_sweep(sweep);
+    }
     std::cout << tangle::schema::key_reference_markdown();
     return kExitOk;
   } catch (const tangle::InputError& e) {

@@ -121,6 +121,7 @@ struct SolverSpec {
   double local_damping = 0;        ///< Cundall coefficient [-]
   double skin = 0;                 ///< neighbour skin [m]; 0 = d/4
   double duration = 0;             ///< simulated time of a scene without a protocol [s]
+  double max_overlap = 0.5;        ///< a run stops when a contact overlap exceeds this fraction of d [-]
 };
 
 struct SceneSpec {

@@ -907,6 +907,7 @@ SceneSpec to_spec(const toml::table& root, const std::string& source) {
   spec.solver.local_damping = num(sv, "local_damping");
   spec.solver.skin = num(sv, "skin");
   spec.solver.duration = num(sv, "duration");
+  spec.solver.max_overlap = num(sv, "max_overlap");
   if (auto* t = root.get_as<toml::table>("pair_test")) {
     PairTestSpec p;
     p.shape = str(*t, "shape");

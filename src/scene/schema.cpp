@@ -236,6 +236,10 @@ std::vector<Key> make_keys() {
               closed(0), open(1)),
       bounded(flt("solver", "skin", "0.0", "m", "Neighbour-list skin; 0 = a quarter of the smallest sphere diameter."),
               closed(0)),
+      bounded(flt("solver", "max_overlap", "0.5", "-",
+                  "A run stops with a diagnosis when a contact overlap exceeds this fraction of the sphere "
+                  "diameter (at d/2 a leg can pass through a chain of spheres)."),
+              open(0)),
       bounded(flt("solver", "duration", "0.0", "s",
                   "Simulated time of a scene without a protocol (required > 0 there)."),
               closed(0)),

@@ -6,6 +6,7 @@
 #include "src/core/builder.hpp"
 #include "src/core/errors.hpp"
 #include "src/core/pair_layout.hpp"
+#include "src/scene/scene_loader.hpp"
 #include "tests/core/scene_fixtures.hpp"
 
 namespace tangle {
@@ -61,6 +62,38 @@ TEST(PairLayout, ShallowStapleCannotLatch) {
   ShapeSpec shape = test::paper_staple(90);
   shape.legs = 0.4e-3;
   EXPECT_THROW(fully_latched_layout(shape, 0.01), InputError);
+}
+
+}  // namespace
+}  // namespace tangle
+
+namespace tangle {
+namespace {
+
+std::string pair_scene(double theta) {
+  return "[materials.steel]\nyoung_modulus = 200e9\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+         "[shapes.staple]\nkind = \"staple\"\ntheta = " + std::to_string(theta) +
+         "\n[pair_test]\nshape = \"staple\"\n";
+}
+
+// The discrete spheres of the latched staples keep at least the gap g between particles
+// (no initial overlap), and the latched staples are close: within d/10 of touching.
+TEST(PairLayout, BuiltStaplesStartApartButLatched) {
+  for (double theta : {20.0, 40.0, 60.0, 90.0, 120.0}) {
+    const SceneSpec scene = load_scene_text(pair_scene(theta), "<pair>");
+    ASSERT_EQ(scene.particles.size(), 3u);
+    const BuiltScene built = build_scene(scene);
+    const Spheres& s = built.system.spheres;
+    const double d = 0.45e-3, g = 0.01 * d;
+    double closest = 1e9;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      for (std::size_t j = i + 1; j < s.size(); ++j)
+        if (s.particle[i] != s.particle[j]) closest = std::min(closest, (s.x[j] - s.x[i]).norm() - d);
+    EXPECT_GE(closest, g * (1 - 1e-6)) << "theta " << theta;
+    EXPECT_LE(closest, 0.1 * d) << "theta " << theta;
+    EXPECT_FALSE(built.groups.at("clamp_A").empty());
+    EXPECT_EQ(built.groups.at("clamp_A").size(), built.groups.at("clamp_C").size());
+  }
 }
 
 }  // namespace

@@ -1,0 +1,212 @@
+#include "src/app/sweep.hpp"
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "src/core/errors.hpp"
+#include "src/io/atomic_file.hpp"
+#include "src/io/csv.hpp"
+#include "src/io/plot.hpp"
+#include "src/io/run_log.hpp"
+#include "src/scene/scene_loader.hpp"
+
+namespace tangle {
+namespace {
+
+struct Param {
+  std::string name;    ///< as given (theta, mu, rate or a key)
+  std::string key;     ///< the scene key it sets
+  std::vector<std::string> values;
+};
+
+std::vector<std::string> split(const std::string& text, char sep) {
+  std::vector<std::string> out;
+  std::string item;
+  std::istringstream in(text);
+  while (std::getline(in, item, sep)) out.push_back(item);
+  return out;
+}
+
+Param parse_param(const std::string& text, const SceneSpec& scene) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw InputError("--param: '" + text + "' is not NAME=v1,v2,... (e.g. --param theta=40,60,90)");
+  Param p;
+  p.name = text.substr(0, eq);
+  p.values = split(text.substr(eq + 1), ',');
+  for (const std::string& v : p.values)
+    if (v.empty()) throw InputError("--param: '" + text + "' has an empty value");
+  if (p.name == "theta") {
+    if (!scene.pair_test)
+      throw InputError("--param theta: the alias needs a [pair_test] scene; name the key (shapes.NAME.theta)");
+    p.key = "shapes." + scene.pair_test->shape + ".theta";
+  } else if (p.name == "mu") {
+    p.key = "contact.friction";
+  } else if (p.name == "rate") {
+    p.key = "pair_test.pull_speed";
+  } else {
+    p.key = p.name;
+  }
+  return p;
+}
+
+/// Reads the single data row of a one-row CSV (header -> value); empty when missing.
+std::map<std::string, std::string> read_summary(const std::string& path) {
+  std::ifstream in(path);
+  std::string header, row;
+  std::map<std::string, std::string> out;
+  if (!std::getline(in, header) || !std::getline(in, row)) return out;
+  const auto names = split(header, ','), cells = split(row, ',');
+  for (std::size_t k = 0; k < names.size() && k < cells.size(); ++k) out[names[k]] = cells[k];
+  return out;
+}
+
+struct Case {
+  std::vector<std::string> values;  ///< one per parameter
+  std::vector<std::string> sets;    ///< all overrides for this case
+  std::string dir;
+  int exit_code = -1;
+};
+
+pid_t launch(const SweepRequest& r, const Case& c) {
+  std::vector<std::string> args = {r.executable, "run", r.scene_file, "--out", c.dir};
+  for (const std::string& s : c.sets) {
+    args.push_back("--set");
+    args.push_back(s);
+  }
+  const std::string console = c.dir + "/console.log";
+  const pid_t pid = fork();
+  if (pid < 0) throw InvariantError("sweep: cannot start a process");
+  if (pid == 0) {
+    const int fd = open(console.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+    }
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+}  // namespace
+
+int run_sweep(const SweepRequest& r) {
+  if (r.jobs < 1) throw InputError("--jobs " + std::to_string(r.jobs) + ": must be at least 1");
+  if (r.params.empty()) throw InputError("sweep: give at least one --param NAME=v1,v2,...");
+  const SceneSpec base = load_scene_file(r.scene_file, r.sets);
+  std::vector<Param> params;
+  for (const std::string& text : r.params) params.push_back(parse_param(text, base));
+
+  // The cartesian product, first parameter varying slowest; every case validated up front.
+  std::vector<Case> cases(1);
+  for (const Param& p : params) {
+    std::vector<Case> next;
+    for (const Case& c : cases)
+      for (const std::string& v : p.values) {
+        Case d = c;
+        d.values.push_back(v);
+        d.sets.push_back(p.key + "=" + v);
+        next.push_back(d);
+      }
+    cases = std::move(next);
+  }
+  ensure_directory(r.out_dir);
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    std::vector<std::string> sets = r.sets;
+    sets.insert(sets.end(), cases[k].sets.begin(), cases[k].sets.end());
+    load_scene_file(r.scene_file, sets);  // throws InputError naming the bad value
+    cases[k].sets = sets;
+    cases[k].dir = r.out_dir + "/case_" + std::to_string(k);
+    ensure_directory(cases[k].dir);
+  }
+
+  RunLog log(r.out_dir + "/sweep.log");
+  log.info("sweep of " + r.scene_file + ": " + std::to_string(cases.size()) + " combinations, " +
+           std::to_string(r.jobs) + " at a time");
+  std::map<pid_t, std::size_t> running;
+  std::size_t next = 0, done = 0;
+  Progress progress(log, "sweep", double(cases.size()), 0.0);
+  while (done < cases.size()) {
+    while (running.size() < static_cast<std::size_t>(r.jobs) && next < cases.size()) {
+      running[launch(r, cases[next])] = next;
+      ++next;
+    }
+    int status = 0;
+    const pid_t pid = wait(&status);
+    if (pid < 0) throw InvariantError("sweep: lost track of the running combinations");
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    Case& c = cases[it->second];
+    c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    running.erase(it);
+    ++done;
+    std::string label;
+    for (std::size_t p = 0; p < params.size(); ++p) label += (p ? " " : "") + params[p].name + "=" + c.values[p];
+    log.info("  " + label + ": " + (c.exit_code == 0 ? "ok" : "FAILED (exit " + std::to_string(c.exit_code) +
+                                                                 ", see " + c.dir + "/console.log)"));
+    progress.update(double(done));
+  }
+
+  // Summary: parameters, status and the pair-test figures of each case.
+  const std::vector<std::string> figures = {"strength_N", "strength_over_El2", "u_at_peak_over_l",
+                                            "first_snap_force_N", "first_snap_u_over_l", "snaps", "released",
+                                            "wall_time_s"};
+  std::vector<std::string> columns;
+  for (const Param& p : params) columns.push_back(p.name);
+  columns.push_back("status");
+  columns.insert(columns.end(), figures.begin(), figures.end());
+  CsvTable summary(r.out_dir + "/sweep_summary.csv", columns);
+  int failed = 0;
+  for (const Case& c : cases) {
+    std::vector<std::string> row = c.values;
+    row.push_back(c.exit_code == 0 ? "ok" : "failed (exit " + std::to_string(c.exit_code) + ")");
+    const auto figs = c.exit_code == 0 ? read_summary(c.dir + "/pair_summary.csv") : std::map<std::string, std::string>{};
+    for (const std::string& f : figures) row.push_back(figs.count(f) ? figs.at(f) : "");
+    summary.add_text_row(row);
+    failed += c.exit_code != 0;
+  }
+  summary.flush();
+
+  if (base.pair_test) {
+    // Pivot: the first parameter along x, one column per combination of the others.
+    std::vector<std::string> x_values = params[0].values, series;
+    std::map<std::pair<std::string, std::string>, std::string> cell;
+    for (const Case& c : cases) {
+      std::string name = "F/(El^2)";
+      for (std::size_t p = 1; p < params.size(); ++p) name += " " + params[p].name + "=" + c.values[p];
+      if (std::find(series.begin(), series.end(), name) == series.end()) series.push_back(name);
+      const auto figs = c.exit_code == 0 ? read_summary(c.dir + "/pair_summary.csv") : std::map<std::string, std::string>{};
+      cell[{c.values[0], name}] = figs.count("strength_over_El2") ? figs.at("strength_over_El2") : "";
+    }
+    std::vector<std::string> pivot_columns = {params[0].name};
+    pivot_columns.insert(pivot_columns.end(), series.begin(), series.end());
+    CsvTable pivot(r.out_dir + "/sweep_strength.csv", pivot_columns);
+    for (const std::string& x : x_values) {
+      std::vector<std::string> row = {x};
+      for (const std::string& s : series) row.push_back(cell[{x, s}]);
+      pivot.add_text_row(row);
+    }
+    pivot.flush();
+    if (base.output.plots) {
+      PlotRequest plot{pivot.path(), r.out_dir + "/sweep_strength.png", params[0].name, series,
+                       "Pair strength", params[0].name, "F_max / (E l^2)", true};
+      const std::string problem = draw_plot(plot);
+      if (problem.empty()) log.info("plot: " + plot.png_path);
+      else log.warn("plot not drawn: " + problem);
+    }
+  }
+  log.info(std::to_string(cases.size() - failed) + " of " + std::to_string(cases.size()) +
+           " combinations succeeded; summary in " + summary.path());
+  return failed == 0 ? 0 : 1;
+}
+
+}  // namespace tangle
