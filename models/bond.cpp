@@ -128,6 +128,8 @@ Bond make_bond(int i, int j, const Vec3& Xi, const Quat& qi0, const Vec3& Xj, co
   return b;
 }
 
+double bond_axial_force(const Bond& b, const Vec3& xi, const Vec3& xj) { return b.k_r * ((xj - xi).norm() - b.r0); }
+
 Vec3 bond_rotation(const Bond& b, const Quat& qi, const Quat& qj) {
   return log_map(QuatT<double>::from(qi).conj() * QuatT<double>::from(qj) *
                  QuatT<double>::from(b.Q0).conj());

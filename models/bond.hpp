@@ -29,6 +29,9 @@ struct BeamStiffness {
 Bond make_bond(int i, int j, const Vec3& Xi, const Quat& qi0, const Vec3& Xj, const Quat& qj0,
                const Vec3& e1_world, const BeamStiffness& stiffness);
 
+/// Axial (tensile > 0) force k_r (r - r0) [N] of the bond.
+double bond_axial_force(const Bond& b, const Vec3& xi, const Vec3& xj);
+
 /// Relative rotation vector psi = log(R_i^T R_j Q0^T), i's body frame [rad].
 Vec3 bond_rotation(const Bond& b, const Quat& qi, const Quat& qj);
 

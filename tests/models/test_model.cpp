@@ -399,3 +399,47 @@ TEST(ModelTimeStep, StiffestBondModeOfASteelWire) {
 
 }  // namespace
 }  // namespace tangle::test
+
+namespace tangle::test {
+namespace {
+
+TEST(ContactHistoryTest, RebindCarriesHistoryOfSurvivingPairs) {
+  ContactHistory h;
+  h.rebind({{0, 1}, {2, 5}, {3, 4}});
+  h.xi[1] = Vec3(1, 2, 3);
+  h.fn[1] = 0.5;
+  h.n[1] = Vec3::UnitZ();
+  h.xi[2] = Vec3(4, 5, 6);
+  h.rebind({{2, 5}, {1, 7}});
+  ASSERT_EQ(h.size(), 2u);
+  EXPECT_EQ(h.xi[0], Vec3(1, 2, 3));
+  EXPECT_EQ(h.fn[0], 0.5);
+  EXPECT_EQ(h.n[0], Vec3::UnitZ());
+  EXPECT_EQ(h.xi[1], Vec3::Zero());
+  EXPECT_EQ(h.fn[1], 0.0);
+}
+
+TEST(ModelBoundaries, MovingAndRemovingAWall) {
+  System sys;
+  add_chain(sys, "ball", {Vec3(0, 0, kR)}, kR, circular_section(kD));
+  SceneSpec sc = bare_scene(0);
+  sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
+  Model m(sys, sc);
+  ContactHistory h;
+  EXPECT_EQ(m.energy(sys.spheres, {}, h), 0.0);  // touching, no overlap
+  m.walls()[0].point.z() = 0.01 * kD;            // the floor rises: overlap 1 % of d
+  const double delta = 0.01 * kD;
+  EXPECT_NEAR(m.gradient(sys.spheres, {}, h)[2], -1e5 * std::pow(delta, 1.5) / std::sqrt(2 * kD), 1e-15);
+  m.walls()[0].active = false;
+  EXPECT_EQ(m.gradient(sys.spheres, {}, h).norm(), 0.0);
+}
+
+TEST(BondOutput, AxialForce) {
+  System sys;
+  add_chain(sys, "rod", straight(Vec3::Zero(), Vec3::UnitX(), 2, kD), kR, circular_section(kD));
+  const Bond& b = sys.bonds[0];
+  EXPECT_NEAR(bond_axial_force(b, Vec3::Zero(), Vec3(1.001 * kD, 0, 0)), b.k_r * 0.001 * kD, 1e-9 * b.k_r * kD);
+}
+
+}  // namespace
+}  // namespace tangle::test
