@@ -351,4 +351,20 @@ class FloppyProblem : public VectorProblem {
   double k = 10.0;
 };
 
+/// A barrier: E = -log(2 - x) + 1/2 (x - 3)^2 (NaN for x > 2), minimum at (5 - sqrt 5)/2.
+/// From x = 0 the full Newton step lands on the barrier (E = +inf).
+class BarrierProblem : public VectorProblem {
+ public:
+  BarrierProblem() : VectorProblem(VectorXd::Zero(1)) {}
+  double energy() override { return -std::log(2 - x[0]) + 0.5 * (x[0] - 3) * (x[0] - 3); }
+  void gradient(VectorXd& g) override {
+    g.resize(1);
+    g[0] = 1 / (2 - x[0]) + (x[0] - 3);
+  }
+  void hessian(SpMat& H) override {
+    H.resize(1, 1);
+    H.coeffRef(0, 0) = 1 / ((2 - x[0]) * (2 - x[0])) + 1;
+  }
+};
+
 }  // namespace tangle::test

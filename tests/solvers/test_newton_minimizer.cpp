@@ -225,6 +225,17 @@ TEST(NewtonMinimizer, FloppyModeIsRegularisedWithoutShifts) {
   EXPECT_EQ(r.stability, Stability::Stable);
 }
 
+TEST(NewtonMinimizer, NonFiniteTrialEnergiesAreRejectedByTheLineSearch) {
+  BarrierProblem p;
+  NewtonOptions o;
+  o.rtol = 1e-12;
+  const SolveResult r = NewtonMinimizer(o).solve(p);
+  ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_NEAR(p.x[0], (5 - std::sqrt(5.0)) / 2, 1e-12);
+  EXPECT_TRUE(std::isfinite(r.energy));
+  EXPECT_GT(r.function_evaluations, 0);
+}
+
 TEST(NewtonMinimizer, OptionValidationNamesTheOptionAndValue) {
   auto expect_bad = [](const NewtonOptions& o, const std::string& text) {
     try {
