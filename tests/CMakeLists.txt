@@ -72,3 +72,10 @@ foreach(scene ${TANGLE_BROKEN_SCENES})
   get_filename_component(stem ${scene} NAME_WE)
   tangle_cli_test(broken_${stem} EXIT 2 ARGS "check|${scene}" EXPECT_FROM ${scene})
 endforeach()
+
+# End-to-end runs of the scene protocols (src/app/).
+file(GLOB TANGLE_APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+add_executable(test_app ${TANGLE_APP_TESTS})
+target_link_libraries(test_app PRIVATE tangle_app GTest::gtest_main)
+target_compile_options(test_app PRIVATE ${TANGLE_WARNINGS})
+gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST)

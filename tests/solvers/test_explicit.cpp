@@ -10,6 +10,7 @@
 #include "solvers/explicit_solver.hpp"
 #include "src/core/builder.hpp"
 #include "src/core/errors.hpp"
+#include "src/scene/scene_loader.hpp"
 
 namespace tangle {
 namespace {
@@ -196,6 +197,55 @@ TEST(Explicit, TimeStepAboveStableEstimateIsRefused) {
   }
   options.time_step = -1;
   EXPECT_THROW(ExplicitSolver(built.system, model, {}, options), InputError);
+}
+
+}  // namespace
+}  // namespace tangle
+
+namespace tangle {
+namespace {
+
+SceneSpec latched_pair(double theta) {
+  return load_scene_text(
+      "[materials.steel]\nyoung_modulus = 200e9\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+      "[shapes.staple]\nkind = \"staple\"\ntheta = " + std::to_string(theta) +
+          "\n[pair_test]\nshape = \"staple\"\npull_speed = 0.05\n[solver]\nmass_scale = 100.0\n",
+      "<pair>");
+}
+
+// Bonds, contacts, friction and contact damping act in equal and opposite pairs, so the
+// momentum of the free spheres changes only by the clamps' reactions; velocity Verlet makes
+// this exact per step: P(n+1) - P(n) = dt/2 (R(n) + R(n+1)).
+TEST(Explicit, FreeMomentumChangesOnlyThroughTheClamps) {
+  const SceneSpec scene = latched_pair(90);
+  BuiltScene built = build_scene(scene);
+  scale_masses(built.system.spheres, scene.solver.mass_scale);
+  Model model(built.system, scene);
+  std::vector<PrescribedGroup> groups;
+  for (const GroupSpec& g : scene.groups) groups.push_back({g.name, built.groups.at(g.name), g.velocity, g.ramp_time});
+  ExplicitSolver solver(built.system, model, groups, ExplicitOptions{});
+  std::vector<char> clamped(built.system.spheres.size(), 0);
+  for (const auto& g : groups)
+    for (int i : g.spheres) clamped[i] = 1;
+  auto free_momentum = [&] {
+    Vec3 p = Vec3::Zero();
+    for (std::size_t i = 0; i < clamped.size(); ++i)
+      if (!clamped[i]) p += built.system.spheres.mass[i] * built.system.spheres.v[i];
+    return p;
+  };
+  auto reactions = [&] { return Vec3(solver.reaction("clamp_A") + solver.reaction("clamp_C")); };
+  Vec3 impulse = Vec3::Zero(), p0 = free_momentum(), r_prev = reactions(), scale = Vec3::Zero();
+  for (int k = 0; k < 30000; ++k) {
+    solver.step();
+    const Vec3 r = reactions();
+    impulse += 0.5 * solver.time_step() * (r_prev + r);
+    scale = scale.cwiseMax((0.5 * solver.time_step() * (solver.reaction("clamp_C") - solver.reaction("clamp_A"))).cwiseAbs());
+    r_prev = r;
+  }
+  EXPECT_GT(solver.last_stats().active_contacts, 0) << "the staples must be in contact";
+  EXPECT_GT(std::abs(solver.reaction("clamp_C").x()), 0.1) << "the pull must load the clamps";
+  const Vec3 change = free_momentum() - p0;
+  EXPECT_LT((change - impulse).norm(), 1e-9 * 30000 * scale.norm() + 1e-15);
 }
 
 }  // namespace

@@ -1,0 +1,63 @@
+// The pair-strength run end to end: the force rises, peaks, drops, and B is released.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "src/app/run.hpp"
+#include "src/scene/scene_loader.hpp"
+
+namespace tangle {
+namespace {
+
+std::vector<std::map<std::string, double>> read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream header(line);
+  for (std::string n; std::getline(header, n, ',');) names.push_back(n);
+  std::vector<std::map<std::string, double>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream cells(line);
+    std::map<std::string, double> row;
+    std::size_t k = 0;
+    for (std::string c; std::getline(cells, c, ',') && k < names.size(); ++k) row[names[k]] = std::stod(c);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(PairRun, ForceRisesPeaksAndDropsAndBIsReleased) {
+  const std::string out = (std::filesystem::temp_directory_path() / "tangle_test_pair_run").string();
+  std::filesystem::remove_all(out);
+  const SceneSpec scene = load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml",
+                                          {"output.vtk=false", "output.plots=false"});
+  ASSERT_EQ(run_job(scene, out), 0);
+  const auto series = read_csv(out + "/pair_force.csv");
+  const auto summary = read_csv(out + "/pair_summary.csv");
+  ASSERT_EQ(summary.size(), 1u);
+  ASSERT_GT(series.size(), 20u);
+  const double peak = summary[0].at("strength_N"), u_peak = summary[0].at("u_at_peak_m");
+  EXPECT_GT(peak, 0.1);
+  EXPECT_EQ(summary[0].at("released"), 1.0);
+  // Rise: the force grows from zero over the first part of the curve.
+  EXPECT_NEAR(series.front().at("force_N"), 0.0, 1e-3 * peak);
+  double before = 0;
+  for (const auto& row : series)
+    if (row.at("u_m") < 0.5 * u_peak) before = std::max(before, row.at("force_N"));
+  EXPECT_GT(before, 0.05 * peak);
+  EXPECT_LT(before, peak);
+  // Drop: after the peak the force falls to a small fraction of it, with no contact on B.
+  EXPECT_LT(std::abs(series.back().at("force_N")), 0.3 * peak);
+  EXPECT_EQ(series.back().at("contact_force_B_N"), 0.0);
+  EXPECT_GT(series.back().at("u_m"), u_peak);
+  EXPECT_GE(summary[0].at("snaps"), 1.0);
+  EXPECT_TRUE(std::filesystem::exists(out + "/run.log"));
+  EXPECT_TRUE(std::filesystem::exists(out + "/scene.resolved.toml"));
+}
+
+}  // namespace
+}  // namespace tangle
