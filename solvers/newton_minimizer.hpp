@@ -24,7 +24,7 @@
 //     Then p = -(H + eps M + tau M)^-1 g.
 //  4. Newton decrement lambda = sqrt(-g.p) = sqrt(p^T (H + eps M + tau M) p).
 //     CONVERGED iff r <= rtol AND lambda / sqrt(F L) <= decrement_tolerance
-//     (and p is the Newton direction); the step is then not taken, and the reported state is
+//     (p from a successful factorisation); the step is then not taken, and the reported state is
 //     the one whose residual satisfied the test. The reported residual is always the
 //     unregularised gradient.
 //  5. If the factorisation failed or p is not a descent direction
@@ -35,7 +35,8 @@
 //     rounding of E (armijo_c1 alpha |g.p| < 100 eps_mach max(|E|, F L)), the Armijo test cannot
 //     discriminate and the step is accepted iff the scaled residual decreases. Rejected trial
 //     states are restored. If alpha falls below min_step along the Newton direction, the
-//     line search is repeated once along steepest descent; if that fails too: failure.
+//     line search is repeated once along steepest descent; if that fails too: failure,
+//     unless r <= rtol already (then converged, reason "... limited by rounding").
 // After convergence (check_stability): the exact Hessian is factorised without shift (but
 // for a tolerance, stability_shift, relative to M): positive definite -> Stable, else
 // Unstable (saddle or maximum; a diagnosis is written, converged stays true).
