@@ -1,7 +1,12 @@
-# Benchmarks of tangle (google benchmark). None are defined yet.
+# Benchmarks of tangle (Google Benchmark). Speed goals live here, never in timed tests.
 
 # Mechanical model: force evaluation and Hessian assembly on a 2000-staple packing.
 find_package(benchmark REQUIRED)
 add_executable(bench_model bench_model.cpp)
 target_link_libraries(bench_model PRIVATE tangle_models benchmark::benchmark)
 target_compile_options(bench_model PRIVATE ${TANGLE_WARNINGS})
+
+# Explicit path: wall time per sphere-step on the 2000-staple packing.
+add_executable(bench_explicit bench_explicit.cpp)
+target_link_libraries(bench_explicit PRIVATE tangle_solvers benchmark::benchmark)
+target_compile_options(bench_explicit PRIVATE ${TANGLE_WARNINGS})

@@ -40,9 +40,11 @@ Vec3T<T> log_map(QuatT<T> q) {
   if (q.w < T(0)) q = {-q.w, -q.v};
   const T s2 = q.v.squaredNorm();
   T f;
-  if (s2 < T(1e-8)) {
-    const T u = s2 / (q.w * q.w);  // (s/w)^2, 2 atan(s/w)/s = (2/w)(1 - u/3 + u^2/5 - ...)
-    f = T(2) / q.w * (T(1) - u / T(3) + u * u / T(5));
+  if (s2 < T(1e-3) * q.w * q.w) {
+    // u = (s/w)^2 < 1e-3 (angle below 0.063 rad): 2 atan(s/w)/s = (2/w)(1 - u/3 + u^2/5 - ...),
+    // truncated after u^4 with a relative error below u^5/11 < 1e-16.
+    const T u = s2 / (q.w * q.w);
+    f = T(2) / q.w * (T(1) - u * (T(1) / T(3) - u * (T(1) / T(5) - u * (T(1) / T(7) - u / T(9)))));
   } else {
     const T s = sqrt(s2);
     f = T(2) * atan2(s, q.w) / s;
@@ -59,8 +61,9 @@ Vec3T<T> left_jacobian_inverse_transpose_apply(const Vec3T<T>& phi, const Vec3T<
   using std::sqrt;
   const T p2 = phi.squaredNorm();
   T c;
-  if (p2 < T(1e-6)) {
-    c = T(1) / T(12) + p2 / T(720) + p2 * p2 / T(30240);
+  if (p2 < T(1e-2)) {
+    // Series of (1 - (p/2) cot(p/2)) / p^2 through p^6; the next term is below 1e-16 here.
+    c = T(1) / T(12) + p2 * (T(1) / T(720) + p2 * (T(1) / T(30240) + p2 / T(1209600)));
   } else {
     const T p = sqrt(p2);
     const T h = p / T(2);
@@ -70,10 +73,16 @@ Vec3T<T> left_jacobian_inverse_transpose_apply(const Vec3T<T>& phi, const Vec3T<
   return u + T(0.5) * pu + c * phi.cross(pu);
 }
 
-/// Exponential map of a rotation vector to a unit quaternion (double only; for state updates).
+/// Exponential map of a rotation vector to a unit quaternion (double only; for state updates):
+/// (cos(a/2), sin(a/2) theta/a), a = |theta|; below a = 0.01 rad by series exact to rounding.
 inline Quat exp_map(const Vec3& theta) {
-  const double a = theta.norm();
-  if (a < 1e-12) return Quat(1.0, 0.5 * theta.x(), 0.5 * theta.y(), 0.5 * theta.z()).normalized();
+  const double a2 = theta.squaredNorm();
+  if (a2 < 1e-4) {
+    const double c = 1 - a2 * (1.0 / 8 - a2 / 384);   // cos(a/2), next term a^6/46080
+    const double s = 0.5 - a2 * (1.0 / 48 - a2 / 3840);  // sin(a/2)/a, next term a^6/645120
+    return Quat(c, s * theta.x(), s * theta.y(), s * theta.z());
+  }
+  const double a = std::sqrt(a2);
   return Quat(Eigen::AngleAxisd(a, theta / a));
 }
 
