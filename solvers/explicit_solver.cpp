@@ -4,11 +4,17 @@
 #include <cmath>
 #include <limits>
 
+#include <omp.h>
+
 #include "models/rotation.hpp"
 #include "src/core/errors.hpp"
 
 namespace tangle {
 namespace {
+
+/// Below this many spheres the per-sphere loops run on one thread (a parallel region costs
+/// more than the work on a small system, and far more on a loaded machine).
+constexpr long kParallelSpheres = 4096;
 
 std::string number(double v) {
   char buf[32];
@@ -138,9 +144,12 @@ void ExplicitSolver::compute_forces() {
 
 void ExplicitSolver::step() {
   Spheres& s = system_.spheres;
-  const std::size_t n = s.size();
+  const long n = static_cast<long>(s.size());
   const double h = 0.5 * dt_;
-  for (std::size_t i = 0; i < n; ++i) {
+  // Per-sphere updates are independent: parallel on large systems, same bits at any thread count.
+  const int threads = n >= kParallelSpheres ? omp_get_max_threads() : 1;
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (long i = 0; i < n; ++i) {
     if (!prescribed_[i]) {
       s.v[i] += (h / s.mass[i]) * f_[i];
       s.omega[i] += (h / s.inertia[i]) * tau_[i];
@@ -151,7 +160,8 @@ void ExplicitSolver::step() {
   time_ += dt_;
   ++steps_;
   compute_forces();
-  for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (long i = 0; i < n; ++i) {
     if (prescribed_[i]) continue;
     s.v[i] += (h / s.mass[i]) * f_[i];
     s.omega[i] += (h / s.inertia[i]) * tau_[i];
