@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "models/stencil.hpp"
 
@@ -11,7 +12,7 @@ namespace {
 /// Contact-point arms and trial spring of the quasi-static law on scalar T.
 template <class T>
 struct QsKinematics {
-  T r;
+  T r;                               // |A d|
   Vec3T<T> n, v, xi, rho_a, rho_b;  // v = xi_0 + du, xi = P(n) v
 };
 
@@ -20,7 +21,7 @@ QsKinematics<T> qs_kinematics(const FrictionIncrement& f, const Vec3T<T>& xa, co
                               const Vec3T<T>& xb, const QuatT<T>& qb) {
   using std::sqrt;
   QsKinematics<T> k;
-  const Vec3T<T> d = xb - xa;
+  const Vec3T<T> d = f.normal_projector.cast<T>() * (xb - xa);  // A d
   k.r = sqrt(d.squaredNorm());
   k.n = d / k.r;
   k.rho_a = qa.rotate(f.anchor.c_a.cast<T>());
@@ -42,13 +43,13 @@ Vec3T<T> huber_force(const FrictionIncrement& f, const Vec3T<T>& xi) {
 }
 
 /// Gradient of psi(xi(state)): with f = d psi/d xi (f . n = 0),
-/// d psi = f . dv - (n . v)/r f . (dx_b - dx_a), dv = dp_b - dp_a, dp = dx + dtheta x rho.
+/// d psi = f . dv - (n . v)/|A d| (A f) . (dx_b - dx_a), dv = dp_b - dp_a, dp = dx + dtheta x rho.
 template <class T>
 Eigen::Matrix<T, 12, 1> qs_gradient(const FrictionIncrement& f, const Vec3T<T>& xa, const QuatT<T>& qa,
                                     const Vec3T<T>& xb, const QuatT<T>& qb) {
   const QsKinematics<T> k = qs_kinematics(f, xa, qa, xb, qb);
   const Vec3T<T> force = huber_force(f, k.xi);
-  const Vec3T<T> gxb = force * (T(1) - k.n.dot(k.v) / k.r);
+  const Vec3T<T> gxb = force - (f.normal_projector.cast<T>() * force) * (k.n.dot(k.v) / k.r);
   Eigen::Matrix<T, 12, 1> g;
   g << -gxb, -k.rho_a.cross(force), gxb, k.rho_b.cross(force);
   return g;
@@ -113,6 +114,15 @@ FrictionAnchor friction_anchor(const Vec3& xa, const Quat& qa, double ra, const 
   return a;
 }
 
+FrictionAnchor friction_anchor_at(const Vec3& p, const Vec3& xa, const Quat& qa, const Vec3& xb, const Quat& qb) {
+  FrictionAnchor a;
+  a.c_a = qa.conjugate() * (p - xa);
+  a.c_b = qb.conjugate() * (p - xb);
+  a.pa_start = p;
+  a.pb_start = p;
+  return a;
+}
+
 Vec3 friction_qs_spring(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
                         const Quat& qb) {
   return qs_kinematics_d(f, xa, qa, xb, qb).xi;
@@ -150,6 +160,54 @@ Mat12 friction_qs_hessian(const FrictionIncrement& f, const Vec3& xa, const Quat
   return hessian_by_dual<2>(x, q, [&](const auto* xs, const auto* qs) {
     return qs_gradient(f, xs[0], qs[0], xs[1], qs[1]);
   });
+}
+
+// ---- a sphere on a prescribed boundary ---------------------------------------------------
+
+Vec3 friction_boundary_slip(const BoundaryContact& c, const Vec3& v, const Vec3& w, double r, double dt) {
+  const Vec3 rho = -(r - 0.5 * c.delta) * c.n;
+  const Vec3 vrel = v + w.cross(rho) - c.velocity;
+  return (vrel - c.n * c.n.dot(vrel)) * dt;
+}
+
+Vec6 friction_boundary_loads(const FrictionLaw& law, const Vec3& xi, const BoundaryContact& c, double r) {
+  const Vec3 f = -law.k_t * xi;
+  Vec6 out;
+  out << f, (-(r - 0.5 * c.delta) * c.n).cross(f);
+  return out;
+}
+
+FrictionIncrement friction_boundary_increment(const FrictionLaw& law, const BoundaryContact& start, const Vec3& xs,
+                                              const Quat& qs, double r, const Vec3& xi0, double Fn) {
+  FrictionIncrement f;
+  f.law = law;
+  f.xi0 = xi0;
+  f.Fn = Fn;
+  f.normal_projector = start.projector;
+  const Vec3 p = xs - (r - 0.5 * std::max(start.delta, 0.0)) * start.n;
+  f.anchor = friction_anchor_at(p, start.origin, Quat::Identity(), xs, qs);
+  return f;
+}
+
+double friction_boundary_energy(const FrictionIncrement& f, const Vec3& origin, const Vec3& x, const Quat& q) {
+  return friction_qs_energy(f, origin, Quat::Identity(), x, q);
+}
+
+Vec6 friction_boundary_gradient(const FrictionIncrement& f, const Vec3& origin, const Vec3& x, const Quat& q) {
+  return friction_qs_gradient(f, origin, Quat::Identity(), x, q).tail<6>();
+}
+
+Mat6 friction_boundary_hessian(const FrictionIncrement& f, const Vec3& origin, const Vec3& x, const Quat& q) {
+  return hessian_by_dual<1>(&x, &q, [&](const auto* xs, const auto* qs) {
+    using J = std::decay_t<decltype(xs[0][0])>;
+    const Vec3T<J> xa = origin.cast<J>();
+    const QuatT<J> qa{J(1.0), Vec3T<J>::Zero()};
+    return Eigen::Matrix<J, 6, 1>(qs_gradient(f, xa, qa, xs[0], qs[0]).template tail<6>());
+  });
+}
+
+Vec3 friction_boundary_committed(const FrictionIncrement& f, const Vec3& origin, const Vec3& x, const Quat& q) {
+  return friction_qs_committed(f, origin, Quat::Identity(), x, q);
 }
 
 }  // namespace tangle

@@ -20,6 +20,23 @@
 //     d psi/d xi = k_t xi (stick) or mu F_n xi/|xi| (slip) is the return-mapped force, and the
 //     Hessian in xi, k_t I or mu F_n/|xi| (I - xi^ xi^T), is PSD. Stencil dofs
 //     [x_a, theta_a, x_b, theta_b].
+//     General normal: n = A d / |A d|, d = x_b - x_a, with a symmetric projector A fixed over
+//     the increment (FrictionIncrement::normal_projector): A = I for two spheres; for a
+//     sphere (b) on a boundary (a, see below) A = m m^T (plane of normal m through x_a) or
+//     A = P_h = I - e_z e_z^T (vertical axis through x_a). Then dn = (I - n n^T) A dd / |A d|
+//     and, f = d psi/d xi being tangent, d psi = f . dv - (n . v)/|A d| (A f) . (dx_b - dx_a).
+//
+// Boundaries (walls, rods; DESIGN 3.3). The boundary is body a, a rigid body translating at
+// its prescribed velocity without rotating: reference point x_a (moving with it, e.g. the
+// wall's `point`, the rod's axis point at z = 0), orientation I, normal given by A. The
+// sphere (radius r, overlap delta) is body b with arm rho_b = -(r - delta/2) n, so the
+// contact point is p = x_b - (r - delta/2) n. Same k_t, mu, and the same two laws:
+//   explicit: du_t = P(n) [(v_b + w_b x rho_b) - v_boundary] dt into friction_update();
+//             F_b = -k_t xi, tau_b = rho_b x F_b;
+//   quasi-static: the anchors of the increment start put c_a = p_s - x_a,s (world frame),
+//             so p_a - p_a,s = x_a - x_a,s is the boundary's own displacement; the potential
+//             is friction_qs_energy() with (x_a, I) the boundary's current reference point.
+#include "models/contact_normal.hpp"  // Mat6
 #include "src/core/types.hpp"
 
 namespace tangle {
@@ -57,6 +74,9 @@ struct FrictionAnchor {
 /// Anchors from the increment-start poses: rho_a,s = r'_a n_s with r' = r - max(delta_s, 0)/2.
 FrictionAnchor friction_anchor(const Vec3& xa, const Quat& qa, double ra, const Vec3& xb, const Quat& qb,
                                double rb);
+/// Anchors at a given contact point p [m] of the increment start: c_a = R_a,s^T (p - x_a,s),
+/// c_b = R_b,s^T (p - x_b,s), p_a,s = p_b,s = p.
+FrictionAnchor friction_anchor_at(const Vec3& p, const Vec3& xa, const Quat& qa, const Vec3& xb, const Quat& qb);
 
 /// Everything the incremental friction potential of one contact holds fixed in an increment.
 struct FrictionIncrement {
@@ -64,6 +84,7 @@ struct FrictionIncrement {
   Vec3 xi0 = Vec3::Zero();  ///< committed spring at the increment start [m]
   double Fn = 0;            ///< lagged normal force [N]
   FrictionAnchor anchor;
+  Mat3 normal_projector = Mat3::Identity();  ///< A of n = A d / |A d| (I for two spheres)
 };
 
 /// Trial spring xi = P(n)(xi_0 + du) [m].
@@ -84,5 +105,36 @@ Vec12 friction_qs_gradient(const FrictionIncrement& f, const Vec3& xa, const Qua
 /// Hessian of psi (12 x 12, symmetric) [N/m, N, N m/rad].
 Mat12 friction_qs_hessian(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
                           const Quat& qb);
+
+// ---- a sphere on a prescribed boundary ---------------------------------------------------
+
+/// A boundary seen from one sphere (wall_contact(), rod_contact()).
+struct BoundaryContact {
+  Vec3 origin = Vec3::Zero();              ///< x_a, reference point moving with the boundary [m]
+  Mat3 projector = Mat3::Identity();       ///< A: n = A (x - x_a) / |A (x - x_a)|
+  Vec3 velocity = Vec3::Zero();            ///< prescribed velocity of the boundary [m/s]
+  Vec3 n = Vec3::UnitZ();                  ///< unit normal, boundary -> sphere centre
+  double delta = 0;                        ///< overlap [m] (<= 0: apart)
+};
+
+/// Explicit law: tangential slip of the sphere's contact point relative to the boundary's
+/// material point over dt [m], P(n) [(v + w x rho) - v_boundary] dt, rho = -(r - delta/2) n.
+Vec3 friction_boundary_slip(const BoundaryContact& c, const Vec3& v, const Vec3& w, double r, double dt);
+/// Explicit law: loads of the spring on the sphere [F, tau] [N, N m], F = -k_t xi, tau = rho x F.
+Vec6 friction_boundary_loads(const FrictionLaw& law, const Vec3& xi, const BoundaryContact& c, double r);
+
+/// Quasi-static increment of a sphere-boundary contact from the increment start: `start` is
+/// the boundary seen from the sphere's start pose (x_s, q_s); contact point
+/// p_s = x_s - (r - max(delta_s, 0)/2) n_s. xi0 committed spring [m], Fn lagged force [N].
+FrictionIncrement friction_boundary_increment(const FrictionLaw& law, const BoundaryContact& start, const Vec3& xs,
+                                              const Quat& qs, double r, const Vec3& xi0, double Fn);
+/// Huber potential [J] with the boundary's reference point now at `origin`, sphere at (x, q).
+double friction_boundary_energy(const FrictionIncrement& f, const Vec3& origin, const Vec3& x, const Quat& q);
+/// Gradient in the sphere's dofs [dpsi/dx, dpsi/dtheta] [N, N m] (the boundary is prescribed).
+Vec6 friction_boundary_gradient(const FrictionIncrement& f, const Vec3& origin, const Vec3& x, const Quat& q);
+/// Hessian in the sphere's dofs (6 x 6, symmetric) [N/m, N, N m/rad].
+Mat6 friction_boundary_hessian(const FrictionIncrement& f, const Vec3& origin, const Vec3& x, const Quat& q);
+/// Spring to commit at the end of the increment [m] (friction_qs_committed()).
+Vec3 friction_boundary_committed(const FrictionIncrement& f, const Vec3& origin, const Vec3& x, const Quat& q);
 
 }  // namespace tangle

@@ -122,6 +122,25 @@ class BlockAssembler {
 
 bool finite(const Vec3& v) { return v.allFinite(); }
 
+// The two kinds of boundary, seen from a sphere at x of radius r.
+BoundaryContact contact_of(const Wall& w, const Vec3& x, double r) { return wall_contact(w, x, r); }
+BoundaryContact contact_of(const Rod& c, const Vec3& x, double r) { return rod_contact(c, x, r); }
+double overlap_of(const Wall& w, const Vec3& x, double r) { return wall_overlap(w, x, r); }
+double overlap_of(const Rod& c, const Vec3& x, double r) { return rod_overlap(c, x, r); }
+double d_eff_of(const Wall&, double r) { return 4 * r; }
+double d_eff_of(const Rod& c, double r) { return effective_diameter(r, c.radius); }
+
+/// Size a boundary history to boundaries x spheres entries (b * spheres + i); new entries zero.
+void fit(BoundaryHistory& h, std::size_t boundaries, std::size_t spheres) {
+  const std::size_t m = boundaries * spheres;
+  if (h.fn.size() == m) return;
+  TANGLE_CHECK(h.fn.empty() || (spheres > 0 && h.fn.size() % spheres == 0),
+               "boundary friction history of another sphere count");
+  h.xi.resize(m, Vec3::Zero());
+  h.fn.resize(m, 0.0);
+  h.n.resize(m, Vec3::Zero());
+}
+
 }  // namespace
 
 // ---- ContactHistory -------------------------------------------------------------------------
@@ -211,7 +230,7 @@ Model::Model(const System& system, const SceneSpec& scene) : system_(&system) {
     law_.K_n = c.normal_stiffness;
     damping_beta_ = damping_ratio_from_restitution(c.restitution);
   }
-  if (contact_ && c.friction > 0) {
+  if ((contact_ || boundaries) && c.friction > 0) {
     if (!(std::isfinite(c.friction) && std::isfinite(c.tangential_ratio) && c.tangential_ratio > 0))
       throw InputError("contact.friction > 0 needs a positive, finite contact.tangential_ratio");
     friction_on_ = true;
@@ -297,6 +316,13 @@ ForceStats Model::accumulate_forces(const Spheres& s, const PairList& pairs, Con
   const int threads = nb + np + static_cast<long>(n) >= kParallelWork ? omp_get_max_threads() : 1;
   buf_f_.resize(threads);
   buf_t_.resize(threads);
+  BoundaryHistory* wall_h = nullptr;
+  BoundaryHistory* rod_h = nullptr;
+  if (boundary_friction_on()) {
+    fit_boundary_history(n);
+    wall_h = &boundary_.walls;
+    rod_h = &boundary_.rods;
+  }
   int active = 0;
   double max_overlap = 0;
 #pragma omp parallel num_threads(threads) reduction(+ : active) reduction(max : max_overlap)
@@ -372,29 +398,41 @@ ForceStats Model::accumulate_forces(const Spheres& s, const PairList& pairs, Con
       }
       if (gravity_on_) fi += s.mass[i] * gravity_;
       const double ri = s.radius[i];
-      for (const Wall& w : walls_) {
-        if (!w.active) continue;
-        const double delta = wall_overlap(w, s.x[i], ri);
-        if (delta <= 0) continue;
-        fi += law_.force(delta, 4 * ri) * w.normal;
-        if (damping_beta_ > 0)
-          fi += normal_damping_force(normal_damping_coefficient(law_, damping_beta_, delta, 4 * ri, s.mass[i]),
-                                     w.normal, s.v[i] - w.velocity);
-        max_overlap = std::max(max_overlap, delta);
-      }
-      for (const Rod& c : rods_) {
-        if (!c.active) continue;
-        const double delta = rod_overlap(c, s.x[i], ri);
-        if (delta <= 0) continue;
-        const Vec3 hz(s.x[i].x() - c.x, s.x[i].y() - c.y, 0);
-        const Vec3 u = hz / hz.norm();
-        const double d_eff = effective_diameter(ri, c.radius);
-        fi += law_.force(delta, d_eff) * u;
-        if (damping_beta_ > 0)
-          fi += normal_damping_force(normal_damping_coefficient(law_, damping_beta_, delta, d_eff, s.mass[i]), u,
-                                     s.v[i] - c.velocity);
-        max_overlap = std::max(max_overlap, delta);
-      }
+      // Sphere i on each boundary of `list`: normal force, damping, friction (entry b * n + i
+      // of `hist`; no friction when null), the history reset where the contact is open.
+      auto on_boundaries = [&](const auto& list, BoundaryHistory* hist) {
+        for (std::size_t b = 0; b < list.size(); ++b) {
+          const std::size_t k = b * n + i;
+          if (!list[b].active || overlap_of(list[b], s.x[i], ri) <= 0) {
+            if (hist && hist->fn[k] != 0) {
+              hist->xi[k].setZero();
+              hist->fn[k] = 0;
+              hist->n[k].setZero();
+            }
+            continue;
+          }
+          const BoundaryContact c = contact_of(list[b], s.x[i], ri);
+          const double d_eff = d_eff_of(list[b], ri);
+          const double fn = law_.force(c.delta, d_eff);
+          fi += fn * c.n;
+          if (damping_beta_ > 0)
+            fi += normal_damping_force(normal_damping_coefficient(law_, damping_beta_, c.delta, d_eff, s.mass[i]), c.n,
+                                       s.v[i] - c.velocity);
+          if (hist) {
+            const Vec3& n_old = hist->n[k].squaredNorm() > 0 ? hist->n[k] : c.n;
+            hist->xi[k] = friction_update(friction_, hist->xi[k], n_old, c.n,
+                                          friction_boundary_slip(c, s.v[i], s.omega[i], ri, dt), fn);
+            hist->fn[k] = fn;
+            hist->n[k] = c.n;
+            const Vec6 loads = friction_boundary_loads(friction_, hist->xi[k], c, ri);
+            fi += loads.head<3>();
+            ti += loads.tail<3>();
+          }
+          max_overlap = std::max(max_overlap, c.delta);
+        }
+      };
+      on_boundaries(walls_, wall_h);
+      on_boundaries(rods_, rod_h);
       f[i] = fi;
       tau[i] = ti;
     }
@@ -404,9 +442,37 @@ ForceStats Model::accumulate_forces(const Spheres& s, const PairList& pairs, Con
 
 // ---- quasi-static path ----------------------------------------------------------------------
 
+void Model::fit_boundary_history(std::size_t spheres) const {
+  fit(boundary_.walls, walls_.size(), spheres);
+  fit(boundary_.rods, rods_.size(), spheres);
+}
+
+template <class Fn>
+void Model::each_boundary_friction(const Spheres& s, std::size_t i, Fn&& fn) const {
+  if (!boundary_friction_on() || start_x_.size() != s.size()) return;
+  const std::size_t n = s.size();
+  const double r = s.radius[i];
+  auto visit = [&](const auto& list, const auto& start, BoundaryHistory& h) {
+    // boundaries appended after the increment start carry no friction until the next one
+    const std::size_t m = std::min(list.size(), start.size());
+    for (std::size_t b = 0; b < m; ++b) {
+      const std::size_t k = b * n + i;
+      if (!list[b].active || k >= h.fn.size() || !(h.fn[k] > 0)) continue;
+      const FrictionIncrement f = friction_boundary_increment(friction_, contact_of(start[b], start_x_[i], r),
+                                                              start_x_[i], start_q_[i], r, h.xi[k], h.fn[k]);
+      fn(contact_of(list[b], s.x[i], r).origin, f, h, k);
+    }
+  };
+  visit(walls_, start_walls_, boundary_.walls);
+  visit(rods_, start_rods_, boundary_.rods);
+}
+
 void Model::set_increment_start(const Spheres& s) {
   start_x_ = s.x;
   start_q_ = s.q;
+  start_walls_ = walls_;
+  start_rods_ = rods_;
+  if (boundary_friction_on()) fit_boundary_history(s.size());
 }
 
 void Model::lag_normal_forces(const Spheres& s, const PairList& pairs, ContactHistory& h) const {
@@ -417,6 +483,18 @@ void Model::lag_normal_forces(const Spheres& s, const PairList& pairs, ContactHi
                                     effective_diameter(s.radius[a], s.radius[b]))
                        : 0.0;
   }
+  if (!boundary_friction_on()) return;
+  const std::size_t n = s.size();
+  fit_boundary_history(n);
+  auto lag = [&](const auto& list, BoundaryHistory& bh) {
+    for (std::size_t b = 0; b < list.size(); ++b)
+      for (std::size_t i = 0; i < n; ++i) {
+        const double r = s.radius[i];
+        bh.fn[b * n + i] = list[b].active ? law_.force(overlap_of(list[b], s.x[i], r), d_eff_of(list[b], r)) : 0.0;
+      }
+  };
+  lag(walls_, boundary_.walls);
+  lag(rods_, boundary_.rods);
 }
 
 FrictionIncrement Model::friction_increment(const Spheres& s, int a, int b, std::size_t k,
@@ -438,6 +516,18 @@ void Model::commit_increment(const Spheres& s, const PairList& pairs, ContactHis
       h.xi[k] = h.fn[k] > 0 ? friction_qs_committed(friction_increment(s, a, b, k, h), s.x[a], s.q[a], s.x[b], s.q[b])
                             : Vec3::Zero();
     }
+  }
+  if (boundary_friction_on()) {
+    fit_boundary_history(s.size());
+    // committed springs of the loaded contacts; every other entry is reset
+    std::vector<Vec3> walls(boundary_.walls.xi.size(), Vec3::Zero()), rods(boundary_.rods.xi.size(), Vec3::Zero());
+    for (std::size_t i = 0; i < s.size(); ++i)
+      each_boundary_friction(s, i, [&](const Vec3& origin, const FrictionIncrement& f, BoundaryHistory& bh,
+                                       std::size_t k) {
+        (&bh == &boundary_.walls ? walls : rods)[k] = friction_boundary_committed(f, origin, s.x[i], s.q[i]);
+      });
+    boundary_.walls.xi = std::move(walls);
+    boundary_.rods.xi = std::move(rods);
   }
   const auto& bonds = system_->bonds;
   for (std::size_t k = 0; k < bonds.size(); ++k)
@@ -470,6 +560,8 @@ double Model::energy(const Spheres& s, const PairList& pairs, const ContactHisto
       if (w.active) e += wall_energy(law_, w, s.x[i], s.radius[i]);
     for (const Rod& c : rods_)
       if (c.active) e += rod_energy(law_, c, s.x[i], s.radius[i]);
+    each_boundary_friction(s, i, [&](const Vec3& origin, const FrictionIncrement& f, const BoundaryHistory&,
+                                     std::size_t) { e += friction_boundary_energy(f, origin, s.x[i], s.q[i]); });
   }
   return e;
 }
@@ -503,6 +595,8 @@ Eigen::VectorXd Model::gradient(const Spheres& s, const PairList& pairs, const C
       if (w.active) gi += wall_gradient(law_, w, s.x[i], s.radius[i]);
     for (const Rod& c : rods_)
       if (c.active) gi += rod_gradient(law_, c, s.x[i], s.radius[i]);
+    each_boundary_friction(s, i, [&](const Vec3& origin, const FrictionIncrement& f, const BoundaryHistory&,
+                                     std::size_t) { gi += friction_boundary_gradient(f, origin, s.x[i], s.q[i]); });
   }
   return g;
 }
@@ -539,7 +633,7 @@ void Model::hessian(const Spheres& s, const PairList& pairs, const ContactHistor
   const bool boundaries = !walls_.empty() || !rods_.empty();
   std::vector<Mat12>& bond_h = hess_bond_;
   std::vector<Mat12>& pair_h = hess_pair_;
-  std::vector<Mat3>& sphere_k = hess_sphere_;
+  std::vector<Mat6>& sphere_k = hess_sphere_;
   bond_h.resize(nb);
   pair_h.resize(np);
   sphere_k.resize(boundaries ? n : 0);
@@ -563,11 +657,13 @@ void Model::hessian(const Spheres& s, const PairList& pairs, const ContactHistor
     if (boundaries) {
 #pragma omp for schedule(static)
       for (long i = 0; i < n; ++i) {
-        Mat3 k = Mat3::Zero();
+        Mat6 k = Mat6::Zero();
         for (const Wall& w : walls_)
-          if (w.active) k += wall_hessian(law_, w, s.x[i], s.radius[i]).topLeftCorner<3, 3>();
+          if (w.active) k += wall_hessian(law_, w, s.x[i], s.radius[i]);
         for (const Rod& c : rods_)
-          if (c.active) k += rod_hessian(law_, c, s.x[i], s.radius[i]).topLeftCorner<3, 3>();
+          if (c.active) k += rod_hessian(law_, c, s.x[i], s.radius[i]);
+        each_boundary_friction(s, i, [&](const Vec3& origin, const FrictionIncrement& f, const BoundaryHistory&,
+                                         std::size_t) { k += friction_boundary_hessian(f, origin, s.x[i], s.q[i]); });
         sphere_k[i] = k;
       }
     }

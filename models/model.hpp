@@ -5,8 +5,8 @@
 // Huber form relative to an increment start).
 //
 // Terms (term_names()): "bond" if the system has bonds; "contact_normal" if spheres of two
-// particles, or of one particle (self-contact), can touch; "friction" if there is contact and
-// mu > 0; "wall", "rod", "gravity" if the scene has them. Contact damping (explicit only, not
+// particles, or of one particle (self-contact), can touch; "friction" if mu > 0 and there is
+// any contact (sphere-sphere, wall or rod); "wall", "rod", "gravity" if the scene has them. Contact damping (explicit only, not
 // an energy term) is on when restitution < 1 (has_damping()).
 //
 // Contacts come as a candidate pair list (i < j, may_contact true), and their history as a
@@ -15,6 +15,14 @@
 // the sphere centre. The Model keeps a reference to the System (bonds, particles, exclusions),
 // which must outlive it; the state (Spheres) is passed to every evaluation. The explicit
 // friction cap uses the elastic normal force (damping excluded), as the quasi-static law.
+//
+// Friction on walls and rods (friction.hpp, "a sphere on a prescribed boundary") has the same
+// k_t and mu. Its history is kept here (boundary_friction()), one entry per (boundary, sphere),
+// allocated only when friction is on and the scene has walls or rods: explicit, the spring xi
+// advanced by the slip of the contact point relative to the boundary moving at its `velocity`,
+// capped with the elastic F_n, reset when the contact opens; quasi-static, the committed xi_0
+// and the lagged F_n (lag_normal_forces), with anchors from the sphere's and the boundary's
+// positions recorded by set_increment_start.
 #include <Eigen/Sparse>
 #include <cstdint>
 #include <string>
@@ -48,6 +56,19 @@ class ContactHistory {
   std::vector<std::uint64_t> keys_;
 };
 
+/// Friction history of the contacts of every sphere with one kind of boundary: entry
+/// b * N + i for boundary b (index in walls() or rods()) and sphere i of N.
+struct BoundaryHistory {
+  std::vector<Vec3> xi;    ///< spring [m]: explicit = current; quasi-static = committed xi_0
+  std::vector<double> fn;  ///< normal force [N]: explicit = last evaluation; quasi-static = lagged F_n
+  std::vector<Vec3> n;     ///< explicit: contact normal of the last evaluation (frame rotation)
+};
+
+/// Friction history of all sphere-boundary contacts.
+struct BoundaryFriction {
+  BoundaryHistory walls, rods;
+};
+
 /// Statistics of one force evaluation.
 struct ForceStats {
   int active_contacts = 0;  ///< sphere-sphere pairs with delta > 0
@@ -66,7 +87,8 @@ class Model {
   const NormalLaw& normal_law() const { return law_; }
   const FrictionLaw& friction_law() const { return friction_; }
 
-  /// Boundaries: move (point/axis, velocity), deactivate or append during a run.
+  /// Boundaries: move (point/axis, velocity), deactivate or append during a run. Do not
+  /// erase or reorder: the boundary friction history is indexed by position.
   std::vector<Wall>& walls() { return walls_; }
   std::vector<Rod>& rods() { return rods_; }
   const std::vector<Wall>& walls() const { return walls_; }
@@ -81,6 +103,13 @@ class Model {
   /// Committed plastic bending rotation of each bond (i's body frame) [rad].
   const std::vector<Vec3>& plastic_rotations() const { return plastic_; }
 
+  /// Friction history of the sphere-wall and sphere-rod contacts (empty unless friction is on
+  /// and there are walls or rods; sized on the next evaluation after a boundary is appended).
+  const BoundaryFriction& boundary_friction() const { return boundary_; }
+  /// Replace that history, e.g. to roll back a failed quasi-static increment to a snapshot
+  /// taken with boundary_friction() (it belongs with the ContactHistory of the same state).
+  void set_boundary_friction(const BoundaryFriction& b) { boundary_ = b; }
+
   // ---- explicit path ----------------------------------------------------------------------
   /// Overwrites f, tau (resized to the sphere count) with the total force [N] and torque
   /// [N m] on every sphere: minus the gradient of all energy terms, the explicit friction law
@@ -93,12 +122,16 @@ class Model {
                                std::vector<Vec3>& f, std::vector<Vec3>& tau);
 
   // ---- quasi-static path --------------------------------------------------------------------
-  /// Snapshot of the increment start (anchors of the friction potential).
+  /// Snapshot of the increment start (anchors of the friction potential): sphere poses and the
+  /// current positions of the walls and rods.
   void set_increment_start(const Spheres& s);
-  /// history.fn <- current elastic normal force of every pair (the lag of the Huber potential).
+  /// history.fn <- current elastic normal force of every pair (the lag of the Huber potential);
+  /// likewise the lag of every sphere-boundary contact in boundary_friction() (the only Model
+  /// state this writes).
   void lag_normal_forces(const Spheres& s, const PairList& pairs, ContactHistory& history) const;
   /// End of a converged increment: history.xi <- return-mapped spring (0 where fn = 0),
-  /// history.fn <- current normal force, plastic hinges committed, increment start <- s.
+  /// history.fn <- current normal force (boundary contacts likewise), plastic hinges
+  /// committed, increment start <- s and the current boundary positions.
   void commit_increment(const Spheres& s, const PairList& pairs, ContactHistory& history);
 
   /// Total energy [J] (friction: Huber potential of the increment; plastic: incremental).
@@ -123,6 +156,13 @@ class Model {
   std::string sphere_name(int i) const;
   FrictionIncrement friction_increment(const Spheres& s, int a, int b, std::size_t k,
                                        const ContactHistory& h) const;
+  bool boundary_friction_on() const { return friction_on_ && (!walls_.empty() || !rods_.empty()); }
+  /// Size the boundary history to the current boundary and sphere counts (new entries zero).
+  void fit_boundary_history(std::size_t spheres) const;
+  /// Calls fn(origin, increment, history, k) for every loaded sphere-boundary friction contact
+  /// of sphere i (quasi-static form; origin = the boundary's current reference point).
+  template <class Fn>
+  void each_boundary_friction(const Spheres& s, std::size_t i, Fn&& fn) const;
 
   const System* system_;
   std::vector<std::string> terms_;
@@ -136,9 +176,12 @@ class Model {
   std::vector<Vec3> plastic_;
   std::vector<Vec3> start_x_;
   std::vector<Quat> start_q_;
+  std::vector<Wall> start_walls_;  // boundaries at the increment start
+  std::vector<Rod> start_rods_;
+  mutable BoundaryFriction boundary_;  // mutable: lag_normal_forces() updates its lag
   std::vector<std::vector<Vec3>> buf_f_, buf_t_;  // per-thread accumulation buffers
   mutable std::vector<Mat12> hess_bond_, hess_pair_;  // per-stencil Hessians (reused storage)
-  mutable std::vector<Mat3> hess_sphere_;
+  mutable std::vector<Mat6> hess_sphere_;
 };
 
 }  // namespace tangle

@@ -26,6 +26,19 @@ Vec6 rod_gradient(const NormalLaw& law, const Rod& c, const Vec3& x, double r) {
   return g;
 }
 
+BoundaryContact rod_contact(const Rod& c, const Vec3& x, double r) {
+  BoundaryContact b;
+  b.origin = Vec3(c.x, c.y, 0);
+  b.projector = Mat3::Identity();
+  b.projector(2, 2) = 0;
+  b.velocity = c.velocity;
+  const Vec3 h = horizontal_offset(c, x);
+  const double rho = h.norm();
+  b.n = rho > 0 ? Vec3(h / rho) : Vec3::UnitX();
+  b.delta = r + c.radius - rho;
+  return b;
+}
+
 Mat6 rod_hessian(const NormalLaw& law, const Rod& c, const Vec3& x, double r) {
   Mat6 m = Mat6::Zero();
   const Vec3 h = horizontal_offset(c, x);

@@ -20,4 +20,14 @@ Mat6 wall_hessian(const NormalLaw& law, const Wall& w, const Vec3& x, double r) 
   return h;
 }
 
+BoundaryContact wall_contact(const Wall& w, const Vec3& x, double r) {
+  BoundaryContact c;
+  c.origin = w.point;
+  c.projector = w.normal * w.normal.transpose();
+  c.velocity = w.velocity;
+  c.n = w.normal;
+  c.delta = wall_overlap(w, x, r);
+  return c;
+}
+
 }  // namespace tangle

@@ -443,3 +443,263 @@ TEST(BondOutput, AxialForce) {
 
 }  // namespace
 }  // namespace tangle::test
+
+// ---- friction on walls and rods -------------------------------------------------------------
+
+namespace tangle::test {
+namespace {
+
+System one_sphere(const Vec3& x, double mass = 1e-6) {
+  System sys;
+  add_chain(sys, "ball", {x}, kR, circular_section(kD), Vec3::UnitZ(), {}, mass);
+  return sys;
+}
+
+TEST(ModelTerms, FrictionOnBoundariesIsListedOnce) {
+  const System sys = one_sphere(Vec3(0, 0, kR));
+  SceneSpec sc = bare_scene(0.3);
+  sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
+  EXPECT_EQ(names(Model(sys, sc)), (std::vector<std::string>{"friction", "wall"}));
+  sc.rods.push_back({"claw", 0.0, 0.0, 0.5e-3});
+  EXPECT_EQ(names(Model(sys, sc)), (std::vector<std::string>{"friction", "wall", "rod"}));
+  sc.walls.clear();
+  EXPECT_EQ(names(Model(sys, sc)), (std::vector<std::string>{"friction", "rod"}));
+  sc.contact.friction = 0;
+  EXPECT_EQ(names(Model(sys, sc)), (std::vector<std::string>{"rod"}));
+  EXPECT_EQ(names(Model(sys, bare_scene(0.3))), (std::vector<std::string>{}));  // nothing to touch
+}
+
+TEST(ModelBoundaries, FrictionHistoryOnlyWithFrictionAndBoundaries) {
+  const System sys = one_sphere(Vec3(0, 0, kR - 0.01 * kD));
+  std::vector<Vec3> f, t;
+  ContactHistory h;
+  for (double mu : {0.0, 0.3}) {
+    SceneSpec sc = bare_scene(mu);
+    sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
+    Model m(sys, sc);
+    m.accumulate_forces(sys.spheres, {}, h, 1e-7, f, t);
+    EXPECT_EQ(m.boundary_friction().walls.xi.size(), mu > 0 ? 1u : 0u);
+    EXPECT_TRUE(m.boundary_friction().rods.xi.empty());
+  }
+  System two = two_particles();
+  Model m(two, bare_scene(0.3));  // friction, no boundaries
+  const PairList pairs = brute_pairs(two, 0.1 * kD);
+  h.rebind(pairs);
+  m.accumulate_forces(two.spheres, pairs, h, 1e-7, f, t);
+  EXPECT_TRUE(m.boundary_friction().walls.xi.empty());
+}
+
+/// Every loaded sphere-boundary entry gets a spring of `fraction` xi_c along a tangent, with
+/// the current normal (so a zero-length explicit step leaves it unchanged).
+void load_boundary_springs(Model& m, const Spheres& s, double fraction) {
+  BoundaryFriction b = m.boundary_friction();
+  const std::size_t n = s.size();
+  auto load = [&](const auto& list, BoundaryHistory& h, auto contact) {
+    for (std::size_t k = 0; k < list.size(); ++k)
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t e = k * n + i;
+        if (!(h.fn[e] > 0)) continue;
+        const BoundaryContact c = contact(list[k], s.x[i], s.radius[i]);
+        const Vec3 t = (c.n.unitOrthogonal() + 0.5 * c.n.cross(c.n.unitOrthogonal())).normalized();
+        h.xi[e] = fraction * m.friction_law().mu * h.fn[e] / m.friction_law().k_t * t;
+        h.n[e] = c.n;
+      }
+  };
+  load(m.walls(), b.walls, wall_contact);
+  load(m.rods(), b.rods, rod_contact);
+  m.set_boundary_friction(b);
+}
+
+int loaded(const BoundaryHistory& h) {
+  int c = 0;
+  for (double fn : h.fn) c += fn > 0;
+  return c;
+}
+
+TEST(ModelForces, HotLoopEqualsMinusGradientWithBoundaryFriction) {
+  const System sys = two_particles();
+  Model m(sys, full_scene(sys));
+  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  ContactHistory h;
+  prepare_history(m, sys, pairs, h);
+  load_boundary_springs(m, sys.spheres, 0.6);
+  ASSERT_GE(loaded(m.boundary_friction().walls), 3);
+  ASSERT_GE(loaded(m.boundary_friction().rods), 1);
+  const BoundaryFriction before = m.boundary_friction();
+  const Eigen::VectorXd g = m.gradient(sys.spheres, pairs, h);
+  std::vector<Vec3> f, t;
+  ContactHistory he = h;
+  m.accumulate_forces(sys.spheres, pairs, he, 0.0, f, t);
+  double fmax = 0, tmax = 0, ferr = 0, terr = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    fmax = std::max(fmax, g.segment<3>(6 * i).norm());
+    tmax = std::max(tmax, g.segment<3>(6 * i + 3).norm());
+    ferr = std::max(ferr, (f[i] + g.segment<3>(6 * i)).norm());
+    terr = std::max(terr, (t[i] + g.segment<3>(6 * i + 3)).norm());
+  }
+  EXPECT_GT(tmax, 0);
+  EXPECT_LE(ferr, 1e-10 * fmax);
+  EXPECT_LE(terr, 1e-10 * tmax);
+  // the boundary springs alone make torques on spheres without sphere-sphere contact
+  const int tip = static_cast<int>(sys.spheres.size()) - 1;  // on the rod only
+  EXPECT_GT(t[tip].norm(), 0.1 * tmax);
+  for (std::size_t e = 0; e < before.walls.xi.size(); ++e)
+    EXPECT_LE((m.boundary_friction().walls.xi[e] - before.walls.xi[e]).norm(), 1e-15);
+}
+
+TEST(ModelHessian, BoundaryFrictionMatchesDifferencesOfTheGradientAndEnergy) {
+  const System sys = two_particles();
+  Model m(sys, full_scene(sys));
+  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  ContactHistory h;
+  prepare_history(m, sys, pairs, h);
+  load_boundary_springs(m, sys.spheres, 0.9);
+  // the floor moves and the spheres slide and roll: some boundary contacts slip
+  m.walls()[0].point += Vec3(1.0, -0.5, 0) * 2e-3 * kD;
+  m.rods()[0].y += 1e-3 * kD;
+  Spheres s = sys.spheres;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    s.x[i] += Vec3(0.3 * std::sin(double(i)), 0.2 * std::cos(3.0 * i), 0) * 1e-3 * kD;
+    s.q[i] = (exp_map(Vec3(0, 2e-3 * std::sin(2.0 * i), 1e-3)) * s.q[i]).normalized();
+  }
+  const Eigen::MatrixXd H(m.hessian(s, pairs, h));
+  const Eigen::VectorXd g = m.gradient(s, pairs, h);
+  const int n = static_cast<int>(g.size());
+  Eigen::MatrixXd Hfd(n, n);
+  Eigen::VectorXd gfd(n);
+  const double hx = 1e-7 * kD, ht = 1e-7;
+  for (int k = 0; k < n; ++k) {
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
+    const double step = k % 6 < 3 ? hx : ht;
+    dq[k] = step;
+    Spheres sp = s, sm = s;
+    apply_increment(sp, dq);
+    apply_increment(sm, -dq);
+    Hfd.col(k) = (m.gradient(sp, pairs, h) - m.gradient(sm, pairs, h)) / (2 * step);
+    gfd[k] = (m.energy(sp, pairs, h) - m.energy(sm, pairs, h)) / (2 * step);
+  }
+  for (int i = 0; i < n / 6; ++i) Hfd.block<3, 3>(6 * i + 3, 6 * i + 3) += 0.5 * skew(g.segment<3>(6 * i + 3));
+  double err = 0, sc = 0, gerr = 0, gsc = 0;
+  for (int r = 0; r < n; ++r) {
+    const double wr = r % 6 < 3 ? kD : 1.0;
+    gerr = std::max(gerr, wr * std::abs(g[r] - gfd[r]));
+    gsc = std::max(gsc, wr * std::abs(g[r]));
+    for (int c = 0; c < n; ++c) {
+      const double w = wr * (c % 6 < 3 ? kD : 1.0);
+      err = std::max(err, w * std::abs(H(r, c) - Hfd(r, c)));
+      sc = std::max(sc, w * std::abs(H(r, c)));
+    }
+  }
+  EXPECT_LE(err, 1e-5 * sc);
+  EXPECT_LE(gerr, 1e-5 * gsc);
+  EXPECT_LE((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-12 * H.cwiseAbs().maxCoeff());
+}
+
+TEST(ModelBoundaries, ExplicitWallFrictionLoadsCapsAndResets) {
+  const double delta = 0.02 * kD;
+  System sys = one_sphere(Vec3(0, 0, kR - delta));
+  SceneSpec sc = bare_scene(0.3);
+  sc.contact.restitution = 1;
+  sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
+  Model m(sys, sc);
+  Spheres& s = sys.spheres;
+  const double Fn = 1e5 * std::pow(delta, 1.5) / std::sqrt(2 * kD), kt = m.friction_law().k_t;
+  const double xc = 0.3 * Fn / kt, dt = 1e-6, v = 0.1 * xc / dt;  // 10 steps to the cap
+  s.v[0] = Vec3(v, 0, 0);
+  std::vector<Vec3> f, t;
+  ContactHistory h;
+  m.accumulate_forces(s, {}, h, dt, f, t);
+  EXPECT_NEAR(f[0].x(), -kt * v * dt, 1e-12 * Fn);  // the spring resists the slide
+  EXPECT_NEAR(f[0].z(), Fn, 1e-12 * Fn);
+  // torque of the friction force at the contact point, (r - delta/2) below the centre: it
+  // spins the sphere up towards rolling forward (omega along +y)
+  EXPECT_NEAR(t[0].y(), (kR - 0.5 * delta) * kt * v * dt, 1e-12 * Fn * kR);
+  for (int k = 0; k < 20; ++k) m.accumulate_forces(s, {}, h, dt, f, t);
+  EXPECT_NEAR(f[0].x(), -0.3 * Fn, 1e-12 * Fn);  // capped
+  // a wall carried along with the sphere: no slip, the spring stays at the cap
+  m.walls()[0].velocity = s.v[0];
+  m.accumulate_forces(s, {}, h, dt, f, t);
+  EXPECT_NEAR(f[0].x(), -0.3 * Fn, 1e-12 * Fn);
+  // rolling without slip on the moving wall: omega x rho cancels v - v_wall
+  m.walls()[0].velocity.setZero();
+  s.omega[0] = Vec3(0, v / (kR - 0.5 * delta), 0);
+  m.accumulate_forces(s, {}, h, dt, f, t);
+  EXPECT_NEAR(f[0].x(), -0.3 * Fn, 1e-12 * Fn);
+  // contact opens: history reset
+  s.x[0].z() = kR + 0.01 * kD;
+  m.accumulate_forces(s, {}, h, dt, f, t);
+  EXPECT_EQ(f[0].norm(), 0.0);
+  EXPECT_EQ(m.boundary_friction().walls.xi[0], Vec3::Zero());
+  EXPECT_EQ(m.boundary_friction().walls.fn[0], 0.0);
+}
+
+TEST(ModelBoundaries, QuasiStaticRodFrictionCommitsTheReturnMappedSpring) {
+  Rod c{"claw", 0.0, 0.0, 0.5e-3};
+  const double delta = 0.03 * kD;
+  System sys = one_sphere(Vec3(kR + c.radius - delta, 0, 1e-3));
+  SceneSpec sc = bare_scene(0.3);
+  sc.rods.push_back({"claw", 0.0, 0.0, 0.5e-3});
+  Model m(sys, sc);
+  ContactHistory h;
+  m.set_increment_start(sys.spheres);
+  m.lag_normal_forces(sys.spheres, {}, h);
+  const double Fn = 1e5 * std::pow(delta, 1.5) / std::sqrt(effective_diameter(kR, c.radius));
+  ASSERT_NEAR(m.boundary_friction().rods.fn[0], Fn, 1e-12 * Fn);
+  const double xc = 0.3 * Fn / m.friction_law().k_t;
+  // the sphere is pushed 3 xi_c up along the rod: slips, the committed spring sits at the cap
+  Spheres s = sys.spheres;
+  s.x[0].z() += 3 * xc;
+  const Eigen::VectorXd g = m.gradient(s, {}, h);
+  EXPECT_NEAR(g[2], 0.3 * Fn, 1e-9 * Fn);  // friction resists: dE/dz = +mu F_n
+  m.commit_increment(s, {}, h);
+  EXPECT_NEAR(m.boundary_friction().rods.xi[0].z(), xc, 1e-9 * xc);
+  // next increment: the rod moves with the sphere in x (no normal change), nothing slips
+  const Eigen::VectorXd g0 = m.gradient(s, {}, h);
+  m.rods()[0].y += 0.5 * xc;
+  s.x[0].y() += 0.5 * xc;
+  const Eigen::VectorXd g1 = m.gradient(s, {}, h);
+  EXPECT_NEAR((g1 - g0).head<3>().norm(), 0, 1e-9 * Fn);
+  // lifted off: the commit resets it
+  s.x[0].x() += 2 * delta;
+  m.lag_normal_forces(s, {}, h);
+  m.commit_increment(s, {}, h);
+  EXPECT_EQ(m.boundary_friction().rods.xi[0], Vec3::Zero());
+}
+
+TEST(ModelForces, BoundaryFrictionDeterministicForAGivenThreadCount) {
+  const System sys = packing(600);
+  double zmin = 1e9, zmax = -1e9;
+  for (const Vec3& x : sys.spheres.x) {
+    zmin = std::min(zmin, x.z());
+    zmax = std::max(zmax, x.z());
+  }
+  SceneSpec sc = bare_scene(0.3);
+  sc.walls.push_back({"cut", Vec3(0, 0, 0.5 * (zmin + zmax)), Vec3(0.1, 0.2, 1.0).normalized()});
+  sc.rods.push_back({"claw", sys.spheres.x[0].x(), sys.spheres.x[0].y(), 1e-3});
+  const PairList pairs = brute_pairs(sys, 0.05 * kD);
+  std::vector<Vec3> f[3], t[3];
+  std::vector<BoundaryFriction> b;
+  const int threads[3] = {2, 2, 1};
+  for (int r = 0; r < 3; ++r) {
+    Model m(sys, sc);
+    ContactHistory h;
+    h.rebind(pairs);
+    omp_set_num_threads(threads[r]);
+    for (int step = 0; step < 3; ++step) m.accumulate_forces(sys.spheres, pairs, h, 1e-7, f[r], t[r]);
+    b.push_back(m.boundary_friction());
+  }
+  omp_set_num_threads(2);
+  ASSERT_GT(loaded(b[0].walls), 50);
+  ASSERT_GT(loaded(b[0].rods), 0);
+  for (std::size_t i = 0; i < f[0].size(); ++i) {
+    EXPECT_EQ(f[0][i], f[1][i]);
+    EXPECT_EQ(t[0][i], t[1][i]);
+    EXPECT_LE((f[0][i] - f[2][i]).norm(), 1e-12 * (1 + f[0][i].norm()));
+  }
+  EXPECT_EQ(b[0].walls.xi, b[1].walls.xi);
+  EXPECT_EQ(b[0].rods.xi, b[1].rods.xi);
+  EXPECT_EQ(b[0].walls.xi, b[2].walls.xi);  // per-sphere entries: the same for any thread count
+}
+
+}  // namespace
+}  // namespace tangle::test

@@ -355,5 +355,184 @@ TEST(FrictionDerivatives, Objectivity) {
   check_objectivity(friction_stencil("friction", c), friction_stencil("friction", m), Q);
 }
 
+// ---- friction on walls and rods, quasi-static (Huber) form ----------------------------------
+
+/// One sphere on a boundary over an increment: `start` and `now` are the boundary at the
+/// increment start and now (it may have moved), the sphere's start pose and current iterate.
+template <class Boundary>
+struct BoundaryFrictionCase {
+  Boundary start, now;
+  StencilState sphere_start, sphere_now;
+  Vec3 xi0 = Vec3::Zero();
+  double Fn = 0;
+};
+
+const FrictionLaw kLaw{2.0 / 7.0 * 1e5, 0.3};
+
+template <class Boundary>
+Stencil boundary_friction_stencil(const std::string& name, const BoundaryFrictionCase<Boundary>& c,
+                                  BoundaryContact (*contact)(const Boundary&, const Vec3&, double)) {
+  const double r = 0.5 * kD;
+  const FrictionIncrement f = friction_boundary_increment(kLaw, contact(c.start, c.sphere_start.x[0], r),
+                                                          c.sphere_start.x[0], c.sphere_start.q[0], r, c.xi0, c.Fn);
+  const Vec3 origin = contact(c.now, c.sphere_now.x[0], r).origin;
+  Stencil st;
+  st.name = name;
+  st.state = c.sphere_now;
+  st.length = kD;
+  st.energy = [=](const StencilState& z) { return friction_boundary_energy(f, origin, z.x[0], z.q[0]); };
+  st.gradient = [=](const StencilState& z) -> Eigen::VectorXd {
+    return friction_boundary_gradient(f, origin, z.x[0], z.q[0]);
+  };
+  st.hessian = [=](const StencilState& z) -> Eigen::MatrixXd {
+    return friction_boundary_hessian(f, origin, z.x[0], z.q[0]);
+  };
+  return st;
+}
+
+const double kFnBoundary = 1e5 * std::pow(0.05 * kD, 1.5) / std::sqrt(2 * kD);
+const double kXc = kLaw.mu * kFnBoundary / kLaw.k_t;  // xi_c [m]
+
+/// Sphere sunk 5 % of d into a tilted wall; over the increment the wall moves by `wall_move`
+/// (in its plane and slightly along m), the sphere slides by `slide` along the tangent t1 (plus
+/// a little along t2 and m) and rolls by ~0.1 xi_c at the contact; the spring xi0 lies along t1
+/// (xi_c = 3.7 um here).
+BoundaryFrictionCase<Wall> wall_case(double xi0, double slide, const Vec3& wall_move = Vec3::Zero()) {
+  BoundaryFrictionCase<Wall> c;
+  c.start.point = Vec3(0.01, 0.02, -0.005);
+  c.start.normal = Vec3(0.2, -0.3, 0.9).normalized();
+  const Vec3 m = c.start.normal, t1 = m.unitOrthogonal(), t2 = m.cross(t1);
+  c.now = c.start;
+  c.now.point += wall_move;
+  const double r = 0.5 * kD;
+  const Vec3 xs = c.start.point + (r - 0.05 * kD) * m + 1e-3 * t2;
+  c.sphere_start = {{xs}, {exp_map(Vec3(0.2, 0.1, -0.3))}};
+  c.sphere_now = c.sphere_start;
+  c.sphere_now.x[0] += wall_move + slide * (t1 + 0.3 * t2) + 0.002 * kD * m;
+  c.sphere_now.q[0] = (exp_map(Vec3(0.001, -0.002, 0.0005)) * c.sphere_now.q[0]).normalized();  // ~0.1 xi_c
+  c.xi0 = xi0 * t1;
+  c.Fn = kFnBoundary;
+  return c;
+}
+
+/// Sphere pressed 5 % of d onto a vertical rod from direction u; over the increment the rod
+/// moves horizontally by `rod_move`, the sphere slides by `slide` along the horizontal tangent
+/// and half that along z, and rolls by ~0.1 xi_c at the contact; the spring xi0 lies along z
+/// and the tangent.
+BoundaryFrictionCase<Rod> rod_case(double xi0, double slide, const Vec3& rod_move = Vec3::Zero()) {
+  BoundaryFrictionCase<Rod> c;
+  c.start.x = 0.02;
+  c.start.y = -0.01;
+  c.start.radius = 0.5e-3;
+  c.now = c.start;
+  c.now.x += rod_move.x();
+  c.now.y += rod_move.y();
+  const double r = 0.5 * kD;
+  const Vec3 u(0.6, -0.8, 0), t = Vec3::UnitZ().cross(u);
+  const Vec3 xs = Vec3(c.start.x, c.start.y, 0.004) + (r + c.start.radius - 0.05 * kD) * u;
+  c.sphere_start = {{xs}, {exp_map(Vec3(0.5, 0, 0))}};
+  c.sphere_now = c.sphere_start;
+  c.sphere_now.x[0] += Vec3(rod_move.x(), rod_move.y(), 0) + slide * (t + 0.5 * Vec3::UnitZ()) + 0.002 * kD * u;
+  c.sphere_now.q[0] = (exp_map(Vec3(-0.0015, 0.001, 0.002)) * c.sphere_now.q[0]).normalized();  // ~0.1 xi_c
+  c.xi0 = xi0 * (0.8 * Vec3::UnitZ() + 0.6 * t);
+  c.Fn = 1e5 * std::pow(0.05 * kD, 1.5) / std::sqrt(effective_diameter(r, c.start.radius));
+  return c;
+}
+
+template <class Boundary>
+bool slipping(const BoundaryFrictionCase<Boundary>& c, BoundaryContact (*contact)(const Boundary&, const Vec3&, double)) {
+  const double r = 0.5 * kD;
+  const FrictionIncrement f = friction_boundary_increment(kLaw, contact(c.start, c.sphere_start.x[0], r),
+                                                          c.sphere_start.x[0], c.sphere_start.q[0], r, c.xi0, c.Fn);
+  return friction_qs_slipping(f, contact(c.now, c.sphere_now.x[0], r).origin, Quat::Identity(), c.sphere_now.x[0],
+                              c.sphere_now.q[0]);
+}
+
+TEST(WallFrictionDerivatives, StickSlipReversal) {
+  const auto stick = wall_case(0.2 * kXc, 0.2 * kXc), slip = wall_case(0.8 * kXc, 1.5 * kXc);
+  const auto back_stick = wall_case(0.95 * kXc, -0.8 * kXc), back_slip = wall_case(0.95 * kXc, -3.0 * kXc);
+  EXPECT_FALSE(slipping(stick, wall_contact));
+  EXPECT_TRUE(slipping(slip, wall_contact));
+  EXPECT_FALSE(slipping(back_stick, wall_contact));
+  EXPECT_TRUE(slipping(back_slip, wall_contact));
+  check_derivatives(boundary_friction_stencil("wall stick", stick, wall_contact));
+  check_derivatives(boundary_friction_stencil("wall slip", slip, wall_contact));
+  check_derivatives(boundary_friction_stencil("wall reversal, sticking", back_stick, wall_contact));
+  check_derivatives(boundary_friction_stencil("wall reversal, slipping", back_slip, wall_contact));
+  // a moving wall: its displacement over the increment is part of the slip
+  const Vec3 move = 3 * kXc * Vec3(0.3, 1.0, -0.2);
+  check_derivatives(boundary_friction_stencil("moving wall, slipping", wall_case(0.5 * kXc, 1.2 * kXc, move), wall_contact));
+}
+
+TEST(RodFrictionDerivatives, StickSlipReversal) {
+  const auto stick = rod_case(0.2 * kXc, 0.2 * kXc), slip = rod_case(0.8 * kXc, 1.5 * kXc);
+  const auto back_stick = rod_case(0.95 * kXc, -0.8 * kXc), back_slip = rod_case(0.95 * kXc, -3.0 * kXc);
+  EXPECT_FALSE(slipping(stick, rod_contact));
+  EXPECT_TRUE(slipping(slip, rod_contact));
+  EXPECT_FALSE(slipping(back_stick, rod_contact));
+  EXPECT_TRUE(slipping(back_slip, rod_contact));
+  check_derivatives(boundary_friction_stencil("rod stick", stick, rod_contact));
+  check_derivatives(boundary_friction_stencil("rod slip", slip, rod_contact));
+  check_derivatives(boundary_friction_stencil("rod reversal, sticking", back_stick, rod_contact));
+  check_derivatives(boundary_friction_stencil("rod reversal, slipping", back_slip, rod_contact));
+  const Vec3 move = 3 * kXc * Vec3(1.0, 0.4, 0);
+  check_derivatives(boundary_friction_stencil("moving rod, slipping", rod_case(0.5 * kXc, 1.2 * kXc, move), rod_contact));
+}
+
+/// A sphere carried rigidly with a moving boundary (no rotation) does not slip: xi = xi0.
+TEST(BoundaryFriction, CarriedWithTheBoundaryNoSlip) {
+  const Vec3 move = 5 * kXc * Vec3(0.3, 1.0, -0.2);
+  auto wc = wall_case(0.5 * kXc, 0);
+  wc.now.point = wc.start.point + move;
+  wc.sphere_now = wc.sphere_start;
+  wc.sphere_now.x[0] += move;
+  const Stencil w = boundary_friction_stencil("carried by the wall", wc, wall_contact);
+  EXPECT_NEAR(w.energy(w.state), 0.5 * kLaw.k_t * wc.xi0.squaredNorm(), 1e-12 * kLaw.k_t * kXc * kXc);
+  auto rc = rod_case(0.5 * kXc, 0);
+  rc.now.x += move.x();
+  rc.now.y += move.y();
+  rc.sphere_now = rc.sphere_start;
+  rc.sphere_now.x[0] += Vec3(move.x(), move.y(), 0);
+  const Stencil c = boundary_friction_stencil("carried by the rod", rc, rod_contact);
+  EXPECT_NEAR(c.energy(c.state), 0.5 * kLaw.k_t * rc.xi0.squaredNorm(), 1e-12 * kLaw.k_t * kXc * kXc);
+  // the same sphere motion with the boundary left behind slips (energy at the linear branch)
+  rc.now = rc.start;
+  const Stencil left = boundary_friction_stencil("rod left behind", rc, rod_contact);
+  EXPECT_GT(left.energy(left.state), 0.5 * kLaw.k_t * kXc * kXc);
+}
+
+TEST(WallFrictionDerivatives, Objectivity) {
+  const auto c = wall_case(0.5 * kXc, 1.2 * kXc, 2 * kXc * Vec3(0.3, 1.0, -0.2));
+  const Mat3 Q = rotation(Vec3(0.7, -1.4, 2.0));
+  const Vec3 t(0.05, 0.01, -0.02);
+  auto m = c;
+  for (Wall* w : {&m.start, &m.now}) {
+    w->point = Q * w->point + t;
+    w->normal = Q * w->normal;
+  }
+  m.sphere_start = moved_state(c.sphere_start, Q, t);
+  m.sphere_now = moved_state(c.sphere_now, Q, t);
+  m.xi0 = Q * c.xi0;
+  check_objectivity(boundary_friction_stencil("wall friction", c, wall_contact),
+                    boundary_friction_stencil("wall friction", m, wall_contact), Q);
+}
+
+TEST(RodFrictionDerivatives, ObjectivityAboutTheAxisDirection) {
+  const auto c = rod_case(0.5 * kXc, 1.2 * kXc, 2 * kXc * Vec3(1.0, 0.4, 0));
+  const Mat3 Q = rotation(Vec3(0, 0, 1.3));  // rods are vertical: rotations about z
+  const Vec3 t(0.01, -0.02, 0.03);  // xi ~ um: larger coordinates cost digits of xi
+  auto m = c;
+  for (Rod* b : {&m.start, &m.now}) {
+    const Vec3 axis = Q * Vec3(b->x, b->y, 0) + t;
+    b->x = axis.x();
+    b->y = axis.y();
+  }
+  m.sphere_start = moved_state(c.sphere_start, Q, t);
+  m.sphere_now = moved_state(c.sphere_now, Q, t);
+  m.xi0 = Q * c.xi0;
+  check_objectivity(boundary_friction_stencil("rod friction", c, rod_contact),
+                    boundary_friction_stencil("rod friction", m, rod_contact), Q);
+}
+
 }  // namespace
 }  // namespace tangle::test
