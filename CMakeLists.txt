@@ -25,6 +25,11 @@ find_package(Threads REQUIRED)
 include(FindPlotPython)                             # cmake/FindPlotPython.cmake
 
 set(TANGLE_WARNINGS -Wall -Wextra -Wpedantic)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12)
+  # GCC 12 at -O3 reports a false "may be used uninitialized" inside Eigen's sparse-matrix
+  # copy (Eigen/src/Core/util/Memory.h smart_copy); the code it points at is Eigen's.
+  list(APPEND TANGLE_WARNINGS -Wno-maybe-uninitialized)
+endif()
 
 # --- Core library: state, scene, builder, neighbour search, I/O (src/) ---
 file(GLOB TANGLE_CORE_SOURCES CONFIGURE_DEPENDS
