@@ -11,28 +11,14 @@
 #include "src/core/builder.hpp"
 #include "src/core/errors.hpp"
 #include "src/scene/scene_loader.hpp"
+#include "tests/core/scene_fixtures.hpp"
 
 namespace tangle {
 namespace {
 
-SceneSpec steel_scene(const ShapeSpec& shape) {
-  SceneSpec scene;
-  scene.source = "<test>";
-  MaterialSpec steel;
-  steel.name = "steel";
-  scene.materials["steel"] = steel;
-  scene.shapes[shape.name] = shape;
-  return scene;
-}
+using test::scene_with_shape;
 
-ShapeSpec staple(double theta) {
-  ShapeSpec s;
-  s.name = "staple";
-  s.kind = ShapeSpec::Kind::Staple;
-  s.theta_deg = theta;
-  s.material = "steel";
-  return s;
-}
+ShapeSpec staple(double theta) { return test::paper_staple(theta); }
 
 void place(SceneSpec& scene, const std::string& name, const std::string& shape, const Vec3& at) {
   PlacementSpec p;
@@ -46,7 +32,7 @@ void place(SceneSpec& scene, const std::string& name, const std::string& shape, 
 // relative amplitude bounded by (omega_max dt)^2 / 8 (the error in the fastest mode), where
 // omega_max dt = 2 safety for dt = safety sqrt(m/k). The fluctuation scales as dt^2.
 double max_energy_deviation(double safety, double* drift) {
-  SceneSpec scene = steel_scene(staple(60));
+  SceneSpec scene = scene_with_shape(staple(60));
   scene.contact.friction = 0;
   scene.contact.restitution = 1;
   place(scene, "A", "staple", Vec3::Zero());
@@ -146,7 +132,7 @@ TEST(Explicit, LocalDampingSettlesToStaticDeflection) {
   rod.kind = ShapeSpec::Kind::Rod;
   rod.length = 8e-3;
   rod.material = "steel";
-  SceneSpec scene = steel_scene(rod);
+  SceneSpec scene = scene_with_shape(rod);
   place(scene, "R", "rod", Vec3::Zero());
   scene.contact.self_contact = false;
   BuiltScene built = build_scene(scene);
@@ -180,7 +166,7 @@ TEST(Explicit, LocalDampingSettlesToStaticDeflection) {
 }
 
 TEST(Explicit, TimeStepAboveStableEstimateIsRefused) {
-  SceneSpec scene = steel_scene(staple(90));
+  SceneSpec scene = scene_with_shape(staple(90));
   place(scene, "A", "staple", Vec3::Zero());
   BuiltScene built = build_scene(scene);
   Model model(built.system, scene);
