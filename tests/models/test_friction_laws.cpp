@@ -1,11 +1,14 @@
 // The explicit (history) and quasi-static (Huber incremental potential) friction laws give
 // the same force history over many small steps: loading to slip, reversal, slip back; the
-// contact normal tilts and the overlap varies along the way, and sphere b rolls.
+// contact normal tilts and the overlap varies along the way, and sphere b rolls. Likewise for
+// a sphere on a moving wall and around a moving rod.
 #include <gtest/gtest.h>
 
 #include "models/contact_normal.hpp"
 #include "models/friction.hpp"
+#include "models/rod.hpp"
 #include "models/rotation.hpp"
+#include "models/wall.hpp"
 
 namespace tangle {
 namespace {
@@ -126,6 +129,126 @@ TEST(FrictionLaws, StickSlipQueryAndCommittedSpring) {
   EXPECT_FALSE(friction_qs_slipping(f, xa, Quat::Identity(), xb + small, Quat::Identity()));
   EXPECT_TRUE(friction_qs_slipping(f, xa, Quat::Identity(), xb + large, Quat::Identity()));
   EXPECT_NEAR(friction_qs_committed(f, xa, Quat::Identity(), xb + large, Quat::Identity()).norm(), 5e-5, 1e-12);
+}
+
+// ---- a sphere on a moving boundary -----------------------------------------------------------
+
+/// Slide profile 0 -> +3 xi_c -> -3 xi_c -> 0 over t in [0, 1].
+double slide(double t, double xc) {
+  if (t < 1.0 / 3) return 9 * xc * t;
+  if (t < 5.0 / 6) return 3 * xc - 12 * xc * (t - 1.0 / 3);
+  return -3 * xc + 18 * xc * (t - 5.0 / 6);
+}
+
+/// Tilted wall translating in its plane (and a little along m); the sphere follows it, slides
+/// along t1 + 0.2 t2 relative to it, rolls, and its overlap varies by +-20 %.
+Wall wall_at(double t, double xc) {
+  Wall w;
+  w.normal = Vec3(0.2, -0.3, 0.9).normalized();
+  w.point = Vec3(1e-3, 2e-3, 0) + t * 20 * xc * Vec3(1, 0.5, 0.1);
+  return w;
+}
+Pose on_wall(double t, double xc) {
+  const Wall w = wall_at(t, xc);
+  const Vec3 t1 = w.normal.unitOrthogonal(), t2 = w.normal.cross(t1);
+  const double u = slide(t, xc);
+  const double delta = 0.05 * kD * (1 + 0.2 * std::sin(6 * t));
+  return {w.point + (kR - delta) * w.normal + u * (t1 + 0.2 * t2), exp_map(Vec3(0.3 * u / kR, -0.1 * u / kR, 0.05 * t))};
+}
+
+/// Rod translating in x; the sphere rolls 0.3 rad around it (so the normal turns by 0.3 rad;
+/// the spin ignores the overlap, which leaves a horizontal slip of about xi_c), slides up and
+/// down along it and rolls about a horizontal axis; overlap varies by +-20 %.
+Rod rod_at(double t, double xc) {
+  Rod c;
+  c.x = 2e-3 + t * 20 * xc;
+  c.y = -1e-3;
+  c.radius = 0.5e-3;
+  return c;
+}
+Pose around_rod(double t, double xc) {
+  const Rod c = rod_at(t, xc);
+  const double phi = 0.3 * t, delta = 0.05 * kD * (1 + 0.2 * std::sin(6 * t));
+  const Vec3 u(std::cos(phi), std::sin(phi), 0);
+  const double spin = phi * (kR + c.radius) / kR;  // rolling on the rod: omega_z = phi' rho / r
+  return {Vec3(c.x, c.y, 1e-3 + slide(t, xc)) + (kR + c.radius - delta) * u,
+          exp_map(Vec3(0, 0, spin)) * exp_map(Vec3(0.2 * slide(t, xc) / kR, 0, 0))};
+}
+
+/// Explicit law step by step vs the quasi-static law over increments of 1 and 10 steps: the
+/// largest force difference relative to mu F_n must stay below tol1 and tol10.
+template <class Boundary>
+void boundary_laws_agree(const char* what, Boundary (*at)(double, double), Pose (*path)(double, double),
+                         BoundaryContact (*contact)(const Boundary&, const Vec3&, double), double d_eff,
+                         double tol1, double tol10) {
+  SCOPED_TRACE(what);
+  const NormalLaw normal{NormalLaw::Kind::Hertz, 1e5};
+  const FrictionLaw law{2.0 / 7.0 * 1e5, 0.3};
+  const double xc = law.mu * normal.force(0.05 * kD, d_eff) / law.k_t;
+  const int steps = 3000;
+  const double dt = 1e-6;
+
+  // explicit law
+  Trace ex;
+  Vec3 xi = Vec3::Zero();
+  Pose prev = path(0, xc);
+  Boundary prev_b = at(0, xc);
+  Vec3 n_old = contact(prev_b, prev.x, kR).n;
+  for (int k = 1; k <= steps; ++k) {
+    const double t = double(k) / steps;
+    const Pose p = path(t, xc);
+    Boundary b = at(t, xc);
+    const Vec3 vb = (contact(b, p.x, kR).origin - contact(prev_b, p.x, kR).origin) / dt;
+    b.velocity = vb;
+    const BoundaryContact c = contact(b, p.x, kR);
+    const Vec3 v = (p.x - prev.x) / dt;
+    const Vec3 w = log_map(QuatT<double>::from(p.q) * QuatT<double>::from(prev.q).conj()) / dt;
+    const double fn = normal.force(c.delta, d_eff);
+    xi = friction_update(law, xi, n_old, c.n, friction_boundary_slip(c, v, w, kR, dt), fn);
+    ex.force.push_back(friction_boundary_loads(law, xi, c, kR).head<3>());
+    ex.cap.push_back(law.mu * fn);
+    prev = p;
+    prev_b = b;
+    n_old = c.n;
+  }
+  int slipping = 0;
+  for (int k = 0; k < steps; ++k) slipping += ex.force[k].norm() > (1 - 1e-9) * ex.cap[k];
+  EXPECT_GT(slipping, steps / 4);
+  EXPECT_LT(slipping, 3 * steps / 4);
+
+  // quasi-static law, increments of `stride` steps
+  for (int stride : {1, 10}) {
+    Vec3 xi0 = Vec3::Zero();
+    Pose start = path(0, xc);
+    Boundary start_b = at(0, xc);
+    double worst = 0;
+    for (int k = stride; k <= steps; k += stride) {
+      const double t = double(k) / steps;
+      const Pose p = path(t, xc);
+      const Boundary b = at(t, xc);
+      const BoundaryContact c = contact(b, p.x, kR);
+      const FrictionIncrement f = friction_boundary_increment(law, contact(start_b, start.x, kR), start.x, start.q, kR,
+                                                              xi0, normal.force(c.delta, d_eff));
+      const Vec3 force = -friction_boundary_gradient(f, c.origin, p.x, p.q).head<3>();
+      worst = std::max(worst, (force - ex.force[k - 1]).norm() / ex.cap[k - 1]);
+      xi0 = friction_boundary_committed(f, c.origin, p.x, p.q);
+      start = p;
+      start_b = b;
+    }
+    ::testing::Test::RecordProperty(std::string(what) + "_worst_relative_difference_" + std::to_string(stride), std::to_string(worst));
+    EXPECT_LT(worst, stride == 1 ? tol1 : tol10) << stride << " steps per increment";
+  }
+}
+
+TEST(FrictionLaws, ExplicitAndQuasiStaticAgreeOnAMovingWall) {
+  boundary_laws_agree<Wall>("wall", wall_at, on_wall, wall_contact, 2 * kD, 1e-4, 2e-3);  // measured 9e-6, 5e-4
+}
+
+TEST(FrictionLaws, ExplicitAndQuasiStaticAgreeAroundAMovingRod) {
+  // The normal turns by 1e-3 rad per 10-step increment while the contact slips across it: the
+  // increment's slip, summed in the world frame, then differs in direction from the step-by-
+  // step transport at first order in that angle (measured 1.0e-4 and 2.4e-3).
+  boundary_laws_agree<Rod>("rod", rod_at, around_rod, rod_contact, effective_diameter(kR, 0.5e-3), 2e-4, 5e-3);
 }
 
 }  // namespace
