@@ -483,6 +483,7 @@ void Model::lag_normal_forces(const Spheres& s, const PairList& pairs, ContactHi
                                     effective_diameter(s.radius[a], s.radius[b]))
                        : 0.0;
   }
+  boundary_lag_change_ = 0;
   if (!boundary_friction_on()) return;
   const std::size_t n = s.size();
   fit_boundary_history(n);
@@ -490,7 +491,10 @@ void Model::lag_normal_forces(const Spheres& s, const PairList& pairs, ContactHi
     for (std::size_t b = 0; b < list.size(); ++b)
       for (std::size_t i = 0; i < n; ++i) {
         const double r = s.radius[i];
-        bh.fn[b * n + i] = list[b].active ? law_.force(overlap_of(list[b], s.x[i], r), d_eff_of(list[b], r)) : 0.0;
+        const double fn = list[b].active ? law_.force(overlap_of(list[b], s.x[i], r), d_eff_of(list[b], r)) : 0.0;
+        double& lagged = bh.fn[b * n + i];
+        boundary_lag_change_ = std::max(boundary_lag_change_, std::abs(fn - lagged));
+        lagged = fn;
       }
   };
   lag(walls_, boundary_.walls);

@@ -109,6 +109,10 @@ class Model {
   /// Replace that history, e.g. to roll back a failed quasi-static increment to a snapshot
   /// taken with boundary_friction() (it belongs with the ContactHistory of the same state).
   void set_boundary_friction(const BoundaryFriction& b) { boundary_ = b; }
+  /// Largest change [N] of a sphere-boundary lagged F_n made by the last lag_normal_forces()
+  /// (0 without boundary friction): a fixed point of the lag has to see this settle as well
+  /// as the change of ContactHistory::fn.
+  double boundary_lag_change() const { return boundary_lag_change_; }
 
   // ---- explicit path ----------------------------------------------------------------------
   /// Overwrites f, tau (resized to the sphere count) with the total force [N] and torque
@@ -179,6 +183,7 @@ class Model {
   std::vector<Wall> start_walls_;  // boundaries at the increment start
   std::vector<Rod> start_rods_;
   mutable BoundaryFriction boundary_;  // mutable: lag_normal_forces() updates its lag
+  mutable double boundary_lag_change_ = 0;
   std::vector<std::vector<Vec3>> buf_f_, buf_t_;  // per-thread accumulation buffers
   mutable std::vector<Mat12> hess_bond_, hess_pair_;  // per-stencil Hessians (reused storage)
   mutable std::vector<Mat6> hess_sphere_;

@@ -645,6 +645,9 @@ TEST(ModelBoundaries, QuasiStaticRodFrictionCommitsTheReturnMappedSpring) {
   m.lag_normal_forces(sys.spheres, {}, h);
   const double Fn = 1e5 * std::pow(delta, 1.5) / std::sqrt(effective_diameter(kR, c.radius));
   ASSERT_NEAR(m.boundary_friction().rods.fn[0], Fn, 1e-12 * Fn);
+  EXPECT_NEAR(m.boundary_lag_change(), Fn, 1e-12 * Fn);  // from 0
+  m.lag_normal_forces(sys.spheres, {}, h);
+  EXPECT_EQ(m.boundary_lag_change(), 0.0);  // settled
   const double xc = 0.3 * Fn / m.friction_law().k_t;
   // the sphere is pushed 3 xi_c up along the rod: slips, the committed spring sits at the cap
   Spheres s = sys.spheres;
