@@ -706,3 +706,59 @@ TEST(ModelForces, BoundaryFrictionDeterministicForAGivenThreadCount) {
 
 }  // namespace
 }  // namespace tangle::test
+
+namespace tangle::test {
+namespace {
+
+// Quasi-static form on a tilted plane (Hooke, rotations held fixed, as a quasi-static solver
+// would with the sphere's rotation prescribed): with F_n lagged at m g cos(alpha), the energy
+// is quadratic in the translation while the contact sticks, and one Newton step lands on the
+// equilibrium whose spring carries the tangential weight, k_t xi = m g sin(alpha) (to 1e-9).
+// Above atan(mu) the Huber branch leaves a net downhill force m g (sin - mu cos) at any slide
+// beyond the cap: no equilibrium.
+TEST(ModelQuasiStatic, SphereOnATiltedWallSticksBelowTheFrictionAngle) {
+  const double mass = 1e-6, g = 9.81, mu = 0.3;
+  for (double alpha : {std::atan(mu) - 2 * M_PI / 180, std::atan(mu) + 2 * M_PI / 180}) {
+    const Vec3 m_n(std::sin(alpha), 0, std::cos(alpha)), downhill(std::cos(alpha), 0, -std::sin(alpha));
+    SceneSpec sc = bare_scene(mu);
+    sc.contact.law = ContactSpec::Law::Hooke;
+    sc.contact.normal_stiffness = 1e3;
+    sc.gravity = Vec3(0, 0, -g);
+    sc.walls.push_back({"ramp", Vec3::Zero(), m_n});
+    const double Fn = mass * g * std::cos(alpha);
+    System sys = one_sphere((kR - Fn / 1e3) * m_n, mass);
+    Model model(sys, sc);
+    ContactHistory h;
+    model.set_increment_start(sys.spheres);
+    model.lag_normal_forces(sys.spheres, {}, h);
+    ASSERT_NEAR(model.boundary_friction().walls.fn[0], Fn, 1e-9 * Fn);
+    const double kt = model.friction_law().k_t, xc = mu * Fn / kt;
+    Spheres s = sys.spheres;
+    if (std::tan(alpha) < mu) {
+      for (int it = 0; it < 3; ++it) {  // Newton on the translation
+        const Eigen::VectorXd gr = model.gradient(s, {}, h);
+        const Eigen::MatrixXd H(model.hessian(s, {}, h));
+        s.x[0] -= H.topLeftCorner<3, 3>().ldlt().solve(gr.head<3>());
+      }
+      EXPECT_LE(model.gradient(s, {}, h).head<3>().norm(), 1e-9 * Fn);
+      const double u = (s.x[0] - sys.spheres.x[0]).dot(downhill);
+      EXPECT_NEAR(u, mass * g * std::sin(alpha) / kt, 1e-9 * xc);
+      EXPECT_NEAR((s.x[0] - sys.spheres.x[0]).dot(m_n), 0, 1e-9 * xc);
+      model.lag_normal_forces(s, {}, h);
+      EXPECT_LE(model.boundary_lag_change(), 1e-9 * Fn);
+      model.commit_increment(s, {}, h);
+      EXPECT_NEAR(model.boundary_friction().walls.xi[0].dot(downhill), u, 1e-9 * xc);
+      EXPECT_LT(kt * model.boundary_friction().walls.xi[0].norm(), mu * Fn);
+    } else {
+      for (double u : {1.5 * xc, 10 * xc, 1e3 * xc}) {
+        Spheres t = s;
+        t.x[0] += u * downhill;
+        const double slope = model.gradient(t, {}, h).head<3>().dot(downhill);
+        EXPECT_NEAR(slope, -mass * g * (std::sin(alpha) - mu * std::cos(alpha)), 1e-9 * Fn);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace tangle::test
