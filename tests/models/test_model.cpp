@@ -96,6 +96,61 @@ void prepare_history(Model& m, const System& sys, const PairList& pairs, Contact
   }
 }
 
+/// The hot-loop forces and torques against minus the gradient: largest errors and largest
+/// gradient parts over the spheres [N, N m].
+struct ForceErrors {
+  double fmax = 0, tmax = 0, ferr = 0, terr = 0;
+};
+ForceErrors force_errors(const Eigen::VectorXd& g, const std::vector<Vec3>& f, const std::vector<Vec3>& t) {
+  ForceErrors e;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    e.fmax = std::max(e.fmax, g.segment<3>(6 * i).norm());
+    e.tmax = std::max(e.tmax, g.segment<3>(6 * i + 3).norm());
+    e.ferr = std::max(e.ferr, (f[i] + g.segment<3>(6 * i)).norm());
+    e.terr = std::max(e.terr, (t[i] + g.segment<3>(6 * i + 3)).norm());
+  }
+  return e;
+}
+
+/// Model Hessian against central differences of the model gradient (plus the left-perturbation
+/// correction 1/2 [g_theta]x), and the gradient against differences of the energy, at s:
+/// largest errors and entries on the energy-normalised scale (translations times d).
+struct DerivativeErrors {
+  double hess = 0, hess_scale = 0, asymmetry = 0, grad = 0, grad_scale = 0;
+};
+DerivativeErrors derivative_errors(const Model& m, const Spheres& s, const PairList& pairs, const ContactHistory& h) {
+  const Eigen::MatrixXd H(m.hessian(s, pairs, h));
+  const Eigen::VectorXd g = m.gradient(s, pairs, h);
+  const int n = static_cast<int>(g.size());
+  Eigen::MatrixXd Hfd(n, n);
+  Eigen::VectorXd gfd(n);
+  const double hx = 1e-7 * kD, ht = 1e-7;
+  for (int k = 0; k < n; ++k) {
+    Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
+    const double step = k % 6 < 3 ? hx : ht;
+    dq[k] = step;
+    Spheres sp = s, sm = s;
+    apply_increment(sp, dq);
+    apply_increment(sm, -dq);
+    Hfd.col(k) = (m.gradient(sp, pairs, h) - m.gradient(sm, pairs, h)) / (2 * step);
+    gfd[k] = (m.energy(sp, pairs, h) - m.energy(sm, pairs, h)) / (2 * step);
+  }
+  for (int i = 0; i < n / 6; ++i) Hfd.block<3, 3>(6 * i + 3, 6 * i + 3) += 0.5 * skew(g.segment<3>(6 * i + 3));
+  DerivativeErrors e;
+  e.asymmetry = (H - H.transpose()).cwiseAbs().maxCoeff() / H.cwiseAbs().maxCoeff();
+  for (int r = 0; r < n; ++r) {
+    const double wr = r % 6 < 3 ? kD : 1.0;
+    e.grad = std::max(e.grad, wr * std::abs(g[r] - gfd[r]));
+    e.grad_scale = std::max(e.grad_scale, wr * std::abs(g[r]));
+    for (int c = 0; c < n; ++c) {
+      const double w = wr * (c % 6 < 3 ? kD : 1.0);
+      e.hess = std::max(e.hess, w * std::abs(H(r, c) - Hfd(r, c)));
+      e.hess_scale = std::max(e.hess_scale, w * std::abs(H(r, c)));
+    }
+  }
+  return e;
+}
+
 TEST(ModelForces, HotLoopEqualsMinusGradient) {
   const System sys = two_particles();
   Model m(sys, full_scene(sys));
@@ -110,16 +165,10 @@ TEST(ModelForces, HotLoopEqualsMinusGradient) {
   ContactHistory he = h;
   const ForceStats stats = m.accumulate_forces(sys.spheres, pairs, he, 0.0, f, t);
   EXPECT_EQ(stats.active_contacts, loaded);
-  double fmax = 0, tmax = 0, ferr = 0, terr = 0;
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    fmax = std::max(fmax, g.segment<3>(6 * i).norm());
-    tmax = std::max(tmax, g.segment<3>(6 * i + 3).norm());
-    ferr = std::max(ferr, (f[i] + g.segment<3>(6 * i)).norm());
-    terr = std::max(terr, (t[i] + g.segment<3>(6 * i + 3)).norm());
-  }
-  EXPECT_GT(fmax, 0);
-  EXPECT_LE(ferr, 1e-10 * fmax);
-  EXPECT_LE(terr, 1e-10 * tmax);
+  const ForceErrors e = force_errors(g, f, t);
+  EXPECT_GT(e.fmax, 0);
+  EXPECT_LE(e.ferr, 1e-10 * e.fmax);
+  EXPECT_LE(e.terr, 1e-10 * e.tmax);
   // friction springs unchanged by a zero-length step inside the cap
   for (std::size_t k = 0; k < pairs.size(); ++k) EXPECT_LE((he.xi[k] - h.xi[k]).norm(), 1e-15);
 }
@@ -200,32 +249,10 @@ TEST(ModelHessian, SymmetricAndEqualToDifferencesOfTheGradient) {
   // move away from the increment start so the friction potential is loaded beyond xi_0
   Spheres s = sys.spheres;
   s.x.back() += Vec3(0.002, 0.001, 0) * kD;
-  const Eigen::SparseMatrix<double> H = m.hessian(s, pairs, h);
-  const Eigen::MatrixXd Hd(H);
-  const double scale = Hd.cwiseAbs().maxCoeff();
-  EXPECT_LE((Hd - Hd.transpose()).cwiseAbs().maxCoeff(), 1e-12 * scale);
-  const Eigen::VectorXd g = m.gradient(s, pairs, h);
-  const int n = static_cast<int>(g.size());
-  Eigen::MatrixXd Hfd(n, n);
-  const double hx = 1e-7 * kD, ht = 1e-7;
-  for (int k = 0; k < n; ++k) {
-    Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
-    const double step = k % 6 < 3 ? hx : ht;
-    dq[k] = step;
-    Spheres sp = s, sm = s;
-    apply_increment(sp, dq);
-    apply_increment(sm, -dq);
-    Hfd.col(k) = (m.gradient(sp, pairs, h) - m.gradient(sm, pairs, h)) / (2 * step);
-  }
-  for (int i = 0; i < n / 6; ++i) Hfd.block<3, 3>(6 * i + 3, 6 * i + 3) += 0.5 * skew(g.segment<3>(6 * i + 3));
-  double err = 0, sc = 0;
-  for (int r = 0; r < n; ++r)
-    for (int c = 0; c < n; ++c) {
-      const double w = (r % 6 < 3 ? kD : 1.0) * (c % 6 < 3 ? kD : 1.0);
-      err = std::max(err, w * std::abs(Hd(r, c) - Hfd(r, c)));
-      sc = std::max(sc, w * std::abs(Hd(r, c)));
-    }
-  EXPECT_LE(err, 1e-5 * sc);
+  const DerivativeErrors e = derivative_errors(m, s, pairs, h);
+  EXPECT_LE(e.asymmetry, 1e-12);
+  EXPECT_LE(e.hess, 1e-5 * e.hess_scale);
+  EXPECT_LE(e.grad, 1e-5 * e.grad_scale);
 }
 
 TEST(ModelHessian, ReductionToFreeDofs) {
@@ -530,19 +557,13 @@ TEST(ModelForces, HotLoopEqualsMinusGradientWithBoundaryFriction) {
   std::vector<Vec3> f, t;
   ContactHistory he = h;
   m.accumulate_forces(sys.spheres, pairs, he, 0.0, f, t);
-  double fmax = 0, tmax = 0, ferr = 0, terr = 0;
-  for (std::size_t i = 0; i < f.size(); ++i) {
-    fmax = std::max(fmax, g.segment<3>(6 * i).norm());
-    tmax = std::max(tmax, g.segment<3>(6 * i + 3).norm());
-    ferr = std::max(ferr, (f[i] + g.segment<3>(6 * i)).norm());
-    terr = std::max(terr, (t[i] + g.segment<3>(6 * i + 3)).norm());
-  }
-  EXPECT_GT(tmax, 0);
-  EXPECT_LE(ferr, 1e-10 * fmax);
-  EXPECT_LE(terr, 1e-10 * tmax);
+  const ForceErrors e = force_errors(g, f, t);
+  EXPECT_GT(e.tmax, 0);
+  EXPECT_LE(e.ferr, 1e-10 * e.fmax);
+  EXPECT_LE(e.terr, 1e-10 * e.tmax);
   // the boundary springs alone make torques on spheres without sphere-sphere contact
   const int tip = static_cast<int>(sys.spheres.size()) - 1;  // on the rod only
-  EXPECT_GT(t[tip].norm(), 0.1 * tmax);
+  EXPECT_GT(t[tip].norm(), 0.1 * e.tmax);
   for (std::size_t e = 0; e < before.walls.xi.size(); ++e)
     EXPECT_LE((m.boundary_friction().walls.xi[e] - before.walls.xi[e]).norm(), 1e-15);
 }
@@ -555,6 +576,7 @@ TEST(ModelHessian, BoundaryFrictionMatchesDifferencesOfTheGradientAndEnergy) {
   prepare_history(m, sys, pairs, h);
   load_boundary_springs(m, sys.spheres, 0.9);
   // the floor moves and the spheres slide and roll: some boundary contacts slip
+  const Wall floor_start = m.walls()[0];
   m.walls()[0].point += Vec3(1.0, -0.5, 0) * 2e-3 * kD;
   m.rods()[0].y += 1e-3 * kD;
   Spheres s = sys.spheres;
@@ -562,37 +584,19 @@ TEST(ModelHessian, BoundaryFrictionMatchesDifferencesOfTheGradientAndEnergy) {
     s.x[i] += Vec3(0.3 * std::sin(double(i)), 0.2 * std::cos(3.0 * i), 0) * 1e-3 * kD;
     s.q[i] = (exp_map(Vec3(0, 2e-3 * std::sin(2.0 * i), 1e-3)) * s.q[i]).normalized();
   }
-  const Eigen::MatrixXd H(m.hessian(s, pairs, h));
-  const Eigen::VectorXd g = m.gradient(s, pairs, h);
-  const int n = static_cast<int>(g.size());
-  Eigen::MatrixXd Hfd(n, n);
-  Eigen::VectorXd gfd(n);
-  const double hx = 1e-7 * kD, ht = 1e-7;
-  for (int k = 0; k < n; ++k) {
-    Eigen::VectorXd dq = Eigen::VectorXd::Zero(n);
-    const double step = k % 6 < 3 ? hx : ht;
-    dq[k] = step;
-    Spheres sp = s, sm = s;
-    apply_increment(sp, dq);
-    apply_increment(sm, -dq);
-    Hfd.col(k) = (m.gradient(sp, pairs, h) - m.gradient(sm, pairs, h)) / (2 * step);
-    gfd[k] = (m.energy(sp, pairs, h) - m.energy(sm, pairs, h)) / (2 * step);
+  int slipping = 0;  // wall contacts on the sliding branch of the Huber potential
+  const BoundaryHistory& bh = m.boundary_friction().walls;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    if (!(bh.fn[i] > 0)) continue;
+    const FrictionIncrement f = friction_boundary_increment(m.friction_law(), wall_contact(floor_start, sys.spheres.x[i], kR),
+                                                            sys.spheres.x[i], sys.spheres.q[i], kR, bh.xi[i], bh.fn[i]);
+    slipping += friction_qs_slipping(f, m.walls()[0].point, Quat::Identity(), s.x[i], s.q[i]);
   }
-  for (int i = 0; i < n / 6; ++i) Hfd.block<3, 3>(6 * i + 3, 6 * i + 3) += 0.5 * skew(g.segment<3>(6 * i + 3));
-  double err = 0, sc = 0, gerr = 0, gsc = 0;
-  for (int r = 0; r < n; ++r) {
-    const double wr = r % 6 < 3 ? kD : 1.0;
-    gerr = std::max(gerr, wr * std::abs(g[r] - gfd[r]));
-    gsc = std::max(gsc, wr * std::abs(g[r]));
-    for (int c = 0; c < n; ++c) {
-      const double w = wr * (c % 6 < 3 ? kD : 1.0);
-      err = std::max(err, w * std::abs(H(r, c) - Hfd(r, c)));
-      sc = std::max(sc, w * std::abs(H(r, c)));
-    }
-  }
-  EXPECT_LE(err, 1e-5 * sc);
-  EXPECT_LE(gerr, 1e-5 * gsc);
-  EXPECT_LE((H - H.transpose()).cwiseAbs().maxCoeff(), 1e-12 * H.cwiseAbs().maxCoeff());
+  EXPECT_GT(slipping, 0);
+  const DerivativeErrors e = derivative_errors(m, s, pairs, h);
+  EXPECT_LE(e.asymmetry, 1e-12);
+  EXPECT_LE(e.hess, 1e-5 * e.hess_scale);
+  EXPECT_LE(e.grad, 1e-5 * e.grad_scale);
 }
 
 TEST(ModelBoundaries, ExplicitWallFrictionLoadsCapsAndResets) {

@@ -397,7 +397,7 @@ const double kXc = kLaw.mu * kFnBoundary / kLaw.k_t;  // xi_c [m]
 /// (in its plane and slightly along m), the sphere slides by `slide` along the tangent t1 (plus
 /// a little along t2 and m) and rolls by ~0.1 xi_c at the contact; the spring xi0 lies along t1
 /// (xi_c = 3.7 um here).
-BoundaryFrictionCase<Wall> wall_case(double xi0, double slide, const Vec3& wall_move = Vec3::Zero()) {
+BoundaryFrictionCase<Wall> wall_case(double xi0, double slide, const Vec3& wall_move) {
   BoundaryFrictionCase<Wall> c;
   c.start.point = Vec3(0.01, 0.02, -0.005);
   c.start.normal = Vec3(0.2, -0.3, 0.9).normalized();
@@ -419,7 +419,7 @@ BoundaryFrictionCase<Wall> wall_case(double xi0, double slide, const Vec3& wall_
 /// moves horizontally by `rod_move`, the sphere slides by `slide` along the horizontal tangent
 /// and half that along z, and rolls by ~0.1 xi_c at the contact; the spring xi0 lies along z
 /// and the tangent.
-BoundaryFrictionCase<Rod> rod_case(double xi0, double slide, const Vec3& rod_move = Vec3::Zero()) {
+BoundaryFrictionCase<Rod> rod_case(double xi0, double slide, const Vec3& rod_move) {
   BoundaryFrictionCase<Rod> c;
   c.start.x = 0.02;
   c.start.y = -0.01;
@@ -448,47 +448,45 @@ bool slipping(const BoundaryFrictionCase<Boundary>& c, BoundaryContact (*contact
                               c.sphere_now.q[0]);
 }
 
+/// Stick, slip, reversal (sticking, then slipping the other way) and a moving boundary.
+template <class Boundary>
+void stick_slip_reversal(const std::string& kind, BoundaryFrictionCase<Boundary> (*make)(double, double, const Vec3&),
+                         BoundaryContact (*contact)(const Boundary&, const Vec3&, double), const Vec3& move) {
+  const Vec3 still = Vec3::Zero();
+  const auto stick = make(0.2 * kXc, 0.2 * kXc, still), slip = make(0.8 * kXc, 1.5 * kXc, still);
+  const auto back_stick = make(0.95 * kXc, -0.8 * kXc, still), back_slip = make(0.95 * kXc, -3.0 * kXc, still);
+  const auto moving = make(0.5 * kXc, 1.2 * kXc, move);
+  EXPECT_FALSE(slipping(stick, contact));
+  EXPECT_TRUE(slipping(slip, contact));
+  EXPECT_FALSE(slipping(back_stick, contact));
+  EXPECT_TRUE(slipping(back_slip, contact));
+  EXPECT_TRUE(slipping(moving, contact));
+  check_derivatives(boundary_friction_stencil(kind + " stick", stick, contact));
+  check_derivatives(boundary_friction_stencil(kind + " slip", slip, contact));
+  check_derivatives(boundary_friction_stencil(kind + " reversal, sticking", back_stick, contact));
+  check_derivatives(boundary_friction_stencil(kind + " reversal, slipping", back_slip, contact));
+  // a moving boundary: its displacement over the increment is part of the slip
+  check_derivatives(boundary_friction_stencil("moving " + kind + ", slipping", moving, contact));
+}
+
 TEST(WallFrictionDerivatives, StickSlipReversal) {
-  const auto stick = wall_case(0.2 * kXc, 0.2 * kXc), slip = wall_case(0.8 * kXc, 1.5 * kXc);
-  const auto back_stick = wall_case(0.95 * kXc, -0.8 * kXc), back_slip = wall_case(0.95 * kXc, -3.0 * kXc);
-  EXPECT_FALSE(slipping(stick, wall_contact));
-  EXPECT_TRUE(slipping(slip, wall_contact));
-  EXPECT_FALSE(slipping(back_stick, wall_contact));
-  EXPECT_TRUE(slipping(back_slip, wall_contact));
-  check_derivatives(boundary_friction_stencil("wall stick", stick, wall_contact));
-  check_derivatives(boundary_friction_stencil("wall slip", slip, wall_contact));
-  check_derivatives(boundary_friction_stencil("wall reversal, sticking", back_stick, wall_contact));
-  check_derivatives(boundary_friction_stencil("wall reversal, slipping", back_slip, wall_contact));
-  // a moving wall: its displacement over the increment is part of the slip
-  const Vec3 move = 3 * kXc * Vec3(0.3, 1.0, -0.2);
-  check_derivatives(boundary_friction_stencil("moving wall, slipping", wall_case(0.5 * kXc, 1.2 * kXc, move), wall_contact));
+  stick_slip_reversal<Wall>("wall", wall_case, wall_contact, 3 * kXc * Vec3(0.3, 1.0, -0.2));
 }
 
 TEST(RodFrictionDerivatives, StickSlipReversal) {
-  const auto stick = rod_case(0.2 * kXc, 0.2 * kXc), slip = rod_case(0.8 * kXc, 1.5 * kXc);
-  const auto back_stick = rod_case(0.95 * kXc, -0.8 * kXc), back_slip = rod_case(0.95 * kXc, -3.0 * kXc);
-  EXPECT_FALSE(slipping(stick, rod_contact));
-  EXPECT_TRUE(slipping(slip, rod_contact));
-  EXPECT_FALSE(slipping(back_stick, rod_contact));
-  EXPECT_TRUE(slipping(back_slip, rod_contact));
-  check_derivatives(boundary_friction_stencil("rod stick", stick, rod_contact));
-  check_derivatives(boundary_friction_stencil("rod slip", slip, rod_contact));
-  check_derivatives(boundary_friction_stencil("rod reversal, sticking", back_stick, rod_contact));
-  check_derivatives(boundary_friction_stencil("rod reversal, slipping", back_slip, rod_contact));
-  const Vec3 move = 3 * kXc * Vec3(1.0, 0.4, 0);
-  check_derivatives(boundary_friction_stencil("moving rod, slipping", rod_case(0.5 * kXc, 1.2 * kXc, move), rod_contact));
+  stick_slip_reversal<Rod>("rod", rod_case, rod_contact, 3 * kXc * Vec3(1.0, 0.4, 0));
 }
 
 /// A sphere carried rigidly with a moving boundary (no rotation) does not slip: xi = xi0.
 TEST(BoundaryFriction, CarriedWithTheBoundaryNoSlip) {
   const Vec3 move = 5 * kXc * Vec3(0.3, 1.0, -0.2);
-  auto wc = wall_case(0.5 * kXc, 0);
+  auto wc = wall_case(0.5 * kXc, 0, Vec3::Zero());
   wc.now.point = wc.start.point + move;
   wc.sphere_now = wc.sphere_start;
   wc.sphere_now.x[0] += move;
   const Stencil w = boundary_friction_stencil("carried by the wall", wc, wall_contact);
   EXPECT_NEAR(w.energy(w.state), 0.5 * kLaw.k_t * wc.xi0.squaredNorm(), 1e-12 * kLaw.k_t * kXc * kXc);
-  auto rc = rod_case(0.5 * kXc, 0);
+  auto rc = rod_case(0.5 * kXc, 0, Vec3::Zero());
   rc.now.x += move.x();
   rc.now.y += move.y();
   rc.sphere_now = rc.sphere_start;

@@ -86,11 +86,14 @@ Trajectory run(Ramp& r, ExplicitSolver& solver, double t_end, int samples) {
   return out;
 }
 
-/// Acceleration from three equally spaced samples (exact for uniform acceleration; the
-/// integrator is exact for it too).
-double acceleration(const Trajectory& u, int i, int j, int k) {
-  const double h1 = u.t[j] - u.t[i], h2 = u.t[k] - u.t[j];
-  return 2 * ((u.s[k] - u.s[j]) / h2 - (u.s[j] - u.s[i]) / h1) / (h1 + h2);
+/// Acceleration from the three samples of u (exact for uniform acceleration; the integrator is
+/// exact for it too), recorded as a ratio to `expected` and checked within 2 %.
+void expect_acceleration(const Trajectory& u, double expected) {
+  ASSERT_EQ(u.t.size(), 3u);
+  const double h1 = u.t[1] - u.t[0], h2 = u.t[2] - u.t[1];
+  const double a = 2 * ((u.s[2] - u.s[1]) / h2 - (u.s[1] - u.s[0]) / h1) / (h1 + h2);
+  ::testing::Test::RecordProperty("acceleration_ratio", std::to_string(a / expected));
+  EXPECT_NEAR(a, expected, 0.02 * expected);
 }
 
 // Stick, 2 degrees below atan(mu), rolling blocked. From rest the spring (undamped in the
@@ -130,18 +133,14 @@ TEST(ExplicitWallFriction, SphereStaysPutBelowTheFrictionAngle) {
 
 // Slide, 2 degrees above atan(mu), rolling blocked: uniform acceleration g (sin - mu cos)
 // (0.036 g here), measured from the displacement at 1/3, 2/3 and 3/3 of 0.1 s, within 2 %
-// (measured: equal to 6 digits);
-// the sphere hardly turns (|omega| r below 1e-4 of the speed).
+// (measured: equal to 6 digits); the sphere hardly turns (|omega| r below 1e-4 of the speed).
 TEST(ExplicitWallFriction, SphereSlidesAboveTheFrictionAngle) {
   const double alpha = std::atan(kMu) + 2 * kDeg;
   Ramp r = ramp(alpha, 1e12);
   Model model(r.system, r.scene);
   ExplicitSolver solver(r.system, model, {}, ExplicitOptions{});
   const Trajectory u = run(r, solver, 0.1, 3);
-  const double expected = kG * (std::sin(alpha) - kMu * std::cos(alpha));
-  const double a = acceleration(u, 0, 1, 2);
-  RecordProperty("acceleration_ratio", std::to_string(a / expected));
-  EXPECT_NEAR(a, expected, 0.02 * expected);
+  expect_acceleration(u, kG * (std::sin(alpha) - kMu * std::cos(alpha)));
   const Spheres& s = r.system.spheres;
   EXPECT_LT(s.omega[0].norm() * kR, 1e-4 * s.v[0].norm());
   EXPECT_GT(u.s.back(), 1e3 * cap_stretch(alpha)) << "a real slide, not a spring stretch";
@@ -164,10 +163,7 @@ TEST(ExplicitWallFriction, FreeSphereRollsWithoutSlidingBelowTheRollingThreshold
   Model model(r.system, r.scene);
   ExplicitSolver solver(r.system, model, {}, ExplicitOptions{});
   const Trajectory u = run(r, solver, 0.1, 3);
-  const double expected = 5.0 / 7.0 * kG * std::sin(alpha);
-  const double a = acceleration(u, 0, 1, 2);
-  RecordProperty("acceleration_ratio", std::to_string(a / expected));
-  EXPECT_NEAR(a, expected, 0.02 * expected);
+  expect_acceleration(u, 5.0 / 7.0 * kG * std::sin(alpha));
   const double v = r.system.spheres.v[0].norm();
   RecordProperty("slip_over_speed", std::to_string(contact_point_speed(r) / v));
   EXPECT_LT(contact_point_speed(r), 1e-2 * v);
@@ -186,10 +182,7 @@ TEST(ExplicitWallFriction, FreeSphereSlidesAndSpinsAboveTheRollingThreshold) {
   ExplicitSolver solver(r.system, model, {}, ExplicitOptions{});
   const double t_end = 0.05;
   const Trajectory u = run(r, solver, t_end, 3);
-  const double expected = kG * (std::sin(alpha) - kMu * std::cos(alpha));
-  const double a = acceleration(u, 0, 1, 2);
-  RecordProperty("acceleration_ratio", std::to_string(a / expected));
-  EXPECT_NEAR(a, expected, 0.02 * expected);
+  expect_acceleration(u, kG * (std::sin(alpha) - kMu * std::cos(alpha)));
   const Vec3 axis = r.normal.cross(r.downhill);  // rolling downhill spins about m x downhill
   const double spin_rate = r.system.spheres.omega[0].dot(axis) / solver.time();
   const double expected_spin = 2.5 * kMu * kG * std::cos(alpha) / kR;
