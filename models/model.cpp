@@ -130,15 +130,23 @@ double overlap_of(const Rod& c, const Vec3& x, double r) { return rod_overlap(c,
 double d_eff_of(const Wall&, double r) { return 4 * r; }
 double d_eff_of(const Rod& c, double r) { return effective_diameter(r, c.radius); }
 
-/// Size a boundary history to boundaries x spheres entries (b * spheres + i); new entries zero.
+/// Lay a boundary history out for `boundaries` per sphere: entries of the boundaries it already
+/// had are kept, those of appended boundaries start at zero.
 void fit(BoundaryHistory& h, std::size_t boundaries, std::size_t spheres) {
-  const std::size_t m = boundaries * spheres;
-  if (h.fn.size() == m) return;
-  TANGLE_CHECK(h.fn.empty() || (spheres > 0 && h.fn.size() % spheres == 0),
-               "boundary friction history of another sphere count");
-  h.xi.resize(m, Vec3::Zero());
-  h.fn.resize(m, 0.0);
-  h.n.resize(m, Vec3::Zero());
+  if (h.boundaries == boundaries && h.fn.size() == boundaries * spheres) return;
+  TANGLE_CHECK(h.fn.size() == h.boundaries * spheres, "boundary friction history of another sphere count");
+  BoundaryHistory g;
+  g.boundaries = boundaries;
+  g.xi.assign(boundaries * spheres, Vec3::Zero());
+  g.fn.assign(boundaries * spheres, 0.0);
+  g.n.assign(boundaries * spheres, Vec3::Zero());
+  for (std::size_t i = 0; i < spheres; ++i)
+    for (std::size_t b = 0; b < std::min(h.boundaries, boundaries); ++b) {
+      g.xi[g.at(i, b)] = h.xi[h.at(i, b)];
+      g.fn[g.at(i, b)] = h.fn[h.at(i, b)];
+      g.n[g.at(i, b)] = h.n[h.at(i, b)];
+    }
+  h = std::move(g);
 }
 
 }  // namespace
@@ -398,11 +406,11 @@ ForceStats Model::accumulate_forces(const Spheres& s, const PairList& pairs, Con
       }
       if (gravity_on_) fi += s.mass[i] * gravity_;
       const double ri = s.radius[i];
-      // Sphere i on each boundary of `list`: normal force, damping, friction (entry b * n + i
+      // Sphere i on each boundary of `list`: normal force, damping, friction (entry at(i, b)
       // of `hist`; no friction when null), the history reset where the contact is open.
       auto on_boundaries = [&](const auto& list, BoundaryHistory* hist) {
         for (std::size_t b = 0; b < list.size(); ++b) {
-          const std::size_t k = b * n + i;
+          const std::size_t k = hist ? hist->at(i, b) : 0;
           if (!list[b].active || overlap_of(list[b], s.x[i], ri) <= 0) {
             if (hist && hist->fn[k] != 0) {
               hist->xi[k].setZero();
@@ -450,13 +458,12 @@ void Model::fit_boundary_history(std::size_t spheres) const {
 template <class Fn>
 void Model::each_boundary_friction(const Spheres& s, std::size_t i, Fn&& fn) const {
   if (!boundary_friction_on() || start_x_.size() != s.size()) return;
-  const std::size_t n = s.size();
   const double r = s.radius[i];
   auto visit = [&](const auto& list, const auto& start, BoundaryHistory& h) {
     // boundaries appended after the increment start carry no friction until the next one
-    const std::size_t m = std::min(list.size(), start.size());
+    const std::size_t m = std::min({list.size(), start.size(), h.boundaries});
     for (std::size_t b = 0; b < m; ++b) {
-      const std::size_t k = b * n + i;
+      const std::size_t k = h.at(i, b);
       if (!list[b].active || k >= h.fn.size() || !(h.fn[k] > 0)) continue;
       const FrictionIncrement f = friction_boundary_increment(friction_, contact_of(start[b], start_x_[i], r),
                                                               start_x_[i], start_q_[i], r, h.xi[k], h.fn[k]);
@@ -488,11 +495,11 @@ void Model::lag_normal_forces(const Spheres& s, const PairList& pairs, ContactHi
   const std::size_t n = s.size();
   fit_boundary_history(n);
   auto lag = [&](const auto& list, BoundaryHistory& bh) {
-    for (std::size_t b = 0; b < list.size(); ++b)
-      for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t b = 0; b < list.size(); ++b) {
         const double r = s.radius[i];
         const double fn = list[b].active ? law_.force(overlap_of(list[b], s.x[i], r), d_eff_of(list[b], r)) : 0.0;
-        double& lagged = bh.fn[b * n + i];
+        double& lagged = bh.fn[bh.at(i, b)];
         boundary_lag_change_ = std::max(boundary_lag_change_, std::abs(fn - lagged));
         lagged = fn;
       }

@@ -56,12 +56,14 @@ class ContactHistory {
   std::vector<std::uint64_t> keys_;
 };
 
-/// Friction history of the contacts of every sphere with one kind of boundary: entry
-/// b * N + i for boundary b (index in walls() or rods()) and sphere i of N.
+/// Friction history of the contacts of every sphere with one kind of boundary, sphere-major:
+/// entry at(i, b) = i * boundaries + b for sphere i and boundary b (index in walls() or rods()).
 struct BoundaryHistory {
+  std::size_t boundaries = 0;  ///< boundaries per sphere in this layout
   std::vector<Vec3> xi;    ///< spring [m]: explicit = current; quasi-static = committed xi_0
   std::vector<double> fn;  ///< normal force [N]: explicit = last evaluation; quasi-static = lagged F_n
   std::vector<Vec3> n;     ///< explicit: contact normal of the last evaluation (frame rotation)
+  std::size_t at(std::size_t sphere, std::size_t boundary) const { return sphere * boundaries + boundary; }
 };
 
 /// Friction history of all sphere-boundary contacts.

@@ -524,7 +524,7 @@ void load_boundary_springs(Model& m, const Spheres& s, double fraction) {
   auto load = [&](const auto& list, BoundaryHistory& h, auto contact) {
     for (std::size_t k = 0; k < list.size(); ++k)
       for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t e = k * n + i;
+        const std::size_t e = h.at(i, k);
         if (!(h.fn[e] > 0)) continue;
         const BoundaryContact c = contact(list[k], s.x[i], s.radius[i]);
         const Vec3 t = (c.n.unitOrthogonal() + 0.5 * c.n.cross(c.n.unitOrthogonal())).normalized();
