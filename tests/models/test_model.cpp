@@ -637,6 +637,32 @@ TEST(ModelBoundaries, ExplicitWallFrictionLoadsCapsAndResets) {
   EXPECT_EQ(m.boundary_friction().walls.fn[0], 0.0);
 }
 
+TEST(ModelBoundaries, AppendedWallKeepsTheFrictionHistoryOfTheOthers) {
+  System sys = one_sphere(Vec3(0, 0, kR - 0.02 * kD));
+  SceneSpec sc = bare_scene(0.3);
+  sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
+  Model m(sys, sc);
+  Spheres& s = sys.spheres;
+  s.v[0] = Vec3(1e-3, 0, 0);
+  std::vector<Vec3> f, t;
+  ContactHistory h;
+  for (int k = 0; k < 3; ++k) m.accumulate_forces(s, {}, h, 1e-7, f, t);
+  const Vec3 xi = m.boundary_friction().walls.xi[0];
+  ASSERT_GT(xi.norm(), 0);
+  Wall side;
+  side.name = "side";
+  side.point = Vec3(-kR + 0.01 * kD, 0, 0);  // touching too
+  side.normal = Vec3::UnitX();
+  m.walls().push_back(side);
+  s.v[0].setZero();
+  m.accumulate_forces(s, {}, h, 1e-7, f, t);
+  const BoundaryHistory& b = m.boundary_friction().walls;
+  ASSERT_EQ(b.boundaries, 2u);
+  EXPECT_EQ(b.xi[b.at(0, 0)], xi);
+  EXPECT_EQ(b.xi[b.at(0, 1)], Vec3::Zero());
+  EXPECT_GT(b.fn[b.at(0, 1)], 0);
+}
+
 TEST(ModelBoundaries, QuasiStaticRodFrictionCommitsTheReturnMappedSpring) {
   Rod c{"claw", 0.0, 0.0, 0.5e-3};
   const double delta = 0.03 * kD;
