@@ -1,6 +1,7 @@
 #pragma once
-// Tangential friction of a sphere-sphere contact (DESIGN 3.2): linear spring k_t [N/m] with a
-// Coulomb cap mu F_n, in two forms sharing k_t = tangential_ratio K_n and mu.
+// Tangential friction of a sphere-sphere contact (DESIGN 3.2), and of a sphere on a wall or rod
+// (below): linear spring k_t [N/m] with a Coulomb cap mu F_n, in two forms sharing
+// k_t = tangential_ratio K_n and mu.
 //
 // Conventions: n = (x_b - x_a)/|x_b - x_a|; the contact point lies at distance
 // r' = r - delta/2 from each centre along n, rho_a = r'_a n, rho_b = -r'_b n. The spring xi
@@ -23,7 +24,8 @@
 //     General normal: n = A d / |A d|, d = x_b - x_a, with a symmetric projector A fixed over
 //     the increment (FrictionIncrement::normal_projector): A = I for two spheres; for a
 //     sphere (b) on a boundary (a, see below) A = m m^T (plane of normal m through x_a) or
-//     A = P_h = I - e_z e_z^T (vertical axis through x_a). Then dn = (I - n n^T) A dd / |A d|
+//     A = P_h = I - e_z e_z^T (vertical axis through x_a); for the plane n = m needs the
+//     centre on the free side, (x_b - x_a).m > 0. Then dn = (I - n n^T) A dd / |A d|
 //     and, f = d psi/d xi being tangent, d psi = f . dv - (n . v)/|A d| (A f) . (dx_b - dx_a).
 //
 // Boundaries (walls, rods; DESIGN 3.3). The boundary is body a, a rigid body translating at
