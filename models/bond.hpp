@@ -12,22 +12,10 @@
 // potential whose gradient is the return-mapped moment. M_y = inf (default): psi_p = psi_p,old
 // and the last term vanishes. Stencil dofs [x_i, theta_i, x_j, theta_j].
 #include "models/rotation.hpp"
+#include "src/core/bond_reference.hpp"
 #include "src/core/state.hpp"
 
 namespace tangle {
-
-/// Stiffnesses of a beam segment: k_r = EA/r0 [N/m], k_s = GA/r0 [N/m],
-/// k_b1 = EI1/r0, k_b2 = EI2/r0, k_t = GJ/r0 [N m/rad], yield moment M_y [N m].
-struct BeamStiffness {
-  double EA = 0, GA = 0, EI1 = 0, EI2 = 0, GJ = 0;
-  double yield_moment = std::numeric_limits<double>::infinity();
-};
-
-/// Reference data of a bond built from the stress-free poses (X_i, q_i0), (X_j, q_j0) and the
-/// world direction of section axis e1 (made orthogonal to the bond axis): b_i, b_j, Q0, e1, e2, t
-/// as in DESIGN 3.1, stiffnesses = section rigidities / r0.
-Bond make_bond(int i, int j, const Vec3& Xi, const Quat& qi0, const Vec3& Xj, const Quat& qj0,
-               const Vec3& e1_world, const BeamStiffness& stiffness);
 
 /// Axial (tensile > 0) force k_r (r - r0) [N] of the bond.
 double bond_axial_force(const Bond& b, const Vec3& xi, const Vec3& xj);

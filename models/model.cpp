@@ -277,22 +277,6 @@ Model::Model(const System& system, const SceneSpec& scene) : system_(&system) {
   if (gravity_on_) terms_.push_back("gravity");
 }
 
-double Model::max_angular_frequency(const Spheres& s, double contact_overlap) const {
-  auto reduced = [](double a, double b) { return a + b > 0 ? a * b / (a + b) : 0.0; };
-  double w2 = 0;
-  for (const Bond& b : system_->bonds) {
-    const double m = reduced(s.mass[b.i], s.mass[b.j]), I = reduced(s.inertia[b.i], s.inertia[b.j]);
-    if (m > 0) w2 = std::max(w2, std::max(b.k_r, b.k_s) / m);
-    if (I > 0) w2 = std::max(w2, std::max({b.k_b1, b.k_b2, b.k_t, 0.25 * b.k_s * b.r0 * b.r0}) / I);
-  }
-  if ((contact_ || !walls_.empty() || !rods_.empty()) && s.size() > 0) {
-    const double m = *std::min_element(s.mass.begin(), s.mass.end());
-    const double r = *std::min_element(s.radius.begin(), s.radius.end());
-    if (m > 0) w2 = std::max(w2, law_.stiffness(contact_overlap, 4 * r) / m);  // sphere on a plane, m_eff = m
-  }
-  return std::sqrt(w2);
-}
-
 bool Model::has_term(const std::string& name) const {
   return std::find(terms_.begin(), terms_.end(), name) != terms_.end();
 }

@@ -96,12 +96,6 @@ class Model {
   const std::vector<Wall>& walls() const { return walls_; }
   const std::vector<Rod>& rods() const { return rods_; }
 
-  /// Largest natural angular frequency [rad/s] of the stiffest bond mode (axial and shear
-  /// sqrt(k/m_red); bending, twist and shear-rotation sqrt(k/I_red) with k_s r0^2/4) and of a
-  /// contact of the lightest, smallest sphere at overlap `contact_overlap` [m] (tangent
-  /// stiffness dF_n/ddelta, d_eff = 2d, m_eff = m). Verlet is stable for dt < 2/omega.
-  double max_angular_frequency(const Spheres& s, double contact_overlap) const;
-
   /// Committed plastic bending rotation of each bond (i's body frame) [rad].
   const std::vector<Vec3>& plastic_rotations() const { return plastic_; }
 

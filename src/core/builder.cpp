@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "src/core/bond_reference.hpp"
 #include "src/core/errors.hpp"
 
 namespace tangle {
@@ -76,10 +77,7 @@ void build_particle(const SceneSpec& scene, const PlacementSpec& placement, Syst
   particle.first_sphere = first;
   particle.sphere_count = count;
 
-  const SectionSpec& section = shape.section;
-  const double A = section.area();
-  const double G = material.shear_modulus();
-  const double E = material.young_modulus;
+  const double A = shape.section.area();
   const double radius = 0.5 * shape.sphere_diameter;
   // Each sphere carries the wire mass of half of each adjacent bond.
   std::vector<double> tributary(count, 0.0);
@@ -99,30 +97,15 @@ void build_particle(const SceneSpec& scene, const PlacementSpec& placement, Syst
   }
 
   particle.first_bond = static_cast<int>(system.bonds.size());
-  const double yield_moment =
-      shape.yield_stress > 0 ? shape.yield_stress * section.plastic_modulus() : Bond{}.yield_moment;
+  const BeamStiffness stiffness = beam_stiffness(shape.section, material, shape.yield_stress);
+  const Vec3 e1_world = R * plane_normal;
   for (int k = 0; k + 1 < count; ++k) {
-    Bond b;
-    b.i = first + k;
-    b.j = first + k + 1;
-    const Vec3 d_local = local[k + 1] - local[k];  // = R^T (X_j - X_i): both frames are R
-    b.r0 = d_local.norm();
-    if (!(b.r0 > 0))
+    if (!((local[k + 1] - local[k]).norm() > 0))
       throw InputError(scene.source + ": shape '" + shape.name + "' gives a zero-length bond at sphere " +
                        std::to_string(k) + " of particle '" + placement.name + "'");
-    b.b_i = d_local;
-    b.b_j = -d_local;
-    b.Q0 = Quat::Identity();
-    b.t = d_local / b.r0;
-    b.e1 = (plane_normal - plane_normal.dot(b.t) * b.t).normalized();
-    b.e2 = b.t.cross(b.e1);
-    b.k_r = E * A / b.r0;
-    b.k_s = G * A / b.r0;
-    b.k_b1 = E * section.inertia_e1() / b.r0;
-    b.k_b2 = E * section.inertia_e2() / b.r0;
-    b.k_t = G * section.torsion_constant() / b.r0;
-    b.yield_moment = yield_moment;
-    system.bonds.push_back(b);
+    // Every sphere starts in the particle's frame R, so b_i is the local bond vector and Q0 = 1.
+    system.bonds.push_back(make_bond(first + k, first + k + 1, s.x[first + k], R, s.x[first + k + 1], R, e1_world,
+                                     stiffness));
   }
   particle.bond_count = count - 1;
 

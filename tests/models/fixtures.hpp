@@ -1,6 +1,6 @@
 #pragma once
 // Hand-built systems for the model tests: bonded chains of spheres with correct reference
-// data (models/bond.hpp make_bond), their exclusions, and scenes with only what a test needs.
+// data (src/core/bond_reference.hpp make_bond), their exclusions, and scenes with only what a test needs.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -13,27 +13,24 @@ namespace tangle::test {
 
 /// Steel-like beam rigidities of a circular wire of diameter D.
 inline BeamStiffness circular_section(double D, double E = 200e9, double nu = 0.3) {
-  const double G = E / (2 * (1 + nu)), A = M_PI * D * D / 4, I = M_PI * std::pow(D, 4) / 64;
-  BeamStiffness s;
-  s.EA = E * A;
-  s.GA = G * A;
-  s.EI1 = s.EI2 = E * I;
-  s.GJ = G * 2 * I;
-  return s;
+  SectionSpec section;
+  section.kind = SectionSpec::Kind::Circle;
+  section.diameter = D;
+  MaterialSpec material;
+  material.young_modulus = E;
+  material.poisson_ratio = nu;
+  return beam_stiffness(section, material);
 }
 
-/// Rectangular wire of width b along e1 and thickness h along e2: I about e1 = b h^3/12,
-/// about e2 = h b^3/12; J from the Saint-Venant series (first terms).
+/// Rectangular wire of width b along e1 and thickness h along e2 (I about e1 = b h^3/12).
 inline BeamStiffness rectangular_section(double b, double h, double E = 200e9, double nu = 0.3) {
-  const double G = E / (2 * (1 + nu)), A = b * h;
-  const double a = std::max(b, h), c = std::min(b, h);
-  BeamStiffness s;
-  s.EA = E * A;
-  s.GA = G * A;
-  s.EI1 = E * b * h * h * h / 12;  // bending about e1: fibres spread along e2 (h)
-  s.EI2 = E * h * b * b * b / 12;
-  s.GJ = G * a * c * c * c * (1.0 / 3 - 0.21 * c / a * (1 - std::pow(c / a, 4) / 12));
-  return s;
+  SectionSpec section;
+  section.width = b;
+  section.thickness = h;
+  MaterialSpec material;
+  material.young_modulus = E;
+  material.poisson_ratio = nu;
+  return beam_stiffness(section, material);
 }
 
 /// Append a particle: spheres at `points` (orientations `q`, or all identity), radius r,

@@ -409,27 +409,6 @@ TEST(ModelBadInput, NonFiniteState) {
 namespace tangle::test {
 namespace {
 
-TEST(ModelTimeStep, StiffestBondModeOfASteelWire) {
-  System sys;
-  const double m = 7850 * 0.48e-3 * 0.43e-3 * kD;
-  add_chain(sys, "wire", straight(Vec3::Zero(), Vec3::UnitX(), 4, kD), kR, rectangular_section(0.48e-3, 0.43e-3),
-            Vec3::UnitZ(), {}, m);
-  SceneSpec sc = bare_scene(0);
-  sys.self_contact = false;
-  Model model(sys, sc);
-  const double k_r = sys.bonds[0].k_r;
-  ASSERT_GT(k_r, 9e7);  // DESIGN 3.1: ~9.2e7 N/m
-  // the axial mode is the stiffest for a wire of spacing d; rotations: I = 0.4 m r^2
-  const double w = model.max_angular_frequency(sys.spheres, 0);
-  EXPECT_NEAR(w, std::sqrt(k_r / (0.5 * m)), 1e-9 * w);
-}
-
-}  // namespace
-}  // namespace tangle::test
-
-namespace tangle::test {
-namespace {
-
 TEST(ContactHistoryTest, RebindCarriesHistoryOfSurvivingPairs) {
   ContactHistory h;
   h.rebind({{0, 1}, {2, 5}, {3, 4}});
