@@ -78,4 +78,8 @@ file(GLOB TANGLE_APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.c
 add_executable(test_app ${TANGLE_APP_TESTS})
 target_link_libraries(test_app PRIVATE tangle_app GTest::gtest_main)
 target_compile_options(test_app PRIVATE ${TANGLE_WARNINGS})
-gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST)
+gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "-Validation*:Long*")
+# Quick validation studies (label validation, each well under a minute) and full studies that
+# CI does not run (label long; scripts/test.sh runs ctest -LE long).
+gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "Validation*" PROPERTIES LABELS validation)
+gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "Long*" PROPERTIES LABELS long TIMEOUT 3600)

@@ -30,6 +30,39 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir)
   log.info("assembled terms: " + (terms.empty() ? std::string("none") : terms) +
            (model->has_damping() ? " (+ normal contact damping)" : ""));
 
+  if (scene.solver.kind == SolverSpec::Kind::Quasistatic) {
+    TANGLE_CHECK(scene.pair_test.has_value(), "the quasi-static path needs a protocol");
+    const double l = scene.shapes.at(scene.pair_test->shape).crown;
+    // Load parameter: the clamp separation u; a moving group's rate is its share of it.
+    std::vector<DrivenGroup> groups;
+    for (const GroupSpec& g : scene.groups)
+      groups.push_back({g.name, built.groups.at(g.name),
+                        g.motion == GroupSpec::Motion::Velocity ? Vec3(g.velocity / (2 * scene.pair_test->pull_speed))
+                                                                : Vec3::Zero()});
+    QuasiStaticOptions options;
+    options.nonlinear = scene.solver.nonlinear == SolverSpec::Nonlinear::Kinsol ? QuasiStaticOptions::Nonlinear::Kinsol
+                                                                                 : QuasiStaticOptions::Nonlinear::Newton;
+    options.increment = scene.solver.increment * l;
+    options.min_increment = scene.solver.min_increment * l;
+    options.max_increment = scene.solver.max_increment * l;
+    options.tolerance = scene.solver.tolerance;
+    options.max_iterations = scene.solver.max_iterations;
+    options.friction_iterations = scene.solver.friction_iterations;
+    options.friction_tolerance = scene.solver.friction_tolerance;
+    options.skin = scene.solver.skin;
+    const ProblemScales scales = default_scales(built.system, *model);
+    quasistatic = std::make_unique<QuasiStaticSolver>(built.system, *model, std::move(groups), options, scales);
+    char line[240];
+    std::snprintf(line, sizeof line,
+                  "quasi-static path (%s): %d free dofs, increments u/l %.3g (%.3g..%.3g), tolerance %.3g of "
+                  "F = %.4g N, L = %.4g m, skin %.3g m",
+                  options.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol ? "kinsol" : "newton",
+                  quasistatic->mask().free_count(), scene.solver.increment, scene.solver.min_increment,
+                  scene.solver.max_increment, options.tolerance, scales.force, scales.length,
+                  quasistatic->neighbours().skin());
+    log.info(line);
+    return;
+  }
   std::vector<PrescribedGroup> groups;
   for (const GroupSpec& g : scene.groups)
     groups.push_back({g.name, built.groups.at(g.name),
@@ -46,18 +79,17 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir)
   log.info(line);
 }
 
-void RunSetup::check_health(const std::string& where) const {
+void RunSetup::check_health(const std::string& where, double overlap) const {
   model->check_state(built.system.spheres);
   double d_min = HUGE_VAL;
   for (double r : built.system.spheres.radius) d_min = std::min(d_min, 2 * r);
-  const double overlap = solver->last_stats().max_overlap;
   if (overlap > scene.solver.max_overlap * d_min) {
     char buf[200];
     std::snprintf(buf, sizeof buf, "contact overlap %.3g m = %.3g d exceeds solver.max_overlap = %g d", overlap,
                   overlap / d_min, scene.solver.max_overlap);
     throw InvariantError(std::string(buf) + " at " + where +
-                         ": the contact is too soft for this force (raise contact.normal_stiffness), "
-                         "or the time step too large");
+                         ": the contact is too soft for this force (raise contact.normal_stiffness)" +
+                         (solver ? ", or the time step too large" : ""));
   }
 }
 
@@ -76,6 +108,9 @@ int run_job(const SceneSpec& scene, const std::string& out_dir) {
   if (!scene.pair_test && !(scene.solver.duration > 0))
     throw InputError(scene.source + ": key 'solver.duration' = " + std::to_string(scene.solver.duration) +
                      ": a scene without a protocol ([pair_test]) needs a simulated time > 0 [s]");
+  if (scene.solver.kind == SolverSpec::Kind::Quasistatic && !scene.pair_test)
+    throw InputError(scene.source + ": key 'solver.kind' = \"quasistatic\": the quasi-static path runs a protocol "
+                     "([pair_test])");
   RunSetup run(scene, out_dir);
   return scene.pair_test ? run_pair_test(run) : run_dynamics(run);
 }

@@ -114,7 +114,17 @@ struct PairTestSpec {
 };
 
 struct SolverSpec {
-  enum class Kind { Explicit } kind = Kind::Explicit;
+  enum class Kind { Explicit, Quasistatic } kind = Kind::Explicit;
+  // quasi-static path (increments are fractions of the staple crown l)
+  enum class Nonlinear { Newton, Kinsol } nonlinear = Nonlinear::Newton;
+  double increment = 1e-3;         ///< first increment of u / l [-]
+  double min_increment = 1e-6;     ///< floor of u / l increments [-]
+  double max_increment = 5e-3;     ///< ceiling of u / l increments [-]
+  double tolerance = 1e-6;         ///< scaled residual tolerance [-]
+  int max_iterations = 50;         ///< iterations per solve
+  int friction_iterations = 20;    ///< solves of the friction-lag fixed point
+  double friction_tolerance = 1e-6;///< settled normal forces, over K_n d [-]
+  // both paths
   double time_step = 0;            ///< [s]; 0 = safety * stable estimate
   double safety = 0.5;             ///< fraction of the stable time step [-]
   double mass_scale = 1;           ///< density scaling factor [-]

@@ -707,6 +707,19 @@ struct Checker {
     } else {
       if (particles.empty()) diag.add(nullptr, &root, "particles", "the scene places no [[particles]]");
     }
+    if (const toml::table* sv = root.get_as<toml::table>("solver");
+        sv && sv->get("kind") && *sv->get("kind")->value<std::string>() == "quasistatic") {
+      if (!pair)
+        diag.add(sv->get("kind"), sv, "solver.kind",
+                 "the quasi-static path runs a protocol: the scene needs a [pair_test] section");
+      const double inc = to_double(*sv->get("increment"));
+      if (to_double(*sv->get("min_increment")) > inc)
+        diag.add(sv->get("min_increment"), sv, "solver.min_increment",
+                 "must not exceed solver.increment = " + float_text(inc), "-");
+      if (to_double(*sv->get("max_increment")) < inc)
+        diag.add(sv->get("max_increment"), sv, "solver.max_increment",
+                 "must not be below solver.increment = " + float_text(inc), "-");
+    }
     const std::vector<std::string> particle_names = unique_names("particles", "particle");
     for (std::size_t i = 0; i < particles.size(); ++i)
       reference(*particles[i], "particles[" + std::to_string(i) + "].shape", "shape", "shape", shapes);
@@ -900,7 +913,17 @@ SceneSpec to_spec(const toml::table& root, const std::string& source) {
   spec.output.plots = flag(o, "plots");
   spec.output.snapshots = static_cast<int>(*o.get("snapshots")->value<std::int64_t>());
   const toml::table& sv = *root.get_as<toml::table>("solver");
-  spec.solver.kind = SolverSpec::Kind::Explicit;
+  spec.solver.kind = str(sv, "kind") == "quasistatic" ? SolverSpec::Kind::Quasistatic : SolverSpec::Kind::Explicit;
+  if (spec.solver.kind == SolverSpec::Kind::Quasistatic) {
+    spec.solver.nonlinear = str(sv, "nonlinear") == "kinsol" ? SolverSpec::Nonlinear::Kinsol : SolverSpec::Nonlinear::Newton;
+    spec.solver.increment = num(sv, "increment");
+    spec.solver.min_increment = num(sv, "min_increment");
+    spec.solver.max_increment = num(sv, "max_increment");
+    spec.solver.tolerance = num(sv, "tolerance");
+    spec.solver.max_iterations = static_cast<int>(*sv.get("max_iterations")->value<std::int64_t>());
+    spec.solver.friction_iterations = static_cast<int>(*sv.get("friction_iterations")->value<std::int64_t>());
+    spec.solver.friction_tolerance = num(sv, "friction_tolerance");
+  }
   spec.solver.time_step = num(sv, "time_step");
   spec.solver.safety = num(sv, "safety");
   spec.solver.mass_scale = num(sv, "mass_scale");

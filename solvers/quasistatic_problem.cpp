@@ -1,0 +1,127 @@
+#include "solvers/quasistatic_problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "src/core/errors.hpp"
+
+namespace tangle {
+
+ProblemScales default_scales(const System& system, const Model& model) {
+  ProblemScales sc;
+  double d = HUGE_VAL;
+  for (double r : system.spheres.radius) d = std::min(d, 2 * r);
+  sc.length = std::isfinite(d) ? d : 1.0;
+  if (model.has_term("contact_normal") || model.has_term("wall") || model.has_term("rod")) {
+    sc.force = model.normal_law().K_n * sc.length;
+  } else if (!system.bonds.empty()) {
+    double sum = 0;
+    for (const Bond& b : system.bonds) sum += 0.5 * (b.k_b1 + b.k_b2) / b.r0;
+    sc.force = sum / double(system.bonds.size());
+  }
+  if (!(sc.force > 0) || !std::isfinite(sc.force)) sc.force = 1.0;
+  return sc;
+}
+
+ModelProblem::ModelProblem(System& system, Model& model, const DofMask& mask, const PairList& pairs,
+                           const ContactHistory& history, ProblemScales scales)
+    : system_(system), model_(model), mask_(mask), pairs_(pairs), history_(history), scales_(scales) {
+  TANGLE_CHECK(mask.dof_count() == int(kDofsPerSphere * system.spheres.size()), "dof mask does not fit the system");
+  const std::vector<int>& free = mask.free_dofs();
+  for (std::size_t k = 0; k < free.size(); ++k) {
+    const int local = free[k] % kDofsPerSphere;
+    TANGLE_CHECK(local != 0 || (k + 5 < free.size() && free[k + 5] == free[k] + 5),
+                 "the dof mask must fix whole spheres");
+    if (local == 3) rotation_blocks_.push_back(Index(k));
+  }
+}
+
+double ModelProblem::energy() { return model_.energy(system_.spheres, pairs_, history_); }
+
+Eigen::VectorXd ModelProblem::full_gradient() const { return model_.gradient(system_.spheres, pairs_, history_); }
+
+void ModelProblem::gradient(Vector& g) { g = mask_.restrict(full_gradient()); }
+
+void ModelProblem::regularize(SparseMatrix& H) const {
+  if (!(regularization_ > 0)) return;
+  // Mean |H_ii| per kind (translation, rotation) for the dofs whose own diagonal is zero.
+  double mean[2] = {0, 0};
+  int count[2] = {0, 0};
+  const std::vector<bool> rot = rotation_mask();
+  for (Index i = 0; i < H.rows(); ++i) {
+    mean[rot[i]] += std::abs(H.coeff(i, i));
+    ++count[rot[i]];
+  }
+  for (int k = 0; k < 2; ++k) mean[k] = count[k] && mean[k] > 0 ? mean[k] / count[k] : 1.0;
+  for (Index i = 0; i < H.rows(); ++i) {
+    double& h = H.coeffRef(i, i);
+    h += regularization_ * (h != 0 ? std::abs(h) : mean[rot[i]]);
+  }
+}
+
+void ModelProblem::exact_hessian(SparseMatrix& H) {
+  model_.hessian(system_.spheres, pairs_, history_, full_);
+  H = mask_.restrict(full_);
+  regularize(H);
+}
+
+void ModelProblem::hessian(SparseMatrix& H) {
+  model_.hessian(system_.spheres, pairs_, history_, full_);
+  const Spheres& s = system_.spheres;
+  std::vector<Eigen::Triplet<double>> t;
+  if (model_.has_term("contact_normal")) {
+    for (const auto& [a, b] : pairs_) {
+      const double delta = sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]);
+      if (!(delta > 0)) continue;
+      const Vec3 d = s.x[b] - s.x[a];
+      const double r = d.norm();
+      const Vec3 n = d / r;
+      const double fn = model_.normal_law().force(delta, effective_diameter(s.radius[a], s.radius[b]));
+      const Mat3 C = (fn / r) * (Mat3::Identity() - n * n.transpose());
+      for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q) {
+          const double c = C(p, q);
+          t.emplace_back(6 * a + p, 6 * a + q, c);
+          t.emplace_back(6 * b + p, 6 * b + q, c);
+          t.emplace_back(6 * a + p, 6 * b + q, -c);
+          t.emplace_back(6 * b + p, 6 * a + q, -c);
+        }
+    }
+  }
+  if (t.empty()) {
+    H = mask_.restrict(full_);
+  } else {
+    SparseMatrix C(full_.rows(), full_.cols());
+    C.setFromTriplets(t.begin(), t.end());
+    SparseMatrix sum = full_ + C;
+    H = mask_.restrict(sum);
+  }
+  regularize(H);
+}
+
+void ModelProblem::apply_step(const Vector& du) { apply_increment(system_.spheres, mask_.expand(du)); }
+
+void ModelProblem::save() {
+  saved_x_ = system_.spheres.x;
+  saved_q_ = system_.spheres.q;
+}
+
+void ModelProblem::restore() {
+  TANGLE_CHECK(saved_x_.size() == system_.spheres.size(), "restore() without save()");
+  system_.spheres.x = saved_x_;
+  system_.spheres.q = saved_q_;
+}
+
+std::string ModelProblem::sphere_name(int i) const {
+  const int p = system_.spheres.particle[i];
+  const Particle& part = system_.particles[p];
+  return "particle " + part.name + " sphere " + std::to_string(i - part.first_sphere) + " (#" + std::to_string(i) + ")";
+}
+
+std::string ModelProblem::describe_dof(Index i) const {
+  const int g = global_dof(i);
+  static const char* names[6] = {"x", "y", "z", "rotation x", "rotation y", "rotation z"};
+  return sphere_name(g / kDofsPerSphere) + " " + names[g % kDofsPerSphere];
+}
+
+}  // namespace tangle

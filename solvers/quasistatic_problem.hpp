@@ -1,0 +1,91 @@
+#pragma once
+// The Model as a MinimizationProblem over the free dofs of a system (DESIGN 1, 2): the state
+// is the System's Spheres, the energy, gradient and Hessian are the Model's (friction in its
+// incremental Huber form, F_n lagged in the ContactHistory, anchors at the Model's increment
+// start), restricted to the free dofs of a DofMask (clamped and driven spheres are moved by
+// the caller and removed from the system).
+//
+// Hessians
+// - exact_hessian(): the Model's Hessian restricted to the free dofs (unprojected).
+// - hessian() (for steps): the exact Hessian with the geometric term of every compressed
+//   normal contact removed. The normal contact block of spheres a, b is
+//   H_bb = F_n' n n^T - (F_n / r)(I - n n^T) (H_aa = H_bb, H_ab = -H_bb); its second part is
+//   negative semidefinite (a compressed spring buckles sideways), the first is PSD. The
+//   projection adds (F_n / r)(I - n n^T) back, which leaves F_n' n n^T: PSD per contact.
+//   The friction blocks are left exact: the Huber potential is convex in the spring xi
+//   (Hessian k_t I or mu F_n/|xi| (I - xi^ xi^T)), and the terms from the rotation of the
+//   contact frame are O(|xi|/r) smaller. Bonds are left exact (their indefiniteness under
+//   compression is physical buckling). Whatever indefiniteness is left, the Newton
+//   minimiser's shift-and-retry handles.
+// - jacobian_regularization (default 0): when > 0, both Hessians get
+//   jacobian_regularization * diag(|H_ii|, mean over dofs of the same kind when 0) added.
+//   KINSOL uses the Jacobian as is, and the rigid modes of a free particle with no contact
+//   yet (a floppy mode) make it singular; a small value (1e-8) removes the singularity
+//   without changing the residual, hence the solution. The Newton minimiser regularises
+//   on its own and needs none.
+//
+// Scales: force_scale and length_scale are given by the caller (see default_scales()).
+// describe_dof(): "particle B sphere 12 (#67) x" or "... rotation y".
+#include <string>
+#include <vector>
+
+#include "models/dofs.hpp"
+#include "models/model.hpp"
+#include "solvers/minimization_problem.hpp"
+
+namespace tangle {
+
+/// Typical force and length of a system: with contact, F = K_n d and L = d (the normal force at
+/// an overlap of one diameter, d the smallest sphere diameter); without contact, the bending
+/// force of the stiffest bond, F = max k_b / r0 ... reduced to the mean, and L = d.
+struct ProblemScales {
+  double force = 1;   ///< [N]
+  double length = 1;  ///< [m]
+};
+ProblemScales default_scales(const System& system, const Model& model);
+
+class ModelProblem : public MinimizationProblem {
+ public:
+  /// The pair list and history are read at every evaluation (they may change between solves,
+  /// e.g. after a rebuild, but not during one). The mask must fix whole spheres.
+  ModelProblem(System& system, Model& model, const DofMask& mask, const PairList& pairs,
+               const ContactHistory& history, ProblemScales scales);
+
+  Index size() const override { return mask_.free_count(); }
+  double energy() override;
+  void gradient(Vector& g) override;
+  void hessian(SparseMatrix& H) override;
+  void exact_hessian(SparseMatrix& H) override;
+  void apply_step(const Vector& du) override;
+  void save() override;
+  void restore() override;
+  double force_scale() const override { return scales_.force; }
+  double length_scale() const override { return scales_.length; }
+  std::vector<Index> rotation_blocks() const override { return rotation_blocks_; }
+  std::string describe_dof(Index i) const override;
+
+  void set_jacobian_regularization(double r) { regularization_ = r; }
+  /// Global dof index of free dof i.
+  int global_dof(Index i) const { return mask_.free_dofs()[static_cast<std::size_t>(i)]; }
+  /// Full gradient (all 6N dofs, prescribed ones included) at the current state.
+  Eigen::VectorXd full_gradient() const;
+  /// "particle B sphere 12 (#67)".
+  std::string sphere_name(int sphere) const;
+
+ private:
+  void regularize(SparseMatrix& H) const;
+
+  System& system_;
+  Model& model_;
+  const DofMask& mask_;
+  const PairList& pairs_;
+  const ContactHistory& history_;
+  ProblemScales scales_;
+  std::vector<Index> rotation_blocks_;
+  double regularization_ = 0;
+  std::vector<Vec3> saved_x_;
+  std::vector<Quat> saved_q_;
+  Eigen::SparseMatrix<double> full_;  // reused storage of the Model's Hessian
+};
+
+}  // namespace tangle

@@ -1,0 +1,408 @@
+#include "solvers/quasistatic_solver.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+
+#include "models/friction.hpp"
+#include "src/core/errors.hpp"
+
+namespace tangle {
+namespace {
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string num(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+[[noreturn]] void bad(const std::string& key, double value, const std::string& why) {
+  throw InputError("key 'solver." + key + "' = " + num(value) + ": " + why);
+}
+
+double skin_of(const System& system, double skin) {
+  if (skin > 0) return skin;
+  double d = HUGE_VAL;
+  for (double r : system.spheres.radius) d = std::min(d, 2 * r);
+  return std::isfinite(d) ? 0.25 * d : 1.0;
+}
+
+DofMask make_mask(const System& system, const std::vector<DrivenGroup>& groups) {
+  DofMask mask(system.spheres.size());
+  for (const DrivenGroup& g : groups)
+    for (int i : g.spheres) mask.fix_sphere(i);
+  return mask;
+}
+
+NewtonOptions newton_options(const QuasiStaticOptions& o) {
+  NewtonOptions n;
+  n.rtol = o.tolerance;
+  n.max_iterations = o.max_iterations;
+  // Residual test only: a free particle barely touching has near-floppy modes along which the
+  // Newton decrement stays large while the forces are at rounding level; the stability check
+  // guards against stopping off a minimum.
+  n.decrement_tolerance = std::numeric_limits<double>::infinity();
+  n.max_step = o.max_step;
+  return n;
+}
+
+KinsolOptions kinsol_options(const QuasiStaticOptions& o) {
+  KinsolOptions k;
+  k.rtol = o.tolerance;
+  k.max_iterations = o.max_iterations;
+  return k;
+}
+
+}  // namespace
+
+void QuasiStaticOptions::validate() const {
+  if (!(increment > 0) || !std::isfinite(increment)) bad("increment", increment, "must be > 0");
+  if (!(min_increment > 0) || !(min_increment <= increment))
+    bad("min_increment", min_increment, "must be > 0 and at most solver.increment");
+  if (!(max_increment >= increment) || !std::isfinite(max_increment))
+    bad("max_increment", max_increment, "must be finite and at least solver.increment");
+  if (!(growth >= 1) || !std::isfinite(growth)) bad("increment_growth", growth, "must be >= 1");
+  if (easy_iterations < 1) bad("easy_iterations", easy_iterations, "must be >= 1");
+  if (!(tolerance > 0) || !std::isfinite(tolerance)) bad("tolerance", tolerance, "must be > 0");
+  if (max_iterations < 1) bad("max_iterations", max_iterations, "must be >= 1");
+  if (friction_iterations < 1) bad("friction_iterations", friction_iterations, "must be >= 1");
+  if (!(friction_tolerance > 0) || !std::isfinite(friction_tolerance))
+    bad("friction_tolerance", friction_tolerance, "must be > 0");
+  if (!(skin >= 0) || !std::isfinite(skin)) bad("skin", skin, "must be >= 0");
+  if (!(max_step > 0)) bad("max_step", max_step, "must be > 0");
+  if (!(jump_factor > 1) || !std::isfinite(jump_factor)) bad("jump_factor", jump_factor, "must be > 1");
+  if (!(kinsol_regularization >= 0)) bad("kinsol_regularization", kinsol_regularization, "must be >= 0");
+}
+
+QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<DrivenGroup> groups,
+                                     const QuasiStaticOptions& options, ProblemScales scales)
+    : system_(system),
+      model_(model),
+      groups_((options.validate(), std::move(groups))),
+      options_(options),
+      scales_(scales),
+      mask_(make_mask(system, groups_)),
+      neighbours_(skin_of(system, options.skin)),
+      problem_(system, model, mask_, neighbours_.pairs(), history_, scales),
+      newton_(newton_options(options)),
+      kinsol_(kinsol_options(options)),
+      du_(options.increment) {
+  TANGLE_CHECK(scales.force > 0 && scales.length > 0, "problem scales must be positive");
+  model_.check_state(system_.spheres);
+  prescribed_.assign(system_.spheres.size(), 0);
+  for (const DrivenGroup& g : groups_) {
+    max_rate_ = std::max(max_rate_, g.rate.norm());
+    for (int i : g.spheres) prescribed_[i] = 1;
+  }
+  if (options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol)
+    problem_.set_jacobian_regularization(options_.kinsol_regularization);
+  if (model_.has_term("contact_normal")) {
+    neighbours_.build(system_);
+    history_.rebind(neighbours_.pairs());
+  }
+  model_.set_increment_start(system_.spheres);
+  model_.lag_normal_forces(system_.spheres, neighbours_.pairs(), history_);
+  update_reactions();
+}
+
+void QuasiStaticSolver::update_reactions() {
+  gradient_ = problem_.full_gradient();
+  forces_.assign(system_.spheres.size(), Vec3::Zero());
+  for (std::size_t i = 0; i < forces_.size(); ++i) forces_[i] = -gradient_.segment<3>(kDofsPerSphere * i);
+}
+
+Vec3 QuasiStaticSolver::reaction(const std::string& name) const {
+  for (const DrivenGroup& g : groups_)
+    if (g.name == name) {
+      Vec3 r = Vec3::Zero();
+      for (int i : g.spheres) r += gradient_.segment<3>(kDofsPerSphere * i);
+      return r;
+    }
+  throw InvariantError("no driven group named '" + name + "'");
+}
+
+std::vector<ContactState> QuasiStaticSolver::states_now(const std::vector<Vec3>& sx, const std::vector<Quat>& sq) const {
+  const PairList& pairs = neighbours_.pairs();
+  const Spheres& s = system_.spheres;
+  std::vector<ContactState> st(pairs.size(), ContactState::Open);
+  const bool friction = model_.has_term("friction");
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!(history_.fn[k] > 0)) continue;
+    st[k] = ContactState::Stick;
+    if (!friction) continue;
+    const int a = pairs[k].first, b = pairs[k].second;
+    FrictionIncrement f;
+    f.law = model_.friction_law();
+    f.xi0 = history_.xi[k];
+    f.Fn = history_.fn[k];
+    f.anchor = friction_anchor(sx[a], sq[a], s.radius[a], sx[b], sq[b], s.radius[b]);
+    if (friction_qs_slipping(f, s.x[a], s.q[a], s.x[b], s.q[b])) st[k] = ContactState::Slip;
+  }
+  return st;
+}
+
+std::vector<ContactState> QuasiStaticSolver::contact_states() const {
+  // At the last equilibrium the increment start is that state: the committed springs tell.
+  const PairList& pairs = neighbours_.pairs();
+  std::vector<ContactState> st(pairs.size(), ContactState::Open);
+  const double kt = model_.friction_law().k_t, mu = model_.friction_law().mu;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!(history_.fn[k] > 0)) continue;
+    const bool at_cap = model_.has_term("friction") && kt * history_.xi[k].norm() >= mu * history_.fn[k] * (1 - 1e-9);
+    st[k] = at_cap ? ContactState::Slip : ContactState::Stick;
+  }
+  return st;
+}
+
+double QuasiStaticSolver::max_overlap() const {
+  const Spheres& s = system_.spheres;
+  double m = 0;
+  for (const auto& [a, b] : neighbours_.pairs())
+    m = std::max(m, sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]));
+  return m;
+}
+
+SolveResult QuasiStaticSolver::solve_once() {
+  if (options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol) return kinsol_.solve(problem_);
+  return newton_.solve(problem_);
+}
+
+std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const {
+  // The most loaded contacts of the spheres named first in the dof diagnosis.
+  const PairList& pairs = neighbours_.pairs();
+  const Spheres& s = system_.spheres;
+  std::vector<std::pair<double, std::size_t>> loaded;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const int a = pairs[k].first, b = pairs[k].second;
+    const double delta = sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]);
+    if (delta > 0) loaded.emplace_back(delta, k);
+  }
+  std::sort(loaded.rbegin(), loaded.rend());
+  std::string out;
+  const std::size_t shown = std::min<std::size_t>(3, loaded.size());
+  for (std::size_t j = 0; j < shown; ++j) {
+    const auto [a, b] = pairs[loaded[j].second];
+    out += (j ? "; " : "") + problem_.sphere_name(a) + " - " + problem_.sphere_name(b) + ": overlap " +
+           num(loaded[j].first / scales_.length) + " d, F_n " + num(history_.fn[loaded[j].second]) + " N";
+  }
+  std::string text = "residual dominated by " + (dofs.empty() ? std::string("(none)") : dofs);
+  if (!out.empty()) text += "; most compressed contacts: " + out;
+  return text;
+}
+
+QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, IncrementRecord& rec) {
+  Spheres& s = system_.spheres;
+  const std::vector<Vec3> x0 = s.x;
+  const std::vector<Quat> q0 = s.q;
+  const ContactHistory h0 = history_;
+  const NeighbourList n0 = neighbours_;
+  const Eigen::VectorXd g0 = gradient_;
+  const std::vector<Vec3> f0 = forces_;
+  auto fail = [&](const std::string& why) {
+    s.x = x0;
+    s.q = q0;
+    history_ = h0;
+    neighbours_ = n0;
+    gradient_ = g0;
+    forces_ = f0;
+    Attempt a;
+    a.why = why;
+    return a;
+  };
+  const bool contact = model_.has_term("contact_normal");
+  const bool friction = model_.has_term("friction");
+  const double e_start = model_.energy(s, neighbours_.pairs(), history_);
+  std::vector<Vec3> r_start;
+  for (const DrivenGroup& g : groups_) r_start.push_back(reaction(g.name));
+
+  for (const DrivenGroup& g : groups_)
+    for (int i : g.spheres) s.x[i] += du * g.rate;
+  if (contact && neighbours_.needs_rebuild(s)) {
+    neighbours_.build(system_);
+    history_.rebind(neighbours_.pairs());
+    model_.lag_normal_forces(s, neighbours_.pairs(), history_);
+    ++rec.rebuilds;
+  }
+  // The lag of the first solve: F_n of the increment start (the committed history), except
+  // for pairs new to the list, which start from 0 and are lagged by the fixed point.
+  SolveResult last;
+  for (int pass = 0;; ++pass) {
+    int fi = 0;
+    bool settled = false;
+    double omega = 1, last_change = HUGE_VAL;
+    while (fi < options_.friction_iterations) {
+      ++fi;
+      last = solve_once();
+      ++rec.solves;
+      rec.iterations += last.iterations;
+      rec.linear_solves += last.linear_solves;
+      rec.shifts += last.shifts;
+      if (!last.converged || !std::isfinite(last.energy) || !std::isfinite(last.residual))
+        return fail("no convergence (" + last.reason + "); " +
+                    contact_diagnosis(last.diagnosis.empty() ? std::string() : last.diagnosis));
+      if (!friction) {
+        settled = true;
+        break;
+      }
+      const std::vector<double> fn_old = history_.fn;
+      const std::vector<ContactState> st_old = states_now(x0, q0);
+      model_.lag_normal_forces(s, neighbours_.pairs(), history_);
+      double change = 0;
+      for (std::size_t k = 0; k < fn_old.size(); ++k) change = std::max(change, std::abs(history_.fn[k] - fn_old[k]));
+      const std::vector<ContactState> st_new = states_now(x0, q0);
+      if (change <= options_.friction_tolerance * scales_.force && st_new == st_old) {
+        settled = true;
+        break;
+      }
+      // Under-relaxed lag: near a frictional limit the plain fixed point F_n <- F_n(solution)
+      // can oscillate (gain about -1); halve the relaxation whenever the change does not fall.
+      if (change >= 0.5 * last_change) omega = std::max(0.5 * omega, 1.0 / 64);
+      last_change = change;
+      if (omega < 1)
+        for (std::size_t k = 0; k < fn_old.size(); ++k) history_.fn[k] = fn_old[k] + omega * (history_.fn[k] - fn_old[k]);
+    }
+    rec.friction_iterations = fi;
+    rec.friction_settled = settled;
+    if (!settled && du > options_.min_increment * (1 + 1e-9))
+      return fail("the friction lag did not settle in " + std::to_string(options_.friction_iterations) +
+                  " solves (solver.friction_iterations)");
+    if (contact && neighbours_.needs_rebuild(s)) {
+      if (pass >= 10) return fail("the neighbour list kept changing within the increment");
+      neighbours_.build(system_);
+      history_.rebind(neighbours_.pairs());
+      model_.lag_normal_forces(s, neighbours_.pairs(), history_);
+      ++rec.rebuilds;
+      continue;
+    }
+    break;
+  }
+  // An unstable equilibrium (a saddle past a limit point, or a symmetric state whose unstable
+  // mode has zero gradient) satisfies the residual test: leave it along the direction of
+  // negative curvature and minimise again.
+  for (int kick = 0; last.stability == Stability::Unstable && kick < 3; ++kick) {
+    if (!descend_negative_curvature()) break;
+    // The descent to the next stable equilibrium is an energy minimisation (KINSOL's line
+    // search on |F| need not descend); KINSOL then polishes the minimiser's result.
+    last = newton_.solve(problem_);
+    ++rec.solves;
+    rec.iterations += last.iterations;
+    rec.linear_solves += last.linear_solves;
+    rec.shifts += last.shifts;
+    if (last.converged && options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol) {
+      last = kinsol_.solve(problem_);
+      ++rec.solves;
+      rec.iterations += last.iterations;
+      rec.linear_solves += last.linear_solves;
+    }
+    if (!last.converged) return fail("no convergence after leaving an unstable equilibrium (" + last.reason + ")");
+  }
+  if (last.stability == Stability::Unstable) return fail("the equilibrium reached is unstable (" + last.diagnosis + ")");
+
+  double motion = 0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (!prescribed_[i]) motion = std::max(motion, (s.x[i] - x0[i]).norm());
+  const double e_end = model_.energy(s, neighbours_.pairs(), history_);
+  update_reactions();
+  double work = 0;
+  for (std::size_t k = 0; k < groups_.size(); ++k)
+    work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
+  const bool jump = motion > options_.jump_factor * max_rate_ * du + 1e-3 * scales_.length;
+  const std::vector<ContactState> st = states_now(x0, q0);
+  if (jump && du > options_.min_increment * (1 + 1e-9)) {
+    Attempt a = fail("jump past a limit point (a free sphere moved " + num(motion / scales_.length) +
+                     " length scales): locating it");
+    a.jump = true;
+    return a;
+  }
+  rec.increment = du;
+  rec.energy = e_end;
+  rec.residual = last.scaled_residual;
+  rec.stability = last.stability;
+  rec.max_motion = motion;
+  rec.snap = jump;
+  rec.energy_released = work - (e_end - e_start);
+  rec.stick = rec.slip = 0;
+  for (ContactState c : st) {
+    rec.stick += c == ContactState::Stick;
+    rec.slip += c == ContactState::Slip;
+  }
+  model_.commit_increment(s, neighbours_.pairs(), history_);
+  Attempt ok;
+  ok.ok = true;
+  return ok;
+}
+
+bool QuasiStaticSolver::descend_negative_curvature() {
+  // Inverse iteration with the shifted exact Hessian, (H + tau M) v_{k+1} = M v_k: converges to
+  // the eigenvector of the smallest eigenvalue of M^-1 H (tau from shift-and-retry makes the
+  // matrix definite just above -lambda_min).
+  Eigen::SparseMatrix<double> H;
+  problem_.exact_hessian(H);
+  const Eigen::VectorXd m = diagonal_scale(problem_, H);
+  SparseCholesky chol;
+  if (!chol.factorize(H, &m, 0.0)) return false;
+  Eigen::VectorXd v = Eigen::VectorXd::Ones(H.rows());
+  for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = std::sin(1.0 + 0.7 * double(i));  // deterministic start
+  for (int it = 0; it < 30; ++it) {
+    v = chol.solve(m.cwiseProduct(v));
+    const double norm = std::sqrt(v.dot(m.cwiseProduct(v)));
+    if (!(norm > 0) || !std::isfinite(norm)) return false;
+    v /= norm;
+  }
+  if (!(v.dot(H * v) < 0)) return false;
+  // Scale to at most 0.05 length scales (0.05 rad), and take the sign and size that lower the energy.
+  const double vmax = scaled_max_norm(v, problem_.dof_length_scales());
+  v *= 0.05 / vmax;
+  const double e0 = problem_.energy();
+  problem_.save();
+  for (double a = 1; a >= 1.0 / 64; a *= 0.5)
+    for (double sign : {1.0, -1.0}) {
+      problem_.apply_step(sign * a * v);
+      if (problem_.energy() < e0) return true;
+      problem_.restore();
+    }
+  return false;
+}
+
+const IncrementRecord& QuasiStaticSolver::advance() {
+  const double t0 = now_seconds();
+  IncrementRecord rec;
+  rec.attempts = 0;
+  while (true) {
+    const double du = std::min(std::max(du_, options_.min_increment), options_.max_increment);
+    IncrementRecord trial;
+    const Attempt a = try_increment(du, trial);
+    ++rec.attempts;
+    if (a.ok) {
+      trial.attempts = rec.attempts;
+      rec = trial;
+      load_ += du;
+      rec.load = load_;
+      rec.index = last_.index + 1;
+      const bool easy = !rec.snap && rec.friction_iterations <= 3 &&
+                        rec.iterations <= options_.easy_iterations * std::max(1, rec.solves);
+      if (easy) du_ = std::min(du * options_.growth, options_.max_increment);
+      else du_ = du;
+      break;
+    }
+    last_failure_ = a.why;
+    if (du <= options_.min_increment * (1 + 1e-9))
+      throw InvariantError("quasi-static increment " + std::to_string(last_.index + 1) + " from load " + num(load_) +
+                           " m failed at the smallest increment " + num(du) + " m (solver.min_increment): " + a.why);
+    du_ = std::max(0.5 * du, options_.min_increment);
+  }
+  rec.wall_seconds = now_seconds() - t0;
+  total_iterations_ += rec.iterations;
+  last_ = rec;
+  return last_;
+}
+
+}  // namespace tangle

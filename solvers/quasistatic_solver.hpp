@@ -1,0 +1,170 @@
+#pragma once
+// The quasi-static path (DESIGN 1): displacement-controlled load increments, each solved as
+// "gradient = 0" over the free dofs by energy minimisation (NewtonMinimizer, CHOLMOD) or by
+// KINSOL on the same residual and Jacobian (ModelProblem).
+//
+// Load parameter lambda [m]: driven group g is displaced rigidly by rate_g * lambda (no
+// rotation); a group with rate 0 is a clamp. For the pair test rate = -1/2 x for A's clamp and
+// +1/2 x for C's, so lambda is the change of the clamp separation u.
+//
+// One increment d lambda, from the last converged state S0 (the Model's increment start):
+//  1. the driven spheres move by rate d lambda; the neighbour list is rebuilt if needed;
+//  2. friction-lag fixed point: solve with the lagged normal forces F_n of the history
+//     (those of S0 at first), re-lag F_n from the solution, re-solve, until
+//     max |F_n,new - F_n,old| <= friction_tolerance * force_scale and no contact changed
+//     between stick and slip (at most friction_iterations solves; without friction: one);
+//  3. if a sphere moved more than skin/2 since the neighbour list was built, rebuild it,
+//     rebind the history and go back to 2 (no contact is missed);
+//     An equilibrium found unstable (a saddle satisfies the residual test) is left along the
+//     eigenvector of most negative curvature (inverse iteration on the shifted exact Hessian)
+//     and minimised again (up to 3 times);
+//  4. jump test: when a free sphere moved more than jump_factor * |rate|max * d lambda (plus
+//     1e-3 of the length scale), the increment crossed a limit point and the minimiser
+//     descended to another stable equilibrium. Above the floor the increment is retried at
+//     half the size (the limit point is located to min_increment); at the floor it is
+//     accepted as a snap, with energy released = W_ext - (E_end - E_start),
+//     W_ext = sum_g 1/2 (R_g,start + R_g,end) . rate_g d lambda (trapezoid; ~0 on a smooth
+//     path, the energy lost in the jump at a snap; frictional dissipation counts too);
+//     At the floor, a lag that has not settled is accepted (friction_settled = false in the
+//     record; the caller reports it): near a frictional limit the lag can cycle at any size;
+//  5. commit (springs return-mapped, F_n re-lagged, increment start <- the solution).
+// Newton steps are capped at max_step length scales (rad): the near-floppy modes of a particle
+// that barely touches (forces at the residual level) otherwise give steps far too long for the
+// nonlinear energy, and the line search stalls.
+// Step size: grows x growth after an easy increment (every solve within easy_iterations,
+// at most 3 friction-lag solves, no jump), halves on failure (no convergence, a non-finite
+// value, an unstable end state, a friction lag that does not settle), never below
+// min_increment nor above max_increment. A failure at the floor restores S0 and throws
+// InvariantError with a diagnosis: the dofs that dominate the residual and the most loaded
+// contacts of their spheres.
+#include <string>
+#include <vector>
+
+#include "models/model.hpp"
+#include "solvers/kinsol_solver.hpp"
+#include "solvers/newton_minimizer.hpp"
+#include "solvers/quasistatic_problem.hpp"
+#include "src/core/neighbours.hpp"
+
+namespace tangle {
+
+struct QuasiStaticOptions {
+  enum class Nonlinear { Newton, Kinsol } nonlinear = Nonlinear::Newton;
+  double increment = 0;            ///< first increment of lambda [m]; > 0
+  double min_increment = 0;        ///< floor [m]; in (0, increment]
+  double max_increment = 0;        ///< ceiling [m]; >= increment
+  double growth = 1.5;             ///< growth factor after an easy increment; >= 1
+  int easy_iterations = 8;         ///< a solve within this many iterations is easy; >= 1
+  double tolerance = 1e-8;         ///< scaled residual tolerance of each solve; > 0
+  int max_iterations = 50;         ///< iterations of each solve; >= 1
+  int friction_iterations = 20;    ///< solves of the friction-lag fixed point; >= 1
+  double friction_tolerance = 1e-6;///< change of the lagged F_n, over force_scale; > 0
+  double skin = 0;                 ///< neighbour skin [m]; 0 = a quarter of the smallest diameter
+  double max_step = 0.05;          ///< Newton step cap, in length scales (rad); > 0
+  double jump_factor = 20;         ///< jump test (see above); > 1
+  double kinsol_regularization = 1e-8;  ///< ModelProblem::set_jacobian_regularization for KINSOL
+  /// Throws InputError naming the scene key (solver.increment, ...) and its value.
+  void validate() const;
+};
+
+/// Prescribed rigid motion of a group of spheres: displacement rate * lambda.
+struct DrivenGroup {
+  std::string name;
+  std::vector<int> spheres;
+  Vec3 rate = Vec3::Zero();  ///< displacement per unit load parameter [-]
+};
+
+/// One accepted increment.
+struct IncrementRecord {
+  int index = 0;                ///< 1, 2, ...
+  double load = 0;              ///< lambda at the end [m]
+  double increment = 0;         ///< d lambda [m]
+  double energy = 0;            ///< energy at the end (incremental friction potential) [J]
+  int iterations = 0;           ///< nonlinear iterations, all solves of the increment
+  int linear_solves = 0;
+  int shifts = 0;
+  int friction_iterations = 0;  ///< solves of the friction-lag fixed point (last pass)
+  int solves = 0;               ///< all solves (friction lag x neighbour rebuild passes)
+  bool friction_settled = true;  ///< the lag met friction_tolerance (false: accepted at the floor)
+  int rebuilds = 0;             ///< neighbour-list rebuilds within the increment
+  int attempts = 1;             ///< tries (1 + retries at smaller sizes)
+  double residual = 0;          ///< scaled residual at the end
+  Stability stability = Stability::NotChecked;
+  int stick = 0, slip = 0;      ///< loaded contacts sticking / slipping
+  bool snap = false;
+  double energy_released = 0;   ///< W_ext - (E_end - E_start) [J]
+  double max_motion = 0;        ///< largest displacement of a free sphere in the increment [m]
+  double wall_seconds = 0;      ///< of all attempts
+};
+
+/// Stick/slip state of a contact.
+enum class ContactState : char { Open = 0, Stick = 1, Slip = 2 };
+
+class QuasiStaticSolver {
+ public:
+  /// Validates the options; fixes the driven spheres in the mask; builds the neighbour list;
+  /// the current state is the first equilibrium (the Model's increment start is set to it).
+  QuasiStaticSolver(System& system, Model& model, std::vector<DrivenGroup> groups, const QuasiStaticOptions& options,
+                    ProblemScales scales);
+
+  /// Solves one increment (adaptive size, retries). Throws InvariantError at the floor.
+  const IncrementRecord& advance();
+
+  double load() const { return load_; }
+  double next_increment() const { return du_; }
+  const QuasiStaticOptions& options() const { return options_; }
+  const ProblemScales& scales() const { return scales_; }
+  const IncrementRecord& last() const { return last_; }
+  long increments() const { return last_.index; }
+  long total_iterations() const { return total_iterations_; }
+
+  /// Reaction on a group at the last equilibrium [N]: the force the prescription applies,
+  /// sum of the gradient over the group's translations.
+  Vec3 reaction(const std::string& group) const;
+  /// Per sphere: minus the gradient (the net model force) at the last equilibrium [N].
+  const std::vector<Vec3>& forces() const { return forces_; }
+  const NeighbourList& neighbours() const { return neighbours_; }
+  const ContactHistory& history() const { return history_; }
+  /// Per pair of neighbours().pairs() at the last equilibrium.
+  std::vector<ContactState> contact_states() const;
+  /// Largest sphere-sphere overlap at the last equilibrium [m].
+  double max_overlap() const;
+  const DofMask& mask() const { return mask_; }
+
+ private:
+  struct Attempt {
+    bool ok = false;
+    bool jump = false;
+    std::string why;
+  };
+  Attempt try_increment(double du, IncrementRecord& rec);
+  SolveResult solve_once();
+  /// Moves the state from an unstable equilibrium along the eigenvector of the most negative
+  /// curvature of the exact Hessian, to a lower energy; false if none is found.
+  bool descend_negative_curvature();
+  std::vector<ContactState> states_now(const std::vector<Vec3>& start_x, const std::vector<Quat>& start_q) const;
+  std::string contact_diagnosis(const std::string& dofs) const;
+  void update_reactions();
+
+  System& system_;
+  Model& model_;
+  std::vector<DrivenGroup> groups_;
+  QuasiStaticOptions options_;
+  ProblemScales scales_;
+  DofMask mask_;
+  std::vector<char> prescribed_;
+  NeighbourList neighbours_;
+  ContactHistory history_;
+  ModelProblem problem_;
+  NewtonMinimizer newton_;
+  KinsolSolver kinsol_;
+  double load_ = 0, du_ = 0;
+  double max_rate_ = 0;
+  IncrementRecord last_;
+  long total_iterations_ = 0;
+  Eigen::VectorXd gradient_;  // full gradient at the last equilibrium
+  std::vector<Vec3> forces_;
+  std::string last_failure_;
+};
+
+}  // namespace tangle

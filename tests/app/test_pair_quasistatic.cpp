@@ -1,0 +1,252 @@
+// The pair-strength protocol on the quasi-static path: outputs, option checks, failure with a
+// diagnosis; quick validation (label validation) and the full study (label long).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "src/app/run.hpp"
+#include "src/core/errors.hpp"
+#include "src/scene/scene_loader.hpp"
+#include "validation/arch_study.hpp"
+
+namespace tangle {
+namespace {
+
+using Table = std::vector<std::map<std::string, double>>;
+
+Table read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream header(line);
+  for (std::string n; std::getline(header, n, ',');) names.push_back(n);
+  Table rows;
+  while (std::getline(in, line)) {
+    std::stringstream cells(line);
+    std::map<std::string, double> row;
+    std::size_t k = 0;
+    for (std::string c; std::getline(cells, c, ',') && k < names.size(); ++k) row[names[k]] = std::stod(c);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+bool all_finite(const Table& t) {
+  for (const auto& row : t)
+    for (const auto& [k, v] : row)
+      if (!std::isfinite(v)) return false;
+  return true;
+}
+
+std::string out_dir(const std::string& name) {
+  const std::string out = (std::filesystem::temp_directory_path() / ("tangle_test_" + name)).string();
+  std::filesystem::remove_all(out);
+  return out;
+}
+
+SceneSpec pair_scene(std::vector<std::string> overrides) {
+  overrides.insert(overrides.begin(), {"output.vtk=false", "output.plots=false", "solver.kind=\"quasistatic\""});
+  return load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml", overrides);
+}
+
+/// Runs the pair test; returns its summary row.
+std::map<std::string, double> run_pair(const std::vector<std::string>& overrides, const std::string& name) {
+  const std::string out = out_dir(name);
+  EXPECT_EQ(run_job(pair_scene(overrides), out), 0);
+  const Table summary = read_csv(out + "/pair_summary.csv");
+  EXPECT_EQ(summary.size(), 1u);
+  return summary.empty() ? std::map<std::string, double>{} : summary[0];
+}
+
+TEST(PairQuasistatic, FrictionlessRunRisesPeaksReleasesWithAllOutputs) {
+  const std::string out = out_dir("pair_qs_mu0");
+  ASSERT_EQ(run_job(pair_scene({"contact.friction=0.0"}), out), 0);
+  const Table series = read_csv(out + "/pair_force.csv");
+  const Table summary = read_csv(out + "/pair_summary.csv");
+  const Table increments = read_csv(out + "/increments.csv");
+  ASSERT_EQ(summary.size(), 1u);
+  ASSERT_GT(series.size(), 20u);
+  EXPECT_EQ(increments.size() + 1, series.size());  // one row per increment plus the start
+  EXPECT_TRUE(all_finite(series));
+  EXPECT_TRUE(all_finite(increments));
+  const double peak = summary[0].at("strength_N");
+  EXPECT_GT(peak, 1.0);
+  EXPECT_EQ(summary[0].at("released"), 1.0);
+  EXPECT_NEAR(series.front().at("force_N"), 0.0, 1e-6 * peak);
+  EXPECT_LT(std::abs(series.back().at("force_N")), 1e-3 * peak);
+  EXPECT_GE(summary[0].at("limit_point_snaps"), 1.0);
+  for (const auto& row : increments) {
+    EXPECT_EQ(row.at("stable"), 1.0);
+    EXPECT_LE(row.at("residual"), 1e-6);
+    EXPECT_GE(row.at("iterations"), 0.0);
+  }
+  EXPECT_TRUE(std::filesystem::exists(out + "/contacts_at_peak.csv"));
+}
+
+TEST(PairQuasistatic, OptionsAreValidatedNamingTheKey) {
+  try {
+    pair_scene({"solver.min_increment=0.01"});
+    FAIL() << "min_increment above increment accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver.min_increment"), std::string::npos) << e.what();
+  }
+  try {
+    pair_scene({"solver.friction_iterations=0"});
+    FAIL() << "friction_iterations = 0 accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver.friction_iterations"), std::string::npos) << e.what();
+  }
+  try {
+    pair_scene({"solver.nonlinear=\"broyden\""});
+    FAIL() << "unknown nonlinear solver accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver.nonlinear"), std::string::npos) << e.what();
+  }
+  // Quasi-static keys do not apply to the explicit path.
+  EXPECT_THROW(load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml", {"solver.increment=1e-3"}),
+               InputError);
+  QuasiStaticOptions o;
+  o.increment = 1e-6;
+  o.min_increment = 1e-7;
+  o.max_increment = 1e-5;
+  o.tolerance = -1;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver.tolerance"), std::string::npos);
+  }
+}
+
+TEST(PairQuasistatic, FailureAtTheFloorStopsWithADiagnosisAndKeepsTheSeries) {
+  const std::string out = out_dir("pair_qs_fail");
+  // One Newton iteration per solve and no room to halve: the first loaded increment fails.
+  const SceneSpec scene = pair_scene({"contact.friction=0.0", "solver.max_iterations=1", "solver.increment=2e-3",
+                                      "solver.min_increment=2e-3", "solver.max_increment=2e-3"});
+  try {
+    run_job(scene, out);
+    FAIL() << "the run did not fail";
+  } catch (const InvariantError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("solver.min_increment"), std::string::npos) << what;
+    EXPECT_NE(what.find("particle"), std::string::npos) << what;  // the dofs that dominate
+  }
+  const Table series = read_csv(out + "/pair_force.csv");
+  ASSERT_GE(series.size(), 1u);
+  EXPECT_TRUE(all_finite(series));
+  EXPECT_TRUE(std::filesystem::exists(out + "/increments.csv"));
+}
+
+// ---- quick validation (ctest label: validation) ------------------------------------------
+
+validation::ArchResult arch_fixed(double step_over_h, QuasiStaticOptions::Nonlinear nonlinear) {
+  validation::ArchOptions o;
+  o.increment = o.min_increment = o.max_increment = step_over_h;
+  o.nonlinear = nonlinear;
+  return validation::run_arch(o);
+}
+
+// Von Mises truss of bonded spheres past its limit point (DESIGN 6): the limit load converges
+// with the increment (continuation reference: the finest fixed increment, h/400), the run goes
+// past the limit point, through the falling part, to the far stable branch, and the work of
+// the drive equals the stored energy (no NaN, every state stable under displacement control).
+TEST(ValidationArch, LimitLoadConvergesAndTheRunReachesTheFarBranch) {
+  using N = QuasiStaticOptions::Nonlinear;
+  const validation::ArchResult coarse = arch_fixed(1.0 / 25, N::Newton);
+  const validation::ArchResult fine = arch_fixed(1.0 / 100, N::Newton);
+  const validation::ArchResult ref = arch_fixed(1.0 / 400, N::Newton);
+  const validation::ArchResult adaptive = validation::run_arch(validation::ArchOptions{});
+  const double e_coarse = std::abs(coarse.limit_load / ref.limit_load - 1);
+  const double e_fine = std::abs(fine.limit_load / ref.limit_load - 1);
+  std::printf("truss limit load: h/25 %.8g N, h/100 %.8g N, h/400 %.8g N (reference), adaptive %.8g N "
+              "(%ld increments, %.3g s); errors %.2e, %.2e\n",
+              coarse.limit_load, fine.limit_load, ref.limit_load, adaptive.limit_load, adaptive.increments,
+              adaptive.wall_seconds, e_coarse, e_fine);
+  EXPECT_GT(ref.limit_load, 0);
+  EXPECT_LT(e_fine, 1e-3);
+  EXPECT_LE(e_fine, e_coarse + 1e-12);
+  EXPECT_LT(std::abs(adaptive.limit_load / ref.limit_load - 1), 5e-3);
+  for (const validation::ArchResult* r : {&coarse, &fine, &ref, &adaptive}) {
+    EXPECT_LT(r->min_force, 0.6 * r->limit_load);   // past the limit point the force falls
+    EXPECT_GT(r->final_force, r->limit_load);        // and rises again on the far stable branch
+    EXPECT_GT(r->w_at_limit, 0.2 * validation::ArchOptions{}.rise);
+    EXPECT_LT(r->work_error, 1e-3);
+    EXPECT_TRUE(r->all_stable);
+    for (double f : r->force) EXPECT_TRUE(std::isfinite(f));
+  }
+  const std::string out = out_dir("arch");
+  std::filesystem::create_directories(out);
+  validation::write_arch_csv(ref, validation::ArchOptions{}, out + "/truss_force.csv");
+}
+
+// The two nonlinear solvers on the same residual and Jacobian give the same limit load.
+TEST(ValidationArch, NewtonAndKinsolGiveTheSameLimitLoad) {
+  using N = QuasiStaticOptions::Nonlinear;
+  const validation::ArchResult newton = arch_fixed(1.0 / 100, N::Newton);
+  const validation::ArchResult kinsol = arch_fixed(1.0 / 100, N::Kinsol);
+  std::printf("truss limit load: newton %.12g N, kinsol %.12g N\n", newton.limit_load, kinsol.limit_load);
+  EXPECT_NEAR(kinsol.limit_load / newton.limit_load, 1.0, 1e-6);
+  EXPECT_NEAR(kinsol.final_force / newton.final_force, 1.0, 1e-6);
+}
+
+// Quasi-static against the explicit path on the frictionless pair at theta = 90 (the default,
+// fast explicit pull): the same strength within 10 %.
+TEST(ValidationPair, QuasistaticAndExplicitStrengthAgreeFrictionless) {
+  const auto qs = run_pair({"contact.friction=0.0"}, "pair_qs_vs_ex_qs");
+  const std::string out = out_dir("pair_qs_vs_ex_ex");
+  ASSERT_EQ(run_job(load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml",
+                                    {"output.vtk=false", "output.plots=false", "contact.friction=0.0"}),
+                    out),
+            0);
+  const auto ex = read_csv(out + "/pair_summary.csv").at(0);
+  std::printf("pair strength, theta 90, mu 0: quasi-static %.6g N (%.3g s), explicit %.6g N (%.3g s)\n",
+              qs.at("strength_N"), qs.at("wall_time_s"), ex.at("strength_N"), ex.at("wall_time_s"));
+  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);
+}
+
+// ---- full study (ctest label: long) --------------------------------------------------------
+
+// Explicit pulls at decreasing rate and mass against the quasi-static strength, and newton
+// against kinsol, at theta = 90 and mu in {0, 0.3}. Prints the table; writes
+// validation_pair_study.csv in the temporary directory.
+TEST(LongPairStudy, ExplicitConvergesTowardQuasistatic) {
+  const std::string table = (std::filesystem::temp_directory_path() / "validation_pair_study.csv").string();
+  std::ofstream csv(table);
+  csv << "mu,path,pull_speed_m_s,mass_scale,strength_N,u_at_peak_over_l,wall_time_s\n";
+  for (const char* mu : {"0.0", "0.3"}) {
+    const std::string m = std::string("contact.friction=") + mu;
+    for (const char* nl : {"newton", "kinsol"}) {
+      const std::string name = std::string("long_qs_") + nl + mu;
+      try {
+        const auto s = run_pair({m, std::string("solver.nonlinear=\"") + nl + "\""}, name);
+        csv << mu << ",quasistatic-" << nl << ",0,0," << s.at("strength_N") << "," << s.at("u_at_peak_over_l") << ","
+            << s.at("wall_time_s") << "\n";
+      } catch (const std::exception& e) {
+        std::printf("quasi-static %s, mu %s: %s\n", nl, mu, e.what());
+        csv << mu << ",quasistatic-" << nl << ",0,0,nan,nan,nan\n";
+      }
+    }
+    for (const auto& [v, ms] : std::vector<std::pair<const char*, const char*>>{{"0.05", "100.0"}, {"0.02", "30.0"}, {"0.01", "10.0"}}) {
+      const std::string out = out_dir(std::string("long_ex_") + mu + v);
+      run_job(load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml",
+                              {"output.vtk=false", "output.plots=false", m, std::string("pair_test.pull_speed=") + v,
+                               std::string("solver.mass_scale=") + ms}),
+              out);
+      const auto s = read_csv(out + "/pair_summary.csv").at(0);
+      csv << mu << ",explicit," << v << "," << ms << "," << s.at("strength_N") << "," << s.at("u_at_peak_over_l")
+          << "," << s.at("wall_time_s") << "\n";
+    }
+  }
+  csv.close();
+  std::ifstream in(table);
+  std::printf("%s\n", std::string(std::istreambuf_iterator<char>(in), {}).c_str());
+}
+
+}  // namespace
+}  // namespace tangle
