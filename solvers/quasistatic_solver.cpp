@@ -54,6 +54,12 @@ NewtonOptions newton_options(const QuasiStaticOptions& o) {
   return n;
 }
 
+NewtonOptions descent_options(const QuasiStaticOptions& o) {
+  NewtonOptions n = newton_options(o);
+  n.max_iterations = 20 * o.max_iterations;  // a jump to the next stable equilibrium can be long
+  return n;
+}
+
 KinsolOptions kinsol_options(const QuasiStaticOptions& o) {
   KinsolOptions k;
   k.rtol = o.tolerance;
@@ -93,6 +99,7 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
       neighbours_(skin_of(system, options.skin)),
       problem_(system, model, mask_, neighbours_.pairs(), history_, scales),
       newton_(newton_options(options)),
+      descent_(descent_options(options)),
       kinsol_(kinsol_options(options)),
       du_(options.increment) {
   TANGLE_CHECK(scales.force > 0 && scales.length > 0, "problem scales must be positive");
@@ -291,7 +298,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     if (!descend_negative_curvature()) break;
     // The descent to the next stable equilibrium is an energy minimisation (KINSOL's line
     // search on |F| need not descend); KINSOL then polishes the minimiser's result.
-    last = newton_.solve(problem_);
+    last = descent_.solve(problem_);
     ++rec.solves;
     rec.iterations += last.iterations;
     rec.linear_solves += last.linear_solves;

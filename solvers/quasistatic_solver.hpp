@@ -17,7 +17,8 @@
 //     rebind the history and go back to 2 (no contact is missed);
 //     An equilibrium found unstable (a saddle satisfies the residual test) is left along the
 //     eigenvector of most negative curvature (inverse iteration on the shifted exact Hessian)
-//     and minimised again (up to 3 times);
+//     and minimised again by the Newton minimiser (up to 3 times, 20 x max_iterations each;
+//     with KINSOL, KINSOL then polishes the minimiser's result);
 //  4. jump test: when a free sphere moved more than jump_factor * |rate|max * d lambda (plus
 //     1e-3 of the length scale), the increment crossed a limit point and the minimiser
 //     descended to another stable equilibrium. Above the floor the increment is retried at
@@ -157,6 +158,7 @@ class QuasiStaticSolver {
   ContactHistory history_;
   ModelProblem problem_;
   NewtonMinimizer newton_;
+  NewtonMinimizer descent_;  // the descent from an unstable equilibrium (more iterations)
   KinsolSolver kinsol_;
   double load_ = 0, du_ = 0;
   double max_rate_ = 0;

@@ -111,14 +111,17 @@ class QuasiStaticPairPath : public PairPath {
     solves_ += r.solves;
     friction_ += r.friction_iterations;
     snaps_ += r.snap;
-    if (!r.friction_settled) {
-      ++unsettled_;
+    // The first few of each event are logged; increments.csv has them all.
+    const int shown = 5;
+    if (!r.friction_settled && ++unsettled_ <= shown)
       run_.log.warn("u/l = " + fmt("%.5g", r.load / l_) + ": the friction lag did not settle at the smallest increment "
-                    "(accepted; see friction_settled in increments.csv)");
-    }
-    if (r.snap)
+                    "(accepted; see friction_settled in increments.csv)" +
+                    (unsettled_ == shown ? std::string("; further ones are not logged") : std::string()));
+    if (r.snap && snaps_ <= shown)
       run_.log.info("limit point at u/l = " + fmt("%.5g", (r.load - r.increment) / l_) + ": snap to the next stable "
-                    "equilibrium, energy released " + fmt("%.4g", r.energy_released) + " J");
+                    "equilibrium, energy released " + fmt("%.4g", r.energy_released) + " J" +
+                    (snaps_ == shown ? std::string("; further ones are not logged (see snap in increments.csv)")
+                                     : std::string()));
     return r.load;
   }
   void after_row(bool at_peak) override {
@@ -164,7 +167,8 @@ class QuasiStaticPairPath : public PairPath {
            "), first increment u/l = " + fmt("%g", s_.options().increment / l_);
   }
   std::string end_text() const override {
-    return std::to_string(s_.increments()) + " increments, " + std::to_string(iterations_) + " iterations (" +
+    return std::to_string(s_.increments()) + " increments (" + std::to_string(snaps_) + " limit-point snaps, " +
+           std::to_string(unsettled_) + " with an unsettled friction lag), " + std::to_string(iterations_) + " iterations (" +
            fmt("%.3g", iterations_ / std::max(1.0, double(s_.increments()))) + " per increment), " +
            std::to_string(solves_) + " solves";
   }

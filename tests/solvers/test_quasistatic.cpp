@@ -1,0 +1,184 @@
+// The quasi-static path on two crossing rods in contact: derivatives and projection of the
+// Model-backed problem, neighbour rebuilds within an increment, the friction-lag fixed point
+// and stick/slip states, option validation.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <sstream>
+
+#include "models/model.hpp"
+#include "solvers/quasistatic_solver.hpp"
+#include "src/core/builder.hpp"
+#include "src/core/errors.hpp"
+#include "src/scene/scene_loader.hpp"
+
+namespace tangle {
+namespace {
+
+constexpr double d = 0.45e-3;
+
+/// Rod "lower" along x at z = 0, rod "upper" along y at z = d + gap (gap < 0: overlap), each
+/// 10 d long with its two end spheres in a group.
+SceneSpec crossing_rods(double gap, double mu) {
+  std::ostringstream t;
+  t.precision(17);
+  const double L = 10 * d, e = 4.6 * d;
+  t << "[materials.steel]\nyoung_modulus = 200e9\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+    << "[shapes.rod]\nkind = \"rod\"\nlength = " << L << "\nsphere_diameter = " << d << "\nsection = \"circle\"\n"
+    << "wire_diameter = " << d << "\n"
+    << "[[particles]]\nname = \"lower\"\nshape = \"rod\"\n"
+    << "[[particles]]\nname = \"upper\"\nshape = \"rod\"\nposition = [0.0, 0.0, " << d + gap
+    << "]\nrotation = [0.0, 0.0, 90.0]\n"
+    << "[[groups]]\nname = \"lower_ends\"\nparticles = [\"lower\"]\nbox_min = [-1.0, -1.0, -1.0]\nbox_max = [" << -e
+    << ", 1.0, 1.0]\n"
+    << "[[groups]]\nname = \"lower_ends2\"\nparticles = [\"lower\"]\nbox_min = [" << e
+    << ", -1.0, -1.0]\nbox_max = [1.0, 1.0, 1.0]\n"
+    << "[[groups]]\nname = \"upper_ends\"\nparticles = [\"upper\"]\nbox_min = [-1.0, -1.0, -1.0]\nbox_max = [1.0, " << -e
+    << ", 1.0]\n"
+    << "[[groups]]\nname = \"upper_ends2\"\nparticles = [\"upper\"]\nbox_min = [-1.0, " << e
+    << ", -1.0]\nbox_max = [1.0, 1.0, 1.0]\n"
+    << "[contact]\nfriction = " << mu << "\n";
+  return load_scene_text(t.str(), "<crossing rods>");
+}
+
+struct Rig {
+  SceneSpec scene;
+  BuiltScene built;
+  std::unique_ptr<Model> model;
+  Rig(double gap, double mu) : scene(crossing_rods(gap, mu)), built(build_scene(scene)) {
+    model = std::make_unique<Model>(built.system, scene);
+  }
+  std::vector<DrivenGroup> groups(const Vec3& upper_rate) const {
+    std::vector<DrivenGroup> g;
+    for (const char* n : {"lower_ends", "lower_ends2"}) g.push_back({n, built.groups.at(n), Vec3::Zero()});
+    for (const char* n : {"upper_ends", "upper_ends2"}) g.push_back({n, built.groups.at(n), upper_rate});
+    return g;
+  }
+};
+
+QuasiStaticOptions fixed_steps(double du) {
+  QuasiStaticOptions o;
+  o.increment = o.min_increment = o.max_increment = du;
+  o.tolerance = 1e-10;
+  return o;
+}
+
+TEST(QuasistaticProblem, GradientAndExactHessianMatchFiniteDifferencesAndTheProjectionIsPsd) {
+  Rig rig(-0.08 * d, 0.3);
+  System& sys = rig.built.system;
+  DofMask mask(sys.spheres.size());
+  for (const DrivenGroup& g : rig.groups(Vec3::Zero()))
+    for (int i : g.spheres) mask.fix_sphere(i);
+  PairList pairs = brute_force_pairs(sys, 0.25 * d);
+  ContactHistory hist;
+  hist.rebind(pairs);
+  rig.model->set_increment_start(sys.spheres);
+  rig.model->lag_normal_forces(sys.spheres, pairs, hist);
+  ModelProblem problem(sys, *rig.model, mask, pairs, hist, default_scales(sys, *rig.model));
+  // Move off the start so that the friction springs are loaded.
+  Eigen::VectorXd step = Eigen::VectorXd::Random(problem.size()).cwiseProduct(problem.dof_length_scales()) * 1e-3;
+  problem.apply_step(step);
+
+  Eigen::VectorXd g;
+  problem.gradient(g);
+  Eigen::SparseMatrix<double> H, Hx;
+  problem.hessian(H);
+  problem.exact_hessian(Hx);
+  const Eigen::VectorXd v = Eigen::VectorXd::Random(problem.size()).cwiseProduct(problem.dof_length_scales());
+  const double h = 1e-6;
+  problem.save();
+  problem.apply_step(h * v);
+  const double ep = problem.energy();
+  Eigen::VectorXd gp;
+  problem.gradient(gp);
+  problem.restore();
+  problem.apply_step(-h * v);
+  const double em = problem.energy();
+  Eigen::VectorXd gm;
+  problem.gradient(gm);
+  problem.restore();
+  EXPECT_NEAR((ep - em) / (2 * h), g.dot(v), 1e-6 * std::abs(g.dot(v)) + 1e-12);
+  const Eigen::VectorXd hv = Hx * v, fd = (gp - gm) / (2 * h);
+  EXPECT_LT((fd - hv).norm(), 1e-5 * hv.norm());
+
+  // The projection only adds the removed geometric term: symmetric, PSD.
+  const Eigen::MatrixXd D = Eigen::MatrixXd(H) - Eigen::MatrixXd(Hx);
+  EXPECT_LT((D - D.transpose()).norm(), 1e-9 * D.norm() + 1e-12);
+  EXPECT_GT(D.norm(), 0.0);  // there is a compressed contact
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(D);
+  EXPECT_GE(eig.eigenvalues().minCoeff(), -1e-9 * eig.eigenvalues().cwiseAbs().maxCoeff());
+  EXPECT_NE(problem.describe_dof(0).find("particle lower sphere"), std::string::npos);
+  EXPECT_NE(problem.describe_dof(problem.size() - 1).find("rotation z"), std::string::npos);
+}
+
+// A contact that is not in the list when the increment starts (gap > skin) is found: the free
+// spheres move more than skin/2, the list is rebuilt and the increment re-solved; the result
+// equals a run whose list holds every pair from the start.
+TEST(QuasistaticSolver, NeighbourListIsRebuiltWithinAnIncrementAndNoContactIsMissed) {
+  auto run = [](double skin, int* rebuilds) {
+    Rig rig(0.2 * d, 0.0);
+    QuasiStaticOptions o = fixed_steps(0.3 * d);
+    o.skin = skin;
+    QuasiStaticSolver solver(rig.built.system, *rig.model, rig.groups(Vec3(0, 0, -1)), o,
+                             default_scales(rig.built.system, *rig.model));
+    const IncrementRecord& r = solver.advance();
+    *rebuilds = r.rebuilds;
+    return -solver.reaction("upper_ends").z() - solver.reaction("upper_ends2").z();
+  };
+  int small_rebuilds = 0, big_rebuilds = 0;
+  const double f_small = run(0.05 * d, &small_rebuilds);
+  const double f_big = run(5 * d, &big_rebuilds);
+  EXPECT_GE(small_rebuilds, 2);  // after the drive, and after the free spheres followed
+  EXPECT_EQ(big_rebuilds, 0);
+  EXPECT_GT(f_big, 0.0);
+  EXPECT_NEAR(f_small, f_big, 1e-6 * f_big);
+}
+
+// Pressing the rods together changes the normal force within each increment: the lag must be
+// iterated (more than one solve) until it settles; sliding the upper rod sideways far beyond
+// the stick limit makes the contact slip.
+TEST(QuasistaticSolver, FrictionLagIsIteratedToAFixedPointAndSlidingContactsSlip) {
+  Rig rig(-0.01 * d, 0.3);
+  {
+    QuasiStaticSolver press(rig.built.system, *rig.model, rig.groups(Vec3(0, 0, -1)), fixed_steps(0.02 * d),
+                            default_scales(rig.built.system, *rig.model));
+    for (int k = 0; k < 3; ++k) {
+      const IncrementRecord& r = press.advance();
+      EXPECT_GE(r.friction_iterations, 2);
+      EXPECT_TRUE(r.friction_settled);
+      EXPECT_EQ(r.stability, Stability::Stable);
+    }
+  }
+  QuasiStaticOptions o = fixed_steps(0.05 * d);
+  QuasiStaticSolver slide(rig.built.system, *rig.model, rig.groups(Vec3(1, 0, 0)), o,
+                          default_scales(rig.built.system, *rig.model));
+  IncrementRecord last;
+  for (int k = 0; k < 6; ++k) last = slide.advance();
+  EXPECT_GE(last.slip, 1);
+  int slipping = 0;
+  for (ContactState s : slide.contact_states()) slipping += s == ContactState::Slip;
+  EXPECT_GE(slipping, 1);
+  // Coulomb: the tangential reaction never exceeds mu times the normal one (the rods also
+  // twist, so the contact point rolls part of the way and the bound is not reached).
+  const Vec3 r = slide.reaction("upper_ends") + slide.reaction("upper_ends2");
+  EXPECT_GT(std::abs(r.x()), 0.0);
+  EXPECT_LT(std::abs(r.x()), 0.3 * std::abs(r.z()) * 1.01 + 1e-9);
+}
+
+TEST(QuasistaticSolver, OptionsNameTheSceneKey) {
+  QuasiStaticOptions o = fixed_steps(1e-6);
+  o.friction_iterations = 0;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("solver.friction_iterations"), std::string::npos);
+  }
+  o = fixed_steps(1e-6);
+  o.min_increment = 2e-6;
+  EXPECT_THROW(o.validate(), InputError);
+}
+
+}  // namespace
+}  // namespace tangle
