@@ -311,7 +311,10 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     }
     if (!last.converged) return fail("no convergence after leaving an unstable equilibrium (" + last.reason + ")");
   }
-  if (last.stability == Stability::Unstable) return fail("the equilibrium reached is unstable (" + last.diagnosis + ")");
+  // No lower energy along the negative curvature (a marginal, rounding-level instability of a
+  // nearly free body): retried smaller, accepted at the floor with the flag kept in the record.
+  if (last.stability == Stability::Unstable && du > options_.min_increment * (1 + 1e-9))
+    return fail("the equilibrium reached is unstable (" + last.diagnosis + ")");
 
   double motion = 0;
   for (std::size_t i = 0; i < s.size(); ++i)

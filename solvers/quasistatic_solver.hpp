@@ -18,7 +18,10 @@
 //     An equilibrium found unstable (a saddle satisfies the residual test) is left along the
 //     eigenvector of most negative curvature (inverse iteration on the shifted exact Hessian)
 //     and minimised again by the Newton minimiser (up to 3 times, 20 x max_iterations each;
-//     with KINSOL, KINSOL then polishes the minimiser's result);
+//     with KINSOL, KINSOL then polishes the minimiser's result). When no lower energy lies
+//     along that direction (a marginal instability at the rounding level of a nearly free
+//     body), the increment is retried smaller and, at the floor, accepted with stability
+//     Unstable in the record;
 //  4. jump test: when a free sphere moved more than jump_factor * |rate|max * d lambda (plus
 //     1e-3 of the length scale), the increment crossed a limit point and the minimiser
 //     descended to another stable equilibrium. Above the floor the increment is retried at

@@ -117,6 +117,9 @@ class QuasiStaticPairPath : public PairPath {
       run_.log.warn("u/l = " + fmt("%.5g", r.load / l_) + ": the friction lag did not settle at the smallest increment "
                     "(accepted; see friction_settled in increments.csv)" +
                     (unsettled_ == shown ? std::string("; further ones are not logged") : std::string()));
+    if (r.stability == Stability::Unstable && ++unstable_ <= shown)
+      run_.log.warn("u/l = " + fmt("%.5g", r.load / l_) + ": accepted a marginally unstable equilibrium at the "
+                    "smallest increment (stable = 0 in increments.csv)");
     if (r.snap && snaps_ <= shown)
       run_.log.info("limit point at u/l = " + fmt("%.5g", (r.load - r.increment) / l_) + ": snap to the next stable "
                     "equilibrium, energy released " + fmt("%.4g", r.energy_released) + " J" +
@@ -154,12 +157,12 @@ class QuasiStaticPairPath : public PairPath {
   }
   std::vector<std::string> summary_columns() const override {
     return {"increments", "iterations", "iterations_per_increment", "solves", "limit_point_snaps",
-            "unsettled_friction_increments"};
+            "unsettled_friction_increments", "unstable_increments"};
   }
   std::vector<double> summary_values() const override {
     const double n = std::max(1.0, double(s_.increments()));
     return {double(s_.increments()), double(iterations_), iterations_ / n, double(solves_), double(snaps_),
-            double(unsettled_)};
+            double(unsettled_), double(unstable_)};
   }
   std::string start_text() const override {
     return std::string("quasi-static (") +
@@ -195,7 +198,7 @@ class QuasiStaticPairPath : public PairPath {
   QuasiStaticSolver& s_;
   double l_;
   CsvTable table_;
-  long iterations_ = 0, solves_ = 0, friction_ = 0, snaps_ = 0, unsettled_ = 0;
+  long iterations_ = 0, solves_ = 0, friction_ = 0, snaps_ = 0, unsettled_ = 0, unstable_ = 0;
   int last_written_ = 0;
 };
 
