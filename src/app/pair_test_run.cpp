@@ -229,7 +229,7 @@ int run_pair_test(RunSetup& run) {
 
   std::vector<double> us, forces;
   double force_max = 0, u_at_max = 0, u_last_contact = 0, next_snapshot = 0;
-  bool released = false;
+  bool released = false, engaged = false;  // engaged: B has carried a contact force
   Progress progress(run.log, "pair test", u_end);
   auto record = [&](double u) {
     const double force = 0.5 * (path->reaction("clamp_C").x() - path->reaction("clamp_A").x());
@@ -247,7 +247,10 @@ int run_pair_test(RunSetup& run) {
       u_at_max = u;
     }
     // Contact forces at the residual level (a released B resting on a leg) are no contact.
-    if (fb > kContactNoise * force_max) u_last_contact = u;
+    if (fb > 0 && fb > kContactNoise * force_max) {
+      u_last_contact = u;
+      engaged = true;
+    }
     path->after_row(at_peak);
     if (scene.output.vtk && u >= next_snapshot) {
       snapshots.add(path->snapshot_time(), sys, path->forces());
@@ -264,7 +267,9 @@ int run_pair_test(RunSetup& run) {
       record(u);
       progress.update(u, "F = " + fmt("%.4g", forces.back()) + " N");
       if (us.size() % 50 == 0) series.flush();
-      if (force_max > 0 && u > u_at_max && u - u_last_contact > p.release_extension * l) {
+      // Released: B was loaded, the peak is behind, and B has carried no contact force since.
+      // (Before B's legs touch, the clamps' start-up transient is no peak to be released from.)
+      if (engaged && force_max > 0 && u > u_at_max && u - u_last_contact > p.release_extension * l) {
         released = true;
         break;
       }

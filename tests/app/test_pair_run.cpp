@@ -61,3 +61,26 @@ TEST(PairRun, ForceRisesPeaksAndDropsAndBIsReleased) {
 
 }  // namespace
 }  // namespace tangle
+
+namespace tangle {
+namespace {
+
+// At theta = 60 deg the legs first touch only after u/l ~ 0.02, later than the release
+// extension after the clamps' start-up transient: B must not count as released before it has
+// carried any load.
+TEST(PairRun, BIsNotReleasedBeforeItIsEngaged) {
+  const std::string out = (std::filesystem::temp_directory_path() / "tangle_test_pair_run_60").string();
+  std::filesystem::remove_all(out);
+  const SceneSpec scene = load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml",
+                                          {"output.vtk=false", "output.plots=false", "shapes.staple.theta=60",
+                                           "contact.friction=0"});
+  ASSERT_EQ(run_job(scene, out), 0);
+  const auto summary = read_csv(out + "/pair_summary.csv");
+  ASSERT_EQ(summary.size(), 1u);
+  EXPECT_EQ(summary[0].at("released"), 1.0);
+  EXPECT_GT(summary[0].at("strength_N"), 1.0) << "B was loaded by the legs, not only by the start-up transient";
+  EXPECT_GT(summary[0].at("u_at_peak_over_l"), 0.02);
+}
+
+}  // namespace
+}  // namespace tangle
