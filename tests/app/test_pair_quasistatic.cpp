@@ -12,30 +12,14 @@
 #include "src/app/run.hpp"
 #include "src/core/errors.hpp"
 #include "src/scene/scene_loader.hpp"
+#include "tests/app/csv_table.hpp"
 #include "validation/arch_study.hpp"
 
 namespace tangle {
 namespace {
 
-using Table = std::vector<std::map<std::string, double>>;
-
-Table read_csv(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  std::stringstream header(line);
-  for (std::string n; std::getline(header, n, ',');) names.push_back(n);
-  Table rows;
-  while (std::getline(in, line)) {
-    std::stringstream cells(line);
-    std::map<std::string, double> row;
-    std::size_t k = 0;
-    for (std::string c; std::getline(cells, c, ',') && k < names.size(); ++k) row[names[k]] = std::stod(c);
-    rows.push_back(row);
-  }
-  return rows;
-}
+using test::read_csv;
+using test::Table;
 
 bool all_finite(const Table& t) {
   for (const auto& row : t)

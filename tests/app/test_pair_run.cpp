@@ -8,27 +8,12 @@
 
 #include "src/app/run.hpp"
 #include "src/scene/scene_loader.hpp"
+#include "tests/app/csv_table.hpp"
 
 namespace tangle {
 namespace {
 
-std::vector<std::map<std::string, double>> read_csv(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> names;
-  std::stringstream header(line);
-  for (std::string n; std::getline(header, n, ',');) names.push_back(n);
-  std::vector<std::map<std::string, double>> rows;
-  while (std::getline(in, line)) {
-    std::stringstream cells(line);
-    std::map<std::string, double> row;
-    std::size_t k = 0;
-    for (std::string c; std::getline(cells, c, ',') && k < names.size(); ++k) row[names[k]] = std::stod(c);
-    rows.push_back(row);
-  }
-  return rows;
-}
+using test::read_csv;
 
 TEST(PairRun, ForceRisesPeaksAndDropsAndBIsReleased) {
   const std::string out = (std::filesystem::temp_directory_path() / "tangle_test_pair_run").string();
