@@ -260,12 +260,12 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
         break;
       }
       const std::vector<double> fn_old = history_.fn;
-      const std::vector<ContactState> st_old = states_now(x0, q0);
       model_.lag_normal_forces(s, neighbours_.pairs(), history_);
       double change = 0;
       for (std::size_t k = 0; k < fn_old.size(); ++k) change = std::max(change, std::abs(history_.fn[k] - fn_old[k]));
-      const std::vector<ContactState> st_new = states_now(x0, q0);
-      if (change <= options_.friction_tolerance * scales_.force && st_new == st_old) {
+      // Settled when the friction force the lag moves, mu |dF_n|, is negligible: a contact
+      // sitting on the Coulomb cap may flip stick/slip with no change of force.
+      if (model_.friction_law().mu * change <= options_.friction_tolerance * scales_.force) {
         settled = true;
         break;
       }

@@ -268,12 +268,13 @@ std::vector<Key> make_keys() {
                    closed(1)),
            "kind", {"quasistatic"}),
       when(bounded(of_type(Type::Int, "solver", "friction_iterations", "20", "",
-                           "Solves of the friction-lag fixed point of an increment (lagged normal forces and "
-                           "stick/slip states must settle within them)."),
+                           "Solves of the friction-lag fixed point of an increment (the lagged normal forces "
+                           "must settle within them)."),
                    closed(1)),
            "kind", {"quasistatic"}),
       when(bounded(flt("solver", "friction_tolerance", "1e-6", "-",
-                       "The friction lag has settled when no normal force changes by more than this times K_n d."),
+                       "The friction lag has settled when the friction force it changes, mu times the largest "
+                       "change of a lagged normal force, is at most this times K_n d."),
                    open(0), open(1)),
            "kind", {"quasistatic"}),
       bounded(flt("solver", "duration", "0.0", "s",
