@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "models/bond.hpp"
+#include "src/core/neighbours.hpp"
 #include "src/core/state.hpp"
 #include "src/scene/scene.hpp"
 
@@ -86,17 +87,6 @@ inline SceneSpec bare_scene(double mu = 0.3) {
   SceneSpec sc;
   sc.contact.friction = mu;
   return sc;
-}
-
-/// All sphere pairs (i < j) that may contact and whose centres are closer than r_i + r_j + skin.
-inline std::vector<std::pair<int, int>> brute_pairs(const System& sys, double skin) {
-  std::vector<std::pair<int, int>> out;
-  const auto& s = sys.spheres;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    for (std::size_t j = i + 1; j < s.size(); ++j)
-      if (sys.may_contact(int(i), int(j)) && (s.x[i] - s.x[j]).norm() < s.radius[i] + s.radius[j] + skin)
-        out.emplace_back(int(i), int(j));
-  return out;
 }
 
 }  // namespace tangle::test

@@ -154,7 +154,7 @@ DerivativeErrors derivative_errors(const Model& m, const Spheres& s, const PairL
 TEST(ModelForces, HotLoopEqualsMinusGradient) {
   const System sys = two_particles();
   Model m(sys, full_scene(sys));
-  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
   ContactHistory h;
   prepare_history(m, sys, pairs, h);
   int loaded = 0;
@@ -198,7 +198,7 @@ System packing(int chains) {
 TEST(ModelForces, DeterministicForAGivenThreadCount) {
   const System sys = packing(600);  // above the serial threshold
   Model m(sys, bare_scene(0.3));
-  const PairList pairs = brute_pairs(sys, 0.05 * kD);
+  const PairList pairs = brute_force_pairs(sys, 0.05 * kD);
   ContactHistory h0;
   h0.rebind(pairs);
   std::vector<Vec3> f[3], t[3];
@@ -222,7 +222,7 @@ TEST(ModelForces, DeterministicForAGivenThreadCount) {
 TEST(ModelHessian, SameBitsForAnyThreadCount) {
   const System sys = packing(600);  // above the serial threshold
   Model m(sys, bare_scene(0.3));
-  const PairList pairs = brute_pairs(sys, 0.05 * kD);
+  const PairList pairs = brute_force_pairs(sys, 0.05 * kD);
   ContactHistory h;
   h.rebind(pairs);
   m.set_increment_start(sys.spheres);
@@ -243,7 +243,7 @@ TEST(ModelHessian, SameBitsForAnyThreadCount) {
 TEST(ModelHessian, SymmetricAndEqualToDifferencesOfTheGradient) {
   const System sys = two_particles();
   Model m(sys, full_scene(sys));
-  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
   ContactHistory h;
   prepare_history(m, sys, pairs, h);
   // move away from the increment start so the friction potential is loaded beyond xi_0
@@ -259,7 +259,7 @@ TEST(ModelHessian, ReductionToFreeDofs) {
   const System sys = two_particles(false);
   Model m(sys, bare_scene(0));
   ContactHistory h;
-  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
   h.rebind(pairs);
   const Eigen::SparseMatrix<double> H = m.hessian(sys.spheres, pairs, h);
   DofMask mask(sys.spheres.size());
@@ -389,7 +389,7 @@ TEST(ModelBadInput, NonFiniteState) {
   Spheres s = sys.spheres;
   s.x[4].y() = std::nan("");
   ContactHistory h;
-  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
   h.rebind(pairs);
   m.set_increment_start(sys.spheres);
   try {
@@ -489,7 +489,7 @@ TEST(ModelBoundaries, FrictionHistoryOnlyWithFrictionAndBoundaries) {
   }
   System two = two_particles();
   Model m(two, bare_scene(0.3));  // friction, no boundaries
-  const PairList pairs = brute_pairs(two, 0.1 * kD);
+  const PairList pairs = brute_force_pairs(two, 0.1 * kD);
   h.rebind(pairs);
   m.accumulate_forces(two.spheres, pairs, h, 1e-7, f, t);
   EXPECT_TRUE(m.boundary_friction().walls.xi.empty());
@@ -525,7 +525,7 @@ int loaded(const BoundaryHistory& h) {
 TEST(ModelForces, HotLoopEqualsMinusGradientWithBoundaryFriction) {
   const System sys = two_particles();
   Model m(sys, full_scene(sys));
-  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
   ContactHistory h;
   prepare_history(m, sys, pairs, h);
   load_boundary_springs(m, sys.spheres, 0.6);
@@ -550,7 +550,7 @@ TEST(ModelForces, HotLoopEqualsMinusGradientWithBoundaryFriction) {
 TEST(ModelHessian, BoundaryFrictionMatchesDifferencesOfTheGradientAndEnergy) {
   const System sys = two_particles();
   Model m(sys, full_scene(sys));
-  const PairList pairs = brute_pairs(sys, 0.1 * kD);
+  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
   ContactHistory h;
   prepare_history(m, sys, pairs, h);
   load_boundary_springs(m, sys.spheres, 0.9);
@@ -688,7 +688,7 @@ TEST(ModelForces, BoundaryFrictionDeterministicForAGivenThreadCount) {
   SceneSpec sc = bare_scene(0.3);
   sc.walls.push_back({"cut", Vec3(0, 0, 0.5 * (zmin + zmax)), Vec3(0.1, 0.2, 1.0).normalized()});
   sc.rods.push_back({"claw", sys.spheres.x[0].x(), sys.spheres.x[0].y(), 1e-3});
-  const PairList pairs = brute_pairs(sys, 0.05 * kD);
+  const PairList pairs = brute_force_pairs(sys, 0.05 * kD);
   std::vector<Vec3> f[3], t[3];
   std::vector<BoundaryFriction> b;
   const int threads[3] = {2, 2, 1};
