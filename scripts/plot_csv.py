@@ -1,6 +1,9 @@
 """Draws one PNG line plot from columns of a CSV file (used by the tangle CLI).
 
-usage: plot_csv.py CSV PNG X_COLUMN Y_COLUMN[,Y_COLUMN...] TITLE XLABEL YLABEL [--markers]
+usage: plot_csv.py CSV PNG X_COLUMN Y_COLUMN[,Y_COLUMN...] TITLE XLABEL YLABEL
+                   [--markers] [--points] [--logx] [--logy]
+
+--points draws markers without lines; on a logarithmic axis, values <= 0 are left out.
 """
 import csv
 import sys
@@ -16,23 +19,34 @@ def main(argv):
         sys.stderr.write(__doc__)
         return 2
     csv_path, png_path, x_col, y_cols, title, xlabel, ylabel = argv[1:8]
-    markers = "--markers" in argv[8:]
+    flags = set(argv[8:])
+    markers, points = "--markers" in flags, "--points" in flags
+    log_x, log_y = "--logx" in flags, "--logy" in flags
     with open(csv_path, newline="") as f:
         rows = list(csv.DictReader(f))
     if not rows:
         sys.stderr.write(f"{csv_path}: no rows to plot\n")
         return 1
     fig, ax = plt.subplots(figsize=(6.4, 4.2), dpi=120)
-    for y_col in y_cols.split(","):
+    shapes = "osD^vx"
+    for index, y_col in enumerate(y_cols.split(",")):
         xs, ys = [], []
         for row in rows:
             try:
                 x, y = float(row[x_col]), float(row[y_col])
             except (KeyError, ValueError, TypeError):
                 continue  # a missing value (e.g. a failed run) leaves a gap
+            if (log_x and x <= 0) or (log_y and y <= 0):
+                continue
             xs.append(x)
             ys.append(y)
-        ax.plot(xs, ys, "o-" if markers else "-", ms=3, lw=1.2, label=y_col)
+        marker = shapes[index % len(shapes)]
+        style = marker if points else (marker + "-" if markers else "-")
+        ax.plot(xs, ys, style, ms=4 if points else 3, lw=1.2, label=y_col)
+    if log_x:
+        ax.set_xscale("log")
+    if log_y:
+        ax.set_yscale("log")
     ax.set_title(title)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)

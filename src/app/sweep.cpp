@@ -1,13 +1,12 @@
 #include "src/app/sweep.hpp"
 
-#include <fcntl.h>
 #include <sys/wait.h>
-#include <unistd.h>
 
-#include <fstream>
+#include <algorithm>
 #include <map>
 #include <sstream>
 
+#include "src/app/process.hpp"
 #include "src/core/errors.hpp"
 #include "src/io/atomic_file.hpp"
 #include "src/io/csv.hpp"
@@ -55,14 +54,16 @@ Param parse_param(const std::string& text, const SceneSpec& scene) {
   return p;
 }
 
-/// Reads the single data row of a one-row CSV (header -> value); empty when missing.
+/// The single data row of a one-row CSV (header -> cell); empty when missing.
 std::map<std::string, std::string> read_summary(const std::string& path) {
-  std::ifstream in(path);
-  std::string header, row;
   std::map<std::string, std::string> out;
-  if (!std::getline(in, header) || !std::getline(in, row)) return out;
-  const auto names = split(header, ','), cells = split(row, ',');
-  for (std::size_t k = 0; k < names.size() && k < cells.size(); ++k) out[names[k]] = cells[k];
+  try {
+    const CsvRows csv = read_csv(path);
+    if (csv.rows.empty()) return out;
+    for (std::size_t k = 0; k < csv.columns.size() && k < csv.rows[0].size(); ++k) out[csv.columns[k]] = csv.rows[0][k];
+  } catch (const InvariantError&) {
+    // no summary: the case failed before writing it
+  }
   return out;
 }
 
@@ -79,22 +80,7 @@ pid_t launch(const SweepRequest& r, const Case& c) {
     args.push_back("--set");
     args.push_back(s);
   }
-  const std::string console = c.dir + "/console.log";
-  const pid_t pid = fork();
-  if (pid < 0) throw InvariantError("sweep: cannot start a process");
-  if (pid == 0) {
-    const int fd = open(console.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-    }
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
+  return start_process(args, c.dir + "/console.log");
 }
 
 }  // namespace
@@ -146,7 +132,7 @@ int run_sweep(const SweepRequest& r) {
     const auto it = running.find(pid);
     if (it == running.end()) continue;
     Case& c = cases[it->second];
-    c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    c.exit_code = exit_code_of(status);
     running.erase(it);
     ++done;
     std::string label;

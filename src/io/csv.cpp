@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 
 #include "src/core/errors.hpp"
 #include "src/io/atomic_file.hpp"
@@ -14,7 +16,53 @@ std::string quoted(const std::string& cell) {
   for (char c : cell) out += (c == '"') ? std::string("\"\"") : std::string(1, c);
   return out + "\"";
 }
+/// Splits one CSV line into cells, undoing the quoting of quoted().
+std::vector<std::string> split_line(const std::string& line) {
+  std::vector<std::string> cells(1);
+  bool in_quotes = false;
+  for (std::size_t k = 0; k < line.size(); ++k) {
+    const char c = line[k];
+    if (in_quotes) {
+      if (c != '"') cells.back() += c;
+      else if (k + 1 < line.size() && line[k + 1] == '"') cells.back() += line[++k];
+      else in_quotes = false;
+    } else if (c == '"') {
+      in_quotes = true;
+    } else if (c == ',') {
+      cells.emplace_back();
+    } else if (c != '\r') {
+      cells.back() += c;
+    }
+  }
+  return cells;
+}
 }  // namespace
+
+int CsvRows::column(const std::string& name) const {
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    if (columns[c] == name) return static_cast<int>(c);
+  return -1;
+}
+
+double CsvRows::number(std::size_t row, const std::string& name) const {
+  const int c = column(name);
+  if (c < 0 || row >= rows.size() || static_cast<std::size_t>(c) >= rows[row].size()) return std::nan("");
+  const std::string& cell = rows[row][c];
+  char* end = nullptr;
+  const double v = std::strtod(cell.c_str(), &end);
+  return cell.empty() || *end != '\0' ? std::nan("") : v;
+}
+
+CsvRows read_csv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  if (!in || !std::getline(in, line)) throw InvariantError("cannot read the CSV file " + path);
+  CsvRows t;
+  t.columns = split_line(line);
+  while (std::getline(in, line))
+    if (!line.empty()) t.rows.push_back(split_line(line));
+  return t;
+}
 
 std::string format_number(double value) {
   char buf[32];

@@ -17,6 +17,9 @@ std::string draw_plot(const PlotRequest& r) {
   std::vector<std::string> args = {python, "-c", plot_script_text(), r.csv_path, r.png_path, r.x_column,
                                    y, r.title, r.x_label, r.y_label};
   if (r.markers) args.push_back("--markers");
+  if (r.points) args.push_back("--points");
+  if (r.log_x) args.push_back("--logx");
+  if (r.log_y) args.push_back("--logy");
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

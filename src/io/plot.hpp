@@ -11,7 +11,9 @@ struct PlotRequest {
   std::string x_column;
   std::vector<std::string> y_columns;
   std::string title, x_label, y_label;
-  bool markers = false;
+  bool markers = false;  ///< a marker at every point
+  bool points = false;   ///< markers only, no connecting lines (scattered runs)
+  bool log_x = false, log_y = false;  ///< logarithmic axes (points <= 0 are left out)
 };
 
 /// Draws the plot. Returns an empty string on success, otherwise why it was not drawn

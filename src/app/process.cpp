@@ -1,0 +1,59 @@
+#include "src/app/process.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include "src/core/errors.hpp"
+#include "src/io/run_log.hpp"
+
+namespace tangle {
+
+pid_t start_process(const std::vector<std::string>& args, const std::string& console_path) {
+  TANGLE_CHECK(!args.empty(), "a process needs an executable");
+  std::vector<std::string> owned = args;
+  std::vector<char*> argv;
+  for (std::string& a : owned) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) throw InvariantError("cannot start the process " + args[0]);
+  if (pid == 0) {
+    const int fd = open(console_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd >= 0) {
+      dup2(fd, STDOUT_FILENO);
+      dup2(fd, STDERR_FILENO);
+    }
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int exit_code_of(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
+
+ProcessEnd wait_process(pid_t pid, double time_limit_s) {
+  ProcessEnd end;
+  const double start = wall_seconds();
+  int status = 0;
+  while (true) {
+    const pid_t done = waitpid(pid, &status, time_limit_s > 0 ? WNOHANG : 0);
+    if (done == pid) break;
+    if (done < 0) throw InvariantError("lost track of the child process " + std::to_string(pid));
+    if (wall_seconds() - start > time_limit_s) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      end.timed_out = true;
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  end.exit_code = exit_code_of(status);
+  end.wall_seconds = wall_seconds() - start;
+  return end;
+}
+
+}  // namespace tangle

@@ -1,0 +1,28 @@
+#pragma once
+// Child processes of the tangle binary (sweeps, validation studies): each runs with its
+// console (stdout and stderr) redirected to a file.
+#include <string>
+#include <vector>
+
+#include <sys/types.h>
+
+namespace tangle {
+
+/// Starts argv[0] with the arguments argv[1..], its console written to console_path.
+/// Throws InvariantError when no process can be started.
+pid_t start_process(const std::vector<std::string>& argv, const std::string& console_path);
+
+/// The end of a child process.
+struct ProcessEnd {
+  int exit_code = -1;      ///< the exit status, or 128 + the signal that ended it
+  bool timed_out = false;  ///< killed when the time limit ran out
+  double wall_seconds = 0; ///< from the call of wait_process to the end [s]
+};
+
+/// The exit code of a child ended by a signal (128 + signal), as shells report it.
+int exit_code_of(int wait_status);
+
+/// Waits for the child; kills it (SIGKILL) once time_limit_s has passed (<= 0: no limit).
+ProcessEnd wait_process(pid_t pid, double time_limit_s);
+
+}  // namespace tangle
