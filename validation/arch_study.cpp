@@ -12,6 +12,12 @@
 
 namespace tangle::validation {
 
+ArchOptions fixed_increment_arch(double increment_over_h) {
+  ArchOptions o;
+  o.increment = o.min_increment = o.max_increment = increment_over_h;
+  return o;
+}
+
 ArchResult run_arch(const ArchOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const double a = o.half_span, h = o.rise, d = o.diameter;

@@ -38,6 +38,9 @@ struct ArchResult {
   double wall_seconds = 0;
 };
 
+/// Default truss at fixed increments of w: increment = min = max = increment_over_h (over h).
+ArchOptions fixed_increment_arch(double increment_over_h);
+
 /// Runs the truss; the limit load is refined by a parabola through the three samples around
 /// the maximum.
 ArchResult run_arch(const ArchOptions& options);

@@ -130,8 +130,7 @@ TEST(PairQuasistatic, FailureAtTheFloorStopsWithADiagnosisAndKeepsTheSeries) {
 // ---- quick validation (ctest label: validation) ------------------------------------------
 
 validation::ArchResult arch_fixed(double step_over_h, QuasiStaticOptions::Nonlinear nonlinear) {
-  validation::ArchOptions o;
-  o.increment = o.min_increment = o.max_increment = step_over_h;
+  validation::ArchOptions o = validation::fixed_increment_arch(step_over_h);
   o.nonlinear = nonlinear;
   return validation::run_arch(o);
 }
