@@ -1,5 +1,5 @@
-# tangle tests: GoogleTest executables (test_core, test_models) and command-line tests that
-# run the built `tangle` binary through tests/run_cli_expect.cmake.
+# tangle tests: GoogleTest executables (test_core, test_models, test_validation) and
+# command-line tests that run the built `tangle` binary through tests/run_cli_expect.cmake.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -13,11 +13,19 @@ gtest_discover_tests(test_core DISCOVERY_MODE PRE_TEST)
 file(GLOB TANGLE_MODEL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/models/*.cpp)
 if(TANGLE_MODEL_TESTS)
   add_executable(test_models ${TANGLE_MODEL_TESTS})
-  target_link_libraries(test_models PRIVATE tangle_models GTest::gtest_main)
+  # The cantilever tests assert the analytic benchmarks of validation/.
+  target_link_libraries(test_models PRIVATE tangle_models tangle_validation GTest::gtest_main)
   target_compile_definitions(test_models PRIVATE TANGLE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_options(test_models PRIVATE ${TANGLE_WARNINGS})
   gtest_discover_tests(test_models DISCOVERY_MODE PRE_TEST)
 endif()
+
+# Analytic benchmarks of validation/ in their quick variants (label validation, seconds).
+file(GLOB TANGLE_VALIDATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/validation/*.cpp)
+add_executable(test_validation ${TANGLE_VALIDATION_TESTS})
+target_link_libraries(test_validation PRIVATE tangle_validation GTest::gtest_main)
+target_compile_options(test_validation PRIVATE ${TANGLE_WARNINGS})
+gtest_discover_tests(test_validation DISCOVERY_MODE PRE_TEST PROPERTIES LABELS validation)
 
 # --- Command-line tests: run `tangle` and check its exit code and output ---
 # tangle_cli_test(NAME EXIT CODE ARGS a|b|c [STDERR text] [STDOUT text] [STDOUT_FILE path]

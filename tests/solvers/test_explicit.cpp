@@ -12,6 +12,8 @@
 #include "src/core/errors.hpp"
 #include "src/scene/scene_loader.hpp"
 #include "tests/core/scene_fixtures.hpp"
+#include "tests/validation/expect_benchmark.hpp"
+#include "validation/analytic_benchmarks.hpp"
 
 namespace tangle {
 namespace {
@@ -74,54 +76,15 @@ TEST(Explicit, EnergyIsConservedWithoutDamping) {
   EXPECT_LT(drift_fine, 0.1 * fine);
 }
 
-// Two single-sphere particles meeting head on: the rebound speed ratio is the set restitution.
-// The damping force sees half-step velocities, an O(omega dt) error: at dt = 0.02 sqrt(m/2k)
-// it is 1 % for Hooke (measured 0.9 %) and below 0.1 % for Hertz.
-double measured_restitution(ContactSpec::Law law, double e) {
-  SceneSpec scene;
-  scene.source = "<test>";
-  scene.contact.law = law;
-  scene.contact.restitution = e;
-  scene.contact.friction = 0;
-  scene.contact.normal_stiffness = law == ContactSpec::Law::Hertz ? 1e5 : 1e3;
-  System system;
-  system.spheres.resize(2);
-  for (int i = 0; i < 2; ++i) {
-    Particle p;
-    p.name = "s" + std::to_string(i);
-    p.first_sphere = i;
-    p.sphere_count = 1;
-    system.particles.push_back(p);
-    system.spheres.radius[i] = 0.225e-3;
-    system.spheres.mass[i] = 7.3e-7;
-    system.spheres.inertia[i] = 0.4 * 7.3e-7 * 0.225e-3 * 0.225e-3;
-    system.spheres.particle[i] = i;
-  }
-  system.spheres.x[1] = Vec3(0.46e-3, 0, 0);
-  system.spheres.v[0] = Vec3(0.01, 0, 0);
-  system.spheres.v[1] = Vec3(-0.01, 0, 0);
-  system.exclusions.finalize();
-  Model model(system, scene);
-  ExplicitOptions options;
-  options.safety = 0.02;
-  ExplicitSolver solver(system, model, {}, options);
-  bool touched = false;
-  for (int k = 0; k < 2000000; ++k) {
-    solver.step();
-    const double gap = (system.spheres.x[1] - system.spheres.x[0]).norm() - 0.45e-3;
-    if (gap < 0) touched = true;
-    if (touched && gap > 0.005e-3) break;
-  }
-  EXPECT_TRUE(touched);
-  return (system.spheres.v[1].x() - system.spheres.v[0].x()) / 0.02;
-}
-
+// Two single-sphere particles meeting head on: the rebound speed ratio is the set restitution
+// (validation/analytic_benchmarks.hpp collision_restitution: 1.5 % for Hooke, measured 0.9 %;
+// 0.5 % for Hertz, measured below 0.1 %; 0.1 % without damping).
 TEST(Explicit, CollisionReproducesRestitution) {
   for (double e : {0.3, 0.5, 0.9}) {
-    EXPECT_NEAR(measured_restitution(ContactSpec::Law::Hooke, e), e, 0.015 * e) << "hooke e=" << e;
-    EXPECT_NEAR(measured_restitution(ContactSpec::Law::Hertz, e), e, 0.005 * e) << "hertz e=" << e;
+    test::expect_within_tolerance(validation::collision_restitution(ContactSpec::Law::Hooke, e));
+    test::expect_within_tolerance(validation::collision_restitution(ContactSpec::Law::Hertz, e));
   }
-  EXPECT_NEAR(measured_restitution(ContactSpec::Law::Hertz, 1.0), 1.0, 1e-3);
+  test::expect_within_tolerance(validation::collision_restitution(ContactSpec::Law::Hertz, 1.0));
 }
 
 // A cantilever rod under a small tip load, with Cundall damping, comes to rest at the
