@@ -60,7 +60,10 @@ PairLayout fully_latched_layout(const ShapeSpec& shape, double gap_fraction) {
   // right leg. The distance is convex in x_B, so it decreases monotonically until the legs cross.
   double lo = 0.5 * shape.crown - (d + g) / std::tan(th);
   const double target = d + g;
-  TANGLE_CHECK(distance(lo) > target, "pair layout: the legs already touch at the start of the search");
+  if (!(distance(lo) > target))
+    throw InputError("shape '" + shape.name + "': at theta = " + std::to_string(shape.theta_deg) +
+                     " deg the U is too closed for another staple's leg to pass through it (the legs would "
+                     "overlap in the latched layout)");
   double step = 0.01 * shape.crown, hi = lo;
   while (distance(hi) > target) {
     lo = hi;

@@ -58,6 +58,15 @@ TEST(PairLayout, RightAngleStapleClosedForm) {
   EXPECT_NEAR(fully_latched_layout(shape, 0.01).x_B, shape.crown - 1.01 * d, 1e-12);
 }
 
+TEST(PairLayout, NearlyClosedStapleIsRefusedNamingTheAngle) {
+  try {
+    fully_latched_layout(test::paper_staple(5), 0.01);
+    FAIL() << "a staple closed to 5 deg was latched";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("too closed"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PairLayout, ShallowStapleCannotLatch) {
   ShapeSpec shape = test::paper_staple(90);
   shape.legs = 0.4e-3;
