@@ -68,16 +68,17 @@ function(tangle_layer name)
   endif()
 endfunction()
 
-# Physical terms (models/), solution paths (solvers/), studies (validation/), CLI jobs (src/app/).
+# Physical terms (models/), solution paths (solvers/), CLI jobs (src/app/), and the studies
+# (validation/) that run those jobs.
 tangle_layer(tangle_models SOURCES models/*.cpp DEPENDS tangle_core)
 tangle_layer(tangle_solvers SOURCES solvers/*.cpp DEPENDS tangle_models CHOLMOD::CHOLMOD Ceres::ceres
   SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunlinsolklu SUNDIALS::sunmatrixsparse)
-tangle_layer(tangle_validation SOURCES validation/*.cpp DEPENDS tangle_solvers)
-tangle_layer(tangle_app SOURCES src/app/*.cpp DEPENDS tangle_validation)
+tangle_layer(tangle_app SOURCES src/app/*.cpp DEPENDS tangle_solvers)
+tangle_layer(tangle_validation SOURCES validation/*.cpp DEPENDS tangle_app)
 
 # --- The command-line tool (the only user of CLI11) ---
 add_executable(tangle src/cli/main.cpp)
-target_link_libraries(tangle PRIVATE tangle_app CLI11::CLI11)
+target_link_libraries(tangle PRIVATE tangle_validation CLI11::CLI11)
 target_compile_options(tangle PRIVATE ${TANGLE_WARNINGS})
 
 if(TANGLE_BUILD_TESTS)

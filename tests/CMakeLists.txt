@@ -84,10 +84,20 @@ endforeach()
 # End-to-end runs of the scene protocols (src/app/).
 file(GLOB TANGLE_APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(test_app ${TANGLE_APP_TESTS})
-target_link_libraries(test_app PRIVATE tangle_app GTest::gtest_main)
+target_link_libraries(test_app PRIVATE tangle_validation GTest::gtest_main)
 target_compile_options(test_app PRIVATE ${TANGLE_WARNINGS})
 gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "-Validation*:Long*")
 # Quick validation studies (label validation, each well under a minute) and full studies that
 # CI does not run (label long; scripts/test.sh runs ctest -LE long).
 gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "Validation*" PROPERTIES LABELS validation)
 gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "Long*" PROPERTIES LABELS long TIMEOUT 3600)
+
+# `tangle validate --quick`, one study per test (label validation): each asserts the tolerances
+# of its report section and exits 1 when one fails.
+foreach(study error-time mass convergence extreme analytic)
+  add_test(NAME validate.quick.${study}
+    COMMAND $<TARGET_FILE:tangle> validate --quick --study ${study} --out ${CMAKE_CURRENT_BINARY_DIR}/validate_quick/${study})
+  set_tests_properties(validate.quick.${study} PROPERTIES LABELS validation TIMEOUT 900)
+endforeach()
+tangle_cli_test(validate_unknown_study EXIT 2 ARGS "validate|--study|nonsense" STDERR "no such study")
+tangle_cli_test(validate_quick_and_full EXIT 2 ARGS "validate|--quick|--full" STDERR "tangle: error: ")

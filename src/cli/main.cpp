@@ -2,6 +2,7 @@
 //   tangle check SCENE.toml [--set KEY=VALUE ...]
 //   tangle run [SCENE.toml] [--out DIR] [--set KEY=VALUE ...]
 //   tangle sweep SCENE.toml --param NAME=v1,v2,... [--param ...] [--jobs N] [--out DIR] [--set ...]
+//   tangle validate [--quick | --full] [--study NAME ...] [--out DIR] [--time-limit S]
 //   tangle keys
 // Exit codes: 0 ok, 1 run failure, 2 bad input (scene or command line).
 #include <exception>
@@ -22,6 +23,7 @@
 #include "src/scene/default_scene.hpp"
 #include "src/scene/scene_loader.hpp"
 #include "src/scene/schema.hpp"
+#include "validation/validate.hpp"
 
 namespace {
 
@@ -90,6 +92,21 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--out", sweep.out_dir, "Output directory")->capture_default_str();
   sweep_cmd->add_option("--set", sweep.sets, set_help)->allow_extra_args(false);
 
+  tangle::validation::ValidateRequest validate;
+  bool full = false;
+  std::string study_list;
+  for (const std::string& n : tangle::validation::study_names()) study_list += (study_list.empty() ? "" : ", ") + n;
+  CLI::App* validate_cmd =
+      app.add_subcommand("validate", "Run the validation studies and write a Markdown report with tables and plots");
+  CLI::Option* quick_flag = validate_cmd->add_flag("--quick", "The cheap cases of each study (the default; CI runs them)");
+  validate_cmd->add_flag("--full", full, "The full studies (tens of minutes)")->excludes(quick_flag);
+  validate_cmd->add_option("--study", validate.studies, "Run only this study (repeatable): " + study_list)
+      ->allow_extra_args(false);
+  validate_cmd->add_option("--out", validate.out_dir, "Output directory of the report")->capture_default_str();
+  validate_cmd->add_option("--time-limit", validate.time_limit,
+                           "Wall-time limit of each run [s]; 0: 120 s quick, 1800 s full")
+      ->capture_default_str();
+
   app.add_subcommand("keys", "Print the reference of every scene key (Markdown)");
 
   try {
@@ -104,6 +121,11 @@ int main(int argc, char** argv) {
   try {
     if (*check_cmd) return check(scene_file, sets);
     if (*run_cmd) return run(scene_file, out_dir, sets);
+    if (*validate_cmd) {
+      validate.quick = !full;
+      validate.executable = own_executable(argv[0]);
+      return tangle::validation::run_validation(validate);
+    }
     if (*sweep_cmd) {
       sweep.executable = own_executable(argv[0]);
       return tangle::run_sweep(sweep);

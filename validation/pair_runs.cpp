@@ -1,0 +1,181 @@
+#include "validation/pair_runs.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "src/app/process.hpp"
+#include "src/core/builder.hpp"
+#include "src/core/errors.hpp"
+#include "src/io/atomic_file.hpp"
+#include "src/io/csv.hpp"
+#include "src/scene/default_scene.hpp"
+#include "src/scene/scene_loader.hpp"
+
+namespace tangle::validation {
+namespace {
+
+/// The lines a failed run's console ends with ("tangle: run failed: ...", "tangle: error: ...").
+std::string console_diagnosis(const std::string& console_path) {
+  std::ifstream in(console_path);
+  std::string line, diagnosis;
+  for (const std::string prefix : {"tangle: run failed: ", "tangle: error: "}) {
+    in.clear();
+    in.seekg(0);
+    while (std::getline(in, line))
+      if (line.rfind(prefix, 0) == 0) diagnosis += (diagnosis.empty() ? "" : " ") + line.substr(prefix.size());
+    if (!diagnosis.empty()) return diagnosis;
+  }
+  return "no diagnosis in " + console_path;
+}
+
+/// True when no CSV file in dir holds a non-finite number (a cell reading nan or inf).
+bool csv_files_finite(const std::string& dir) {
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".csv") continue;
+    const CsvRows csv = read_csv(entry.path().string());
+    for (const auto& row : csv.rows)
+      for (std::string cell : row) {
+        std::transform(cell.begin(), cell.end(), cell.begin(), [](unsigned char c) { return std::tolower(c); });
+        const std::size_t sign = cell.find_first_not_of("+-");
+        if (sign != std::string::npos && (cell.compare(sign, 3, "nan") == 0 || cell.compare(sign, 3, "inf") == 0))
+          return false;
+      }
+  }
+  return true;
+}
+
+/// Sum of a column of a CSV file (0 when absent).
+double column_sum(const std::string& path, const std::string& column) {
+  if (!std::filesystem::exists(path)) return 0;
+  const CsvRows csv = read_csv(path);
+  double sum = 0;
+  for (std::size_t r = 0; r < csv.rows.size(); ++r)
+    if (std::isfinite(csv.number(r, column))) sum += csv.number(r, column);
+  return sum;
+}
+
+std::vector<std::string> with_quiet_outputs(std::vector<std::string> sets) {
+  sets.insert(sets.begin(), {"output.vtk=false", "output.plots=false", "output.snapshots=0"});
+  return sets;
+}
+
+}  // namespace
+
+const char* outcome_name(Outcome o) {
+  switch (o) {
+    case Outcome::Converged: return "converged";
+    case Outcome::Stopped: return "stopped";
+    case Outcome::Refused: return "refused";
+    case Outcome::TimedOut: return "timed out";
+    case Outcome::Crashed: return "crashed";
+  }
+  return "?";
+}
+
+double relative_error(double value, double reference) { return std::abs(value / reference - 1); }
+
+double rms_curve_error(const PairRun& run, const PairRun& ref) {
+  if (run.u_over_l.size() < 2 || ref.u_over_l.empty() || run.u_over_l.back() < ref.u_peak_over_l) return std::nan("");
+  double sum = 0;
+  int n = 0;
+  std::size_t j = 1;
+  for (std::size_t k = 0; k < ref.u_over_l.size() && ref.u_over_l[k] <= ref.u_peak_over_l; ++k) {
+    const double u = ref.u_over_l[k];
+    while (j + 1 < run.u_over_l.size() && run.u_over_l[j] < u) ++j;
+    const double u0 = run.u_over_l[j - 1], u1 = run.u_over_l[j];
+    const double t = u1 > u0 ? std::clamp((u - u0) / (u1 - u0), 0.0, 1.0) : 0.0;
+    const double f = run.force[j - 1] + t * (run.force[j] - run.force[j - 1]);
+    sum += (f - ref.force[k]) * (f - ref.force[k]);
+    ++n;
+  }
+  return n ? std::sqrt(sum / n) / ref.strength : std::nan("");
+}
+
+PairRunner::PairRunner(std::string executable, std::string out_dir, double time_limit_s, RunLog& log)
+    : executable_(std::move(executable)), out_dir_(std::move(out_dir)), time_limit_(time_limit_s), log_(log) {
+  ensure_directory(out_dir_ + "/runs");
+}
+
+double PairRunner::staple_mass(const std::vector<std::string>& sets) {
+  const SceneSpec scene = load_scene_text(default_scene_text(), "<default>", with_quiet_outputs(sets));
+  const BuiltScene built = build_scene(scene);
+  double mass = 0;
+  for (std::size_t i = 0; i < built.system.spheres.size(); ++i)
+    if (built.system.spheres.particle[i] == 1) mass += built.system.spheres.mass[i];
+  return mass * scene.solver.mass_scale;
+}
+
+const PairRun& PairRunner::run(const std::vector<std::string>& sets) {
+  // Runs are the same when their resolved scenes are; a scene refused as input is not run.
+  std::string key, refusal;
+  try {
+    key = load_scene_text(default_scene_text(), "<default>", with_quiet_outputs(sets)).resolved_toml;
+  } catch (const std::exception& e) {  // InputError; anything else would stop `tangle run` the same way
+    key = "refused:" + std::string(e.what());
+    refusal = e.what();
+  }
+  auto found = cache_.find(key);
+  if (found != cache_.end()) return *found->second;
+  auto r = std::make_unique<PairRun>();
+  char name[16];
+  std::snprintf(name, sizeof name, "%03d", static_cast<int>(cache_.size()));
+  r->dir = out_dir_ + "/runs/" + name;
+  r->sets = sets;
+  ensure_directory(r->dir);
+  if (!refusal.empty()) {
+    r->outcome = Outcome::Refused;
+    r->diagnosis = refusal;
+    log_.info("  run " + std::string(name) + ": refused: " + refusal);
+    return *cache_.emplace(key, std::move(r)).first->second;
+  }
+  std::vector<std::string> args = {executable_, "run", "--out", r->dir};
+  std::string command = "tangle run";
+  for (const std::string& s : with_quiet_outputs(sets)) {
+    args.insert(args.end(), {"--set", s});
+    command += " --set " + s;
+  }
+  write_file_atomically(r->dir + "/command.txt", command + "\n");
+  const ProcessEnd end = wait_process(start_process(args, r->dir + "/console.log"), time_limit_);
+  r->wall_seconds = end.wall_seconds;
+  if (end.timed_out) {
+    r->outcome = Outcome::TimedOut;
+    r->diagnosis = "no result within the time limit of " + format_duration(time_limit_);
+  } else if (end.exit_code == 0) {
+    r->outcome = Outcome::Converged;
+  } else if (end.exit_code == 1 || end.exit_code == 2) {
+    r->outcome = end.exit_code == 1 ? Outcome::Stopped : Outcome::Refused;
+    r->diagnosis = console_diagnosis(r->dir + "/console.log");
+  } else {
+    r->outcome = Outcome::Crashed;
+    r->diagnosis = "the process ended with exit code " + std::to_string(end.exit_code);
+  }
+  const std::string series_path = r->dir + "/pair_force.csv";
+  if (std::filesystem::exists(series_path)) {
+    const CsvRows series = read_csv(series_path);
+    for (std::size_t k = 0; k < series.rows.size(); ++k) {
+      r->u_over_l.push_back(series.number(k, "u_over_l"));
+      r->force.push_back(series.number(k, "force_N"));
+    }
+  }
+  r->finite_outputs = csv_files_finite(r->dir);
+  if (r->converged()) {
+    const CsvRows summary = read_csv(r->dir + "/pair_summary.csv");
+    for (const std::string& c : summary.columns) r->summary[c] = summary.number(0, c);
+    r->strength = r->summary.at("strength_N");
+    r->u_peak_over_l = r->summary.at("u_at_peak_over_l");
+    r->work = r->summary.count("steps") ? r->summary.at("steps") : r->summary.at("iterations");
+  } else {
+    r->work = column_sum(r->dir + "/increments.csv", "iterations");
+  }
+  log_.info("  run " + std::string(name) + " (" + format_duration(r->wall_seconds) + "): " + outcome_name(r->outcome) +
+            (r->converged() ? ", strength " + format_number(r->strength) + " N" : ": " + r->diagnosis) + "  [" +
+            command + "]");
+  return *cache_.emplace(key, std::move(r)).first->second;
+}
+
+}  // namespace tangle::validation

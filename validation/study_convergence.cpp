@@ -1,0 +1,100 @@
+// Section 3 of the report: convergence in sphere spacing, load increment, Newton tolerance and
+// time step.
+#include <cmath>
+
+#include "src/io/csv.hpp"
+#include "validation/studies.hpp"
+
+namespace tangle::validation {
+namespace {
+
+/// One parameter refined over values: each run's strength and its change from the previous.
+struct Series {
+  std::string parameter;               ///< e.g. "sphere spacing s"
+  std::vector<std::string> labels;     ///< e.g. "d", "d/2"
+  std::vector<const PairRun*> runs;
+};
+
+/// Writes the series' table and returns the relative changes between successive converged runs
+/// (NaN where a run did not converge).
+std::vector<double> tabulate(Report& rep, const Series& s) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<double> changes;
+  for (std::size_t j = 0; j < s.runs.size(); ++j) {
+    const PairRun& r = *s.runs[j];
+    double change = std::nan("");
+    if (j > 0 && r.converged() && s.runs[j - 1]->converged()) change = relative_error(r.strength, s.runs[j - 1]->strength);
+    if (j > 0) changes.push_back(change);
+    rows.push_back({s.labels[j], run_cell(r), r.converged() ? format("%.4f", r.u_peak_over_l) : "-",
+                    j > 0 ? percent(change) : "", seconds(r.wall_seconds)});
+  }
+  rep.table({s.parameter, "strength", "u/l at peak", "change from the previous", "wall [s]"}, rows);
+  return changes;
+}
+
+}  // namespace
+
+void study_convergence(StudyContext& c) {
+  Report& rep = c.report;
+  rep.heading(2, "3. Convergence");
+  rep.paragraph("Each parameter refined with the others at their defaults (theta = 90 deg); the change of the "
+                "strength between successive refinements must be below the tolerance given. For the sphere spacing "
+                "the paper reports under 10 % change from s = d to finer spacings. At its K_n = 1e5 N/m, though, "
+                "the latch's compliance is mostly that of its contacts (overlaps reach a third of d), and the "
+                "contact stiffness of a leg on a crown grows with the number of sphere pairs that touch, 1 / s; "
+                "the spacing study is therefore also run with K_n = 1e7 N/m, where bending dominates.");
+
+  const std::vector<int> divisions = c.quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 3};
+  const std::vector<double> stiffnesses = c.quick ? std::vector<double>{1e7} : std::vector<double>{1e5, 1e7};
+  for (double k_n : stiffnesses) {
+    rep.heading(3, format("Sphere spacing (explicit path, default pull, mu = 0.3, K_n = %g N/m)", k_n));
+    Series spacing{"sphere spacing s", {}, {}};
+    for (int n : divisions) {
+      spacing.labels.push_back(n == 1 ? "d" : format("d/%d", n));
+      spacing.runs.push_back(&c.runner.run(pair_sets(90, 0.3, {"shapes.staple.spacing=" + format_number(0.45e-3 / n),
+                                                                "contact.normal_stiffness=" + format_number(k_n)})));
+    }
+    const std::vector<double> ds = tabulate(rep, spacing);
+    for (std::size_t j = 0; j < ds.size(); ++j)
+      rep.check(std::isfinite(ds[j]) && ds[j] < 0.10,
+                format("K_n = %g N/m: spacing %s -> %s changes the strength by less than 10 %% (the paper's "
+                       "figure): %s",
+                       k_n, spacing.labels[j].c_str(), spacing.labels[j + 1].c_str(),
+                       std::isfinite(ds[j]) ? percent(ds[j]).c_str() : "a run did not converge"));
+  }
+
+  rep.heading(3, "Load increment (quasi-static path, mu = 0)");
+  Series increment{"largest increment / l", {}, {}};
+  const std::vector<double> increments = c.quick ? std::vector<double>{5e-3, 2e-3} : std::vector<double>{1e-2, 5e-3, 2e-3, 1e-3};
+  for (double h : increments) {
+    increment.labels.push_back(format("%g", h));
+    std::vector<std::string> extra = {"solver.max_increment=" + format_number(h)};
+    if (h < 1e-3) extra.push_back("solver.increment=" + format_number(h));
+    increment.runs.push_back(&c.runner.run(quasistatic_sets(90, 0, extra)));
+  }
+  const std::vector<double> dh = tabulate(rep, increment);
+  rep.check(std::isfinite(dh.back()) && dh.back() < 0.005,
+            "the last increment refinement changes the strength by less than 0.5 %: " + percent(dh.back()));
+
+  rep.heading(3, "Newton tolerance (quasi-static path, mu = 0)");
+  Series tolerance{"tolerance", {}, {}};
+  for (double t : c.quick ? std::vector<double>{1e-5, 1e-7} : std::vector<double>{1e-4, 1e-6, 1e-8}) {
+    tolerance.labels.push_back(format("%g", t));
+    tolerance.runs.push_back(&c.runner.run(quasistatic_sets(90, 0, {"solver.tolerance=" + format_number(t)})));
+  }
+  const std::vector<double> dt_tol = tabulate(rep, tolerance);
+  rep.check(std::isfinite(dt_tol.back()) && dt_tol.back() < 0.001,
+            "the last tolerance refinement changes the strength by less than 0.1 %: " + percent(dt_tol.back()));
+
+  rep.heading(3, "Time step (explicit path, default pull, mu = 0.3)");
+  Series step{"dt / dt_stable", {}, {}};
+  for (double s : c.quick ? std::vector<double>{0.5, 0.25} : std::vector<double>{0.5, 0.25, 0.125}) {
+    step.labels.push_back(format("%g", s));
+    step.runs.push_back(&c.runner.run(pair_sets(90, 0.3, {"solver.safety=" + format_number(s)})));
+  }
+  const std::vector<double> dstep = tabulate(rep, step);
+  rep.check(std::isfinite(dstep.back()) && dstep.back() < 0.01,
+            "the last time-step refinement changes the strength by less than 1 %: " + percent(dstep.back()));
+}
+
+}  // namespace tangle::validation
