@@ -1,12 +1,14 @@
 #include "validation/pair_runs.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "src/app/process.hpp"
 #include "src/core/builder.hpp"
@@ -96,8 +98,9 @@ double rms_curve_error(const PairRun& run, const PairRun& ref) {
   return n ? std::sqrt(sum / n) / ref.strength : std::nan("");
 }
 
-PairRunner::PairRunner(std::string executable, std::string out_dir, double time_limit_s, RunLog& log)
-    : executable_(std::move(executable)), out_dir_(std::move(out_dir)), time_limit_(time_limit_s), log_(log) {
+PairRunner::PairRunner(std::string executable, std::string out_dir, double time_limit_s, int jobs, RunLog& log)
+    : executable_(std::move(executable)), out_dir_(std::move(out_dir)), time_limit_(time_limit_s), jobs_(jobs), log_(log) {
+  if (jobs_ < 1) throw InputError("--jobs " + std::to_string(jobs_) + ": must be at least 1");
   ensure_directory(out_dir_ + "/runs");
 }
 
@@ -108,6 +111,65 @@ double PairRunner::staple_mass(const std::vector<std::string>& sets) {
   for (std::size_t i = 0; i < built.system.spheres.size(); ++i)
     if (built.system.spheres.particle[i] == 1) mass += built.system.spheres.mass[i];
   return mass * scene.solver.mass_scale;
+}
+
+PairRun& PairRunner::add(const std::string& key, const std::vector<std::string>& sets) {
+  auto r = std::make_unique<PairRun>();
+  char name[16];
+  std::snprintf(name, sizeof name, "%03d", static_cast<int>(cache_.size()));
+  r->dir = out_dir_ + "/runs/" + name;
+  r->sets = sets;
+  r->command = "tangle run";
+  for (const std::string& s : with_quiet_outputs(sets)) r->command += " --set " + s;
+  ensure_directory(r->dir);
+  write_file_atomically(r->dir + "/command.txt", r->command + "\n");
+  return *cache_.emplace(key, std::move(r)).first->second;
+}
+
+RunningProcess PairRunner::start(const PairRun& r) const {
+  std::vector<std::string> args = {executable_, "run", "--out", r.dir};
+  for (const std::string& s : with_quiet_outputs(r.sets)) args.insert(args.end(), {"--set", s});
+  RunningProcess p;
+  p.start = wall_seconds();
+  p.pid = start_process(args, r.dir + "/console.log");
+  return p;
+}
+
+void PairRunner::finish(PairRun& r, const ProcessEnd& end) {
+  r.wall_seconds = end.wall_seconds;
+  if (end.timed_out) {
+    r.outcome = Outcome::TimedOut;
+    r.diagnosis = "no result within the time limit of " + format_duration(time_limit_);
+  } else if (end.exit_code == 0) {
+    r.outcome = Outcome::Converged;
+  } else if (end.exit_code == 1 || end.exit_code == 2) {
+    r.outcome = end.exit_code == 1 ? Outcome::Stopped : Outcome::Refused;
+    r.diagnosis = console_diagnosis(r.dir + "/console.log");
+  } else {
+    r.outcome = Outcome::Crashed;
+    r.diagnosis = "the process ended with exit code " + std::to_string(end.exit_code);
+  }
+  const std::string series_path = r.dir + "/pair_force.csv";
+  if (std::filesystem::exists(series_path)) {
+    const CsvRows series = read_csv(series_path);
+    for (std::size_t k = 0; k < series.rows.size(); ++k) {
+      r.u_over_l.push_back(series.number(k, "u_over_l"));
+      r.force.push_back(series.number(k, "force_N"));
+    }
+  }
+  r.finite_outputs = csv_files_finite(r.dir);
+  if (r.converged()) {
+    const CsvRows summary = read_csv(r.dir + "/pair_summary.csv");
+    for (const std::string& c : summary.columns) r.summary[c] = summary.number(0, c);
+    r.strength = r.summary.at("strength_N");
+    r.u_peak_over_l = r.summary.at("u_at_peak_over_l");
+    r.work = r.summary.count("steps") ? r.summary.at("steps") : r.summary.at("iterations");
+  } else {
+    r.work = column_sum(r.dir + "/increments.csv", "iterations");
+  }
+  log_.info("  " + r.dir + " (" + format_duration(r.wall_seconds) + "): " + outcome_name(r.outcome) +
+            (r.converged() ? ", strength " + format_number(r.strength) + " N" : ": " + r.diagnosis) + "  [" +
+            r.command + "]");
 }
 
 const PairRun& PairRunner::run(const std::vector<std::string>& sets) {
@@ -121,61 +183,43 @@ const PairRun& PairRunner::run(const std::vector<std::string>& sets) {
   }
   auto found = cache_.find(key);
   if (found != cache_.end()) return *found->second;
-  auto r = std::make_unique<PairRun>();
-  char name[16];
-  std::snprintf(name, sizeof name, "%03d", static_cast<int>(cache_.size()));
-  r->dir = out_dir_ + "/runs/" + name;
-  r->sets = sets;
-  ensure_directory(r->dir);
+  PairRun& r = add(key, sets);
   if (!refusal.empty()) {
-    r->outcome = Outcome::Refused;
-    r->diagnosis = refusal;
-    log_.info("  run " + std::string(name) + ": refused: " + refusal);
-    return *cache_.emplace(key, std::move(r)).first->second;
-  }
-  std::vector<std::string> args = {executable_, "run", "--out", r->dir};
-  std::string command = "tangle run";
-  for (const std::string& s : with_quiet_outputs(sets)) {
-    args.insert(args.end(), {"--set", s});
-    command += " --set " + s;
-  }
-  write_file_atomically(r->dir + "/command.txt", command + "\n");
-  const ProcessEnd end = wait_process(start_process(args, r->dir + "/console.log"), time_limit_);
-  r->wall_seconds = end.wall_seconds;
-  if (end.timed_out) {
-    r->outcome = Outcome::TimedOut;
-    r->diagnosis = "no result within the time limit of " + format_duration(time_limit_);
-  } else if (end.exit_code == 0) {
-    r->outcome = Outcome::Converged;
-  } else if (end.exit_code == 1 || end.exit_code == 2) {
-    r->outcome = end.exit_code == 1 ? Outcome::Stopped : Outcome::Refused;
-    r->diagnosis = console_diagnosis(r->dir + "/console.log");
+    r.outcome = Outcome::Refused;
+    r.diagnosis = refusal;
+    log_.info("  " + r.dir + ": refused: " + refusal);
+  } else if (planning_) {
+    planned_.push_back(&r);
   } else {
-    r->outcome = Outcome::Crashed;
-    r->diagnosis = "the process ended with exit code " + std::to_string(end.exit_code);
+    finish(r, wait_process(start(r).pid, time_limit_));
   }
-  const std::string series_path = r->dir + "/pair_force.csv";
-  if (std::filesystem::exists(series_path)) {
-    const CsvRows series = read_csv(series_path);
-    for (std::size_t k = 0; k < series.rows.size(); ++k) {
-      r->u_over_l.push_back(series.number(k, "u_over_l"));
-      r->force.push_back(series.number(k, "force_N"));
+  return r;
+}
+
+void PairRunner::run_plan() {
+  planning_ = false;
+  log_.info("running " + std::to_string(planned_.size()) + " pair tests, " + std::to_string(jobs_) + " at a time");
+  Progress progress(log_, "runs", double(planned_.size()));
+  std::vector<std::pair<PairRun*, RunningProcess>> running;
+  std::size_t next = 0, done = 0;
+  while (done < planned_.size()) {
+    while (running.size() < static_cast<std::size_t>(jobs_) && next < planned_.size()) {
+      running.emplace_back(planned_[next], start(*planned_[next]));
+      ++next;
     }
+    for (std::size_t k = 0; k < running.size();) {
+      ProcessEnd end;
+      if (!poll_process(running[k].second, time_limit_, end)) {
+        ++k;
+        continue;
+      }
+      finish(*running[k].first, end);
+      running.erase(running.begin() + static_cast<std::ptrdiff_t>(k));
+      progress.update(double(++done));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  r->finite_outputs = csv_files_finite(r->dir);
-  if (r->converged()) {
-    const CsvRows summary = read_csv(r->dir + "/pair_summary.csv");
-    for (const std::string& c : summary.columns) r->summary[c] = summary.number(0, c);
-    r->strength = r->summary.at("strength_N");
-    r->u_peak_over_l = r->summary.at("u_at_peak_over_l");
-    r->work = r->summary.count("steps") ? r->summary.at("steps") : r->summary.at("iterations");
-  } else {
-    r->work = column_sum(r->dir + "/increments.csv", "iterations");
-  }
-  log_.info("  run " + std::string(name) + " (" + format_duration(r->wall_seconds) + "): " + outcome_name(r->outcome) +
-            (r->converged() ? ", strength " + format_number(r->strength) + " N" : ": " + r->diagnosis) + "  [" +
-            command + "]");
-  return *cache_.emplace(key, std::move(r)).first->second;
+  planned_.clear();
 }
 
 }  // namespace tangle::validation

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "src/app/process.hpp"
 #include "src/io/run_log.hpp"
 
 namespace tangle::validation {
@@ -34,6 +35,7 @@ struct PairRun {
   double work = 0;                  ///< explicit steps or quasi-static Newton iterations
   bool finite_outputs = true;       ///< no "nan" or "inf" in any CSV it wrote
   std::vector<double> u_over_l, force;  ///< the F(u) series [-], [N] (also of a stopped run)
+  std::string command;              ///< the `tangle run` command that reproduces it
   std::map<std::string, double> summary;  ///< pair_summary.csv (converged runs)
 
   bool converged() const { return outcome == Outcome::Converged; }
@@ -47,28 +49,45 @@ double relative_error(double value, double reference);
 /// run's series does not reach the reference's peak extension.
 double rms_curve_error(const PairRun& run, const PairRun& reference);
 
-/// Runs pair tests as child processes of the tangle binary, one at a time (their wall times
-/// are measured), each in OUT/runs/NNN.
+/// Runs pair tests as child processes of the tangle binary, each in OUT/runs/NNN. One at a
+/// time by default; with a plan, the runs a study will ask for are collected first and then run
+/// `jobs` at a time (each on its own core when jobs <= cores: their wall times stay comparable).
 class PairRunner {
  public:
-  PairRunner(std::string executable, std::string out_dir, double time_limit_s, RunLog& log);
+  PairRunner(std::string executable, std::string out_dir, double time_limit_s, int jobs, RunLog& log);
 
   /// The run of the default pair scene with these overrides (VTK, plots and snapshots off);
   /// runs of the same resolved scene are run once. Overrides the scene loader refuses give a
-  /// Refused run with its message, without a process.
+  /// Refused run with its message, without a process. While planning, a run not yet made is
+  /// only recorded, and a placeholder (outcome Crashed, no data) is returned.
   const PairRun& run(const std::vector<std::string>& sets);
+
+  /// From now on, runs are recorded instead of made.
+  void begin_plan() { planning_ = true; }
+  /// Makes every recorded run, `jobs` at a time, with progress in the log; ends the plan.
+  void run_plan();
 
   /// The staple's mass (times solver.mass_scale) in the scene these overrides give [kg].
   static double staple_mass(const std::vector<std::string>& sets);
 
   int runs() const { return static_cast<int>(cache_.size()); }
-  double time_limit() const { return time_limit_; }
+  int jobs() const { return jobs_; }
 
  private:
+  /// A new run's folder and command; the run is kept in the cache under `key`.
+  PairRun& add(const std::string& key, const std::vector<std::string>& sets);
+  /// Starts the run's process.
+  RunningProcess start(const PairRun& run) const;
+  /// Reads the outputs of an ended run and logs its outcome.
+  void finish(PairRun& run, const ProcessEnd& end);
+
   std::string executable_, out_dir_;
   double time_limit_;
+  int jobs_;
   RunLog& log_;
+  bool planning_ = false;
   std::map<std::string, std::unique_ptr<PairRun>> cache_;  ///< by resolved scene
+  std::vector<PairRun*> planned_;
 };
 
 }  // namespace tangle::validation

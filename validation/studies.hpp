@@ -16,6 +16,7 @@ struct StudyContext {
   PairRunner& runner;  ///< pair-test runs, shared (cached) between studies
   Report& report;
   RunLog& log;
+  bool planning = false;  ///< a pass that only collects the runs (PairRunner::begin_plan): no plots
 
   /// Writes columns (one vector per column, NaN = empty cell) to OUT/NAME.csv and plots the
   /// y columns against x into OUT/NAME.png, then places the plot in the report.

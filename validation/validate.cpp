@@ -77,6 +77,7 @@ void StudyContext::plot(const std::string& name, const std::vector<std::string>&
                         const std::vector<std::vector<double>>& values, const std::string& title,
                         const std::string& x_label, const std::string& y_label, bool log_x, bool log_y, bool points) {
   TANGLE_CHECK(columns.size() == values.size() && columns.size() >= 2, "a plot needs x and y columns of values");
+  if (planning) return;
   CsvTable table(report.out_dir() + "/" + name + ".csv", columns);
   for (std::size_t r = 0; r < values[0].size(); ++r) {
     std::vector<std::string> cells;
@@ -131,14 +132,25 @@ int run_validation(const ValidateRequest& request) {
   log.info("tangle " TANGLE_VERSION " validate (" + mode + "): " + std::to_string(chosen.size()) + " studies, runs in " +
            request.out_dir + "/runs, time limit " + format_duration(limit) + " per run");
   Report report(request.out_dir);
-  PairRunner runner(request.executable, request.out_dir, limit, log);
+  PairRunner runner(request.executable, request.out_dir, limit, request.jobs, log);
   StudyContext context{request.quick, runner, report, log};
+  if (request.jobs > 1) {
+    // The studies ask for their runs without looking at results first: a pass over them with a
+    // scratch report collects the runs, which are then made in parallel.
+    Report scratch(request.out_dir);
+    StudyContext planning{request.quick, runner, scratch, log, true};
+    runner.begin_plan();
+    for (const Study* s : chosen) s->run(planning);
+    runner.run_plan();
+  }
   std::string names;
   for (const Study* s : chosen) names += (names.empty() ? "" : ", ") + s->name;
   const std::string title = "tangle validation report (" + mode + ")";
   auto preamble = [&](const std::string& status) {
     return "tangle " TANGLE_VERSION ", `tangle validate " + std::string(request.quick ? "--quick" : "--full") +
            "`, studies: " + names + ".\n\nMachine: " + machine_description() + ". Date: " + utc_now() + ". " + status +
+           (request.jobs > 1 ? " Runs were made " + std::to_string(request.jobs) + " at a time (wall times are per run)."
+                             : "") +
            " Every run's scene, console and outputs are under `runs/` (`runs/NNN/command.txt` reproduces it).";
   };
   for (std::size_t k = 0; k < chosen.size(); ++k) {

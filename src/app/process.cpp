@@ -35,24 +35,25 @@ pid_t start_process(const std::vector<std::string>& args, const std::string& con
 
 int exit_code_of(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }
 
-ProcessEnd wait_process(pid_t pid, double time_limit_s) {
-  ProcessEnd end;
-  const double start = wall_seconds();
+bool poll_process(const RunningProcess& child, double time_limit_s, ProcessEnd& end) {
   int status = 0;
-  while (true) {
-    const pid_t done = waitpid(pid, &status, time_limit_s > 0 ? WNOHANG : 0);
-    if (done == pid) break;
-    if (done < 0) throw InvariantError("lost track of the child process " + std::to_string(pid));
-    if (wall_seconds() - start > time_limit_s) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      end.timed_out = true;
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const pid_t done = waitpid(child.pid, &status, WNOHANG);
+  if (done < 0) throw InvariantError("lost track of the child process " + std::to_string(child.pid));
+  if (done == 0) {
+    if (!(time_limit_s > 0) || wall_seconds() - child.start <= time_limit_s) return false;
+    kill(child.pid, SIGKILL);
+    waitpid(child.pid, &status, 0);
+    end.timed_out = true;
   }
   end.exit_code = exit_code_of(status);
-  end.wall_seconds = wall_seconds() - start;
+  end.wall_seconds = wall_seconds() - child.start;
+  return true;
+}
+
+ProcessEnd wait_process(pid_t pid, double time_limit_s) {
+  const RunningProcess child{pid, wall_seconds()};
+  ProcessEnd end;
+  while (!poll_process(child, time_limit_s, end)) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   return end;
 }
 

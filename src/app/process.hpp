@@ -16,13 +16,23 @@ pid_t start_process(const std::vector<std::string>& argv, const std::string& con
 struct ProcessEnd {
   int exit_code = -1;      ///< the exit status, or 128 + the signal that ended it
   bool timed_out = false;  ///< killed when the time limit ran out
-  double wall_seconds = 0; ///< from the call of wait_process to the end [s]
+  double wall_seconds = 0; ///< from the start (or the call of wait_process) to the end [s]
 };
 
 /// The exit code of a child ended by a signal (128 + signal), as shells report it.
 int exit_code_of(int wait_status);
 
-/// Waits for the child; kills it (SIGKILL) once time_limit_s has passed (<= 0: no limit).
+/// A child being waited for.
+struct RunningProcess {
+  pid_t pid = -1;
+  double start = 0;  ///< wall_seconds() when it was started
+};
+
+/// Without blocking: true, with `end` filled, when the child has ended, or once time_limit_s
+/// has passed since its start (<= 0: no limit), when it is killed (SIGKILL).
+bool poll_process(const RunningProcess& child, double time_limit_s, ProcessEnd& end);
+
+/// Waits for the child, killing it as poll_process does.
 ProcessEnd wait_process(pid_t pid, double time_limit_s);
 
 }  // namespace tangle

@@ -106,6 +106,8 @@ int main(int argc, char** argv) {
   validate_cmd->add_option("--time-limit", validate.time_limit,
                            "Wall-time limit of each run [s]; 0: 120 s quick, 1800 s full")
       ->capture_default_str();
+  validate_cmd->add_option("--jobs", validate.jobs, "Runs made at once (wall times stay fair up to the number of cores)")
+      ->capture_default_str();
 
   app.add_subcommand("keys", "Print the reference of every scene key (Markdown)");
 
