@@ -123,7 +123,7 @@ int run_validation(const ValidateRequest& request) {
   }
   TANGLE_CHECK(!request.executable.empty(), "validate needs the tangle executable to run its cases");
   if (request.time_limit < 0) throw InputError("--time-limit " + format_number(request.time_limit) + ": must be >= 0 [s]");
-  const double limit = request.time_limit > 0 ? request.time_limit : (request.quick ? 120.0 : 1800.0);
+  const double limit = request.time_limit > 0 ? request.time_limit : (request.quick ? 120.0 : 900.0);
 
   ensure_directory(request.out_dir);
   RunLog log(request.out_dir + "/validate.log");

@@ -11,7 +11,7 @@ struct ValidateRequest {
   std::vector<std::string> studies;  ///< names (study_names()); empty: all of them
   std::string out_dir = "out/validate";
   std::string executable;            ///< the tangle binary that runs each case
-  double time_limit = 0;             ///< per run [s]; 0: 120 s quick, 1800 s full
+  double time_limit = 0;             ///< per run [s]; 0: 120 s quick, 900 s full
   int jobs = 1;                      ///< runs made at once (at most the number of cores, for fair wall times)
 };
 

@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   validate_cmd->add_option("--out", validate.out_dir, "Output directory of the report")->capture_default_str();
   validate_cmd->add_option("--time-limit", validate.time_limit,
-                           "Wall-time limit of each run [s]; 0: 120 s quick, 1800 s full")
+                           "Wall-time limit of each run [s]; 0: 120 s quick, 900 s full")
       ->capture_default_str();
   validate_cmd->add_option("--jobs", validate.jobs, "Runs made at once (wall times stay fair up to the number of cores)")
       ->capture_default_str();
