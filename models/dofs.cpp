@@ -43,20 +43,38 @@ Eigen::VectorXd DofMask::expand(const Eigen::VectorXd& reduced) const {
 }
 
 Eigen::SparseMatrix<double> DofMask::restrict(const Eigen::SparseMatrix<double>& global) const {
+  Eigen::SparseMatrix<double> r;
+  restrict(global, r);
+  return r;
+}
+
+void DofMask::restrict(const Eigen::SparseMatrix<double>& global, Eigen::SparseMatrix<double>& out) const {
   TANGLE_CHECK(global.rows() == dof_count() && global.cols() == dof_count(), "matrix size does not match the dof count");
-  std::vector<Eigen::Triplet<double>> t;
-  t.reserve(global.nonZeros());
-  for (int c = 0; c < global.outerSize(); ++c) {
-    const int rc = free_index_[c];
-    if (rc < 0) continue;
-    for (Eigen::SparseMatrix<double>::InnerIterator it(global, c); it; ++it) {
+  TANGLE_CHECK(&global != &out, "restrict: the output must be another matrix");
+  using Sparse = Eigen::SparseMatrix<double>;
+  const int n = free_count();
+  // Column c of the result is global column free_dofs_[c] without its prescribed rows; the
+  // map is increasing, so sorted rows stay sorted.
+  out.resize(n, n);  // compressed, empty; keeps the allocated storage
+  int* outer = out.outerIndexPtr();
+  outer[0] = 0;
+  for (int c = 0; c < n; ++c) {
+    int count = 0;
+    for (Sparse::InnerIterator it(global, free_dofs_[c]); it; ++it) count += free_index_[it.row()] >= 0;
+    outer[c + 1] = outer[c] + count;
+  }
+  out.resizeNonZeros(outer[n]);
+  int* inner = out.innerIndexPtr();
+  double* values = out.valuePtr();
+  for (int c = 0; c < n; ++c) {
+    int p = outer[c];
+    for (Sparse::InnerIterator it(global, free_dofs_[c]); it; ++it) {
       const int rr = free_index_[it.row()];
-      if (rr >= 0) t.emplace_back(rr, rc, it.value());
+      if (rr < 0) continue;
+      inner[p] = rr;
+      values[p++] = it.value();
     }
   }
-  Eigen::SparseMatrix<double> r(free_count(), free_count());
-  r.setFromTriplets(t.begin(), t.end());
-  return r;
 }
 
 void apply_increment(Spheres& s, const Eigen::VectorXd& dq) {

@@ -29,8 +29,11 @@ class DofMask {
   Eigen::VectorXd restrict(const Eigen::VectorXd& global) const;
   /// Global vector with `reduced` at the free dofs and 0 at the prescribed ones.
   Eigen::VectorXd expand(const Eigen::VectorXd& reduced) const;
-  /// Rows and columns of the free dofs (keeps the storage: full in, full out).
+  /// Rows and columns of the free dofs (keeps the storage: full in, full out; the row
+  /// order within each column is kept, so sorted in, sorted out).
   Eigen::SparseMatrix<double> restrict(const Eigen::SparseMatrix<double>& global) const;
+  /// Same, into `out` (another matrix; its storage is reused).
+  void restrict(const Eigen::SparseMatrix<double>& global, Eigen::SparseMatrix<double>& out) const;
 
  private:
   void rebuild();

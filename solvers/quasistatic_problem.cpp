@@ -61,15 +61,15 @@ void ModelProblem::regularize(SparseMatrix& H) const {
 
 void ModelProblem::exact_hessian(SparseMatrix& H) {
   model_.hessian(system_.spheres, pairs_, history_, full_);
-  H = mask_.restrict(full_);
+  mask_.restrict(full_, H);
   regularize(H);
 }
 
 void ModelProblem::hessian(SparseMatrix& H) {
   model_.hessian(system_.spheres, pairs_, history_, full_);
   const Spheres& s = system_.spheres;
-  std::vector<Eigen::Triplet<double>> t;
   if (model_.has_term("contact_normal")) {
+    // In place: the Model's pattern holds all four blocks of every overlapping contact.
     for (const auto& [a, b] : pairs_) {
       const double delta = sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]);
       if (!(delta > 0)) continue;
@@ -78,24 +78,17 @@ void ModelProblem::hessian(SparseMatrix& H) {
       const Vec3 n = d / r;
       const double fn = model_.normal_law().force(delta, effective_diameter(s.radius[a], s.radius[b]));
       const Mat3 C = (fn / r) * (Mat3::Identity() - n * n.transpose());
-      for (int p = 0; p < 3; ++p)
-        for (int q = 0; q < 3; ++q) {
+      for (int q = 0; q < 3; ++q)
+        for (int p = 0; p < 3; ++p) {
           const double c = C(p, q);
-          t.emplace_back(6 * a + p, 6 * a + q, c);
-          t.emplace_back(6 * b + p, 6 * b + q, c);
-          t.emplace_back(6 * a + p, 6 * b + q, -c);
-          t.emplace_back(6 * b + p, 6 * a + q, -c);
+          full_.coeffRef(kDofsPerSphere * a + p, kDofsPerSphere * a + q) += c;
+          full_.coeffRef(kDofsPerSphere * b + p, kDofsPerSphere * b + q) += c;
+          full_.coeffRef(kDofsPerSphere * a + p, kDofsPerSphere * b + q) -= c;
+          full_.coeffRef(kDofsPerSphere * b + p, kDofsPerSphere * a + q) -= c;
         }
     }
   }
-  if (t.empty()) {
-    H = mask_.restrict(full_);
-  } else {
-    SparseMatrix C(full_.rows(), full_.cols());
-    C.setFromTriplets(t.begin(), t.end());
-    SparseMatrix sum = full_ + C;
-    H = mask_.restrict(sum);
-  }
+  mask_.restrict(full_, H);
   regularize(H);
 }
 
