@@ -28,7 +28,7 @@ void CholeskyOptions::validate() const {
 }
 
 struct SparseCholesky::Impl {
-  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> llt;
+  Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower> llt;  // LL^T, mode set below
   SparseMatrix A;                      // lower triangle of H with every diagonal entry stored first
   Eigen::VectorXd diagonal;            // H_jj
   Eigen::VectorXd metric;              // M_jj
@@ -37,7 +37,15 @@ struct SparseCholesky::Impl {
   bool analysed = false;
 
   Impl() {
-    llt.cholmod().print = 0;  // silent: failures ("not positive definite") are reported by return values
+    cholmod_common& c = llt.cholmod();
+    c.print = 0;  // silent: failures ("not positive definite") are reported by return values
+    // CHOLMOD picks supernodal or simplicial from the analysis (supernodal pays off on large
+    // fronts; the chains of spheres of a few particles factorise several times faster
+    // simplicially, where supernodal spends its time in BLAS calls on tiny blocks); both
+    // compute LL^T, so a non-positive pivot fails either way.
+    c.supernodal = CHOLMOD_AUTO;
+    c.final_asis = 0;
+    c.final_ll = 1;
   }
 };
 

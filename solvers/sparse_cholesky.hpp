@@ -1,6 +1,6 @@
 #pragma once
-// Sparse Cholesky factorisation of a symmetric matrix with CHOLMOD (supernodal LL^T through
-// Eigen's CholmodSupport), with
+// Sparse Cholesky factorisation of a symmetric matrix with CHOLMOD (LL^T, supernodal or
+// simplicial as CHOLMOD's analysis chooses, through Eigen's CholmodSupport), with
 // - reuse of the symbolic analysis (fill-reducing ordering, supernode structure) while the
 //   sparsity pattern of the lower triangle does not change. The pattern is compared exactly
 //   (column pointers and row indices of the lower triangle plus diagonal), O(nnz);
