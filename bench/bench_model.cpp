@@ -73,9 +73,15 @@ void BM_Gradient(benchmark::State& state) {
 void BM_HessianAssembly(benchmark::State& state) {
   omp_set_num_threads(int(state.range(0)));
   const Packing& p = packing();
+  // Alternate between the packing and a rigid shift of it, so that no bond Hessian is reused
+  // (the Model keeps those whose spheres did not move): the cost of a Newton iteration.
+  Spheres shifted = p.built.system.spheres;
+  for (Vec3& x : shifted.x) x += Vec3::Constant(1e-9);
+  const Spheres* states[2] = {&p.built.system.spheres, &shifted};
   Eigen::SparseMatrix<double> H;
+  int k = 0;
   for (auto _ : state) {
-    p.model->hessian(p.built.system.spheres, p.pairs, p.history, H);  // storage reused, as in Newton
+    p.model->hessian(*states[k ^= 1], p.pairs, p.history, H);  // storage reused, as in Newton
     benchmark::DoNotOptimize(H.valuePtr());
   }
   state.counters["nnz"] = double(H.nonZeros());

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 
 #include "models/bond.hpp"
@@ -629,6 +630,12 @@ void Model::hessian(const Spheres& s, const PairList& pairs, const ContactHistor
   std::vector<Mat12>& bond_h = hess_bond_;
   std::vector<Mat12>& pair_h = hess_pair_;
   std::vector<Mat6>& sphere_k = hess_sphere_;
+  std::vector<BondInputs>& bond_in = hess_bond_inputs_;
+  if (bond_in.size() != static_cast<std::size_t>(nb)) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();  // matches nothing: computed first time
+    bond_in.assign(nb, BondInputs{Vec3::Constant(nan), Vec3::Constant(nan), Vec3::Constant(nan),
+                                  Eigen::Vector4d::Constant(nan), Eigen::Vector4d::Constant(nan)});
+  }
   bond_h.resize(nb);
   pair_h.resize(np);
   sphere_k.resize(boundaries ? n : 0);
@@ -637,6 +644,9 @@ void Model::hessian(const Spheres& s, const PairList& pairs, const ContactHistor
 #pragma omp for schedule(static) nowait
     for (long k = 0; k < nb; ++k) {
       const Bond& b = bonds[k];
+      const BondInputs in{s.x[b.i], s.x[b.j], plastic_[k], s.q[b.i].coeffs(), s.q[b.j].coeffs()};
+      if (in == bond_in[k]) continue;
+      bond_in[k] = in;
       bond_h[k] = bond_hessian(b, s.x[b.i], s.q[b.i], s.x[b.j], s.q[b.j], plastic_[k]);
     }
 #pragma omp for schedule(static) nowait

@@ -144,7 +144,9 @@ class Model {
   Eigen::SparseMatrix<double> hessian(const Spheres& s, const PairList& pairs,
                                       const ContactHistory& history) const;
   /// Same, into H (its storage is reused: the fast form for repeated Newton iterations).
-  /// Not re-entrant: one Hessian assembly per Model at a time.
+  /// Not re-entrant: one Hessian assembly per Model at a time. The Hessian of a bond whose
+  /// spheres and plastic rotation are bitwise those of the previous call is not recomputed
+  /// (the bonds of the System must not change after construction).
   void hessian(const Spheres& s, const PairList& pairs, const ContactHistory& history,
                Eigen::SparseMatrix<double>& H) const;
 
@@ -181,7 +183,18 @@ class Model {
   mutable BoundaryFriction boundary_;  // mutable: lag_normal_forces() updates its lag
   mutable double boundary_lag_change_ = 0;
   std::vector<std::vector<Vec3>> buf_f_, buf_t_;  // per-thread accumulation buffers
+  /// What a bond Hessian depends on besides the (fixed) bond: its value is reused while
+  /// these are bitwise the same (the clamped and resting parts of a system, and the second
+  /// assembly at one state of a Newton iteration).
+  struct BondInputs {
+    Vec3 xi, xj, plastic;
+    Eigen::Vector4d qi, qj;
+    bool operator==(const BondInputs& o) const {
+      return xi == o.xi && xj == o.xj && plastic == o.plastic && qi == o.qi && qj == o.qj;
+    }
+  };
   mutable std::vector<Mat12> hess_bond_, hess_pair_;  // per-stencil Hessians (reused storage)
+  mutable std::vector<BondInputs> hess_bond_inputs_;  // inputs of hess_bond_[k]
   mutable std::vector<Mat6> hess_sphere_;
 };
 
