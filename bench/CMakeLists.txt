@@ -10,3 +10,8 @@ target_compile_options(bench_model PRIVATE ${TANGLE_WARNINGS})
 add_executable(bench_explicit bench_explicit.cpp)
 target_link_libraries(bench_explicit PRIVATE tangle_solvers benchmark::benchmark)
 target_compile_options(bench_explicit PRIVATE ${TANGLE_WARNINGS})
+
+# Quasi-static path: the pair test run (theta = 90, mu = 0) and the parts of a Newton iteration.
+add_executable(bench_quasistatic bench_quasistatic.cpp)
+target_link_libraries(bench_quasistatic PRIVATE tangle_app benchmark::benchmark)
+target_compile_options(bench_quasistatic PRIVATE ${TANGLE_WARNINGS})
