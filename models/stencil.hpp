@@ -20,8 +20,10 @@ double value_of(const ceres::Jet<double, N>& x) {
 }
 
 /// Hessian (6S x 6S) of the energy whose gradient is grad(x[], q[]) -> Matrix<T, 6S, 1>.
+/// Flattened (every call inside inlined, the gradient included): the compiler otherwise keeps
+/// each Jet operation an out-of-line loop over the 6S derivatives, which doubles the cost.
 template <int S, class Gradient>
-Eigen::Matrix<double, 6 * S, 6 * S> hessian_by_dual(const Vec3* x, const Quat* q, Gradient&& grad) {
+[[gnu::flatten]] Eigen::Matrix<double, 6 * S, 6 * S> hessian_by_dual(const Vec3* x, const Quat* q, Gradient&& grad) {
   constexpr int N = 6 * S;
   using J = ceres::Jet<double, N>;
   Vec3T<J> xs[S];
