@@ -401,8 +401,11 @@ const IncrementRecord& QuasiStaticSolver::advance() {
                         rec.iterations <= options_.easy_iterations * std::max(1, rec.solves);
       if (easy) du_ = std::min(du * options_.growth, options_.max_increment);
       else du_ = du;
+      if (rec.snap || load_ >= jump_load_) jump_load_ = HUGE_VAL;
+      else if (std::isfinite(jump_load_)) du_ = std::min(du_, std::max(0.5 * (jump_load_ - load_), options_.min_increment));
       break;
     }
+    if (a.jump) jump_load_ = load_ + du;
     last_failure_ = a.why;
     if (du <= options_.min_increment * (1 + 1e-9))
       throw InvariantError("quasi-static increment " + std::to_string(last_.index + 1) + " from load " + num(load_) +

@@ -38,9 +38,13 @@
 // Step size: grows x growth after an easy increment (every solve within easy_iterations,
 // at most 3 friction-lag solves, no jump), halves on failure (no convergence, a non-finite
 // value, an unstable end state, a friction lag that does not settle), never below
-// min_increment nor above max_increment. A failure at the floor restores S0 and throws
+// min_increment nor above max_increment. After a jump at load lambda_j the limit point is
+// bracketed: until the snap is accepted (or the load reaches lambda_j), an increment covers at
+// most half the distance to lambda_j (bisection; growth would only jump again, and a jump
+// costs a whole descent to the next equilibrium). A failure at the floor restores S0 and throws
 // InvariantError with a diagnosis: the dofs that dominate the residual and the most loaded
 // contacts of their spheres.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -164,6 +168,7 @@ class QuasiStaticSolver {
   NewtonMinimizer descent_;  // the descent from an unstable equilibrium (more iterations)
   KinsolSolver kinsol_;
   double load_ = 0, du_ = 0;
+  double jump_load_ = HUGE_VAL;  // lambda_j of the last jump not yet passed (bracket of a limit point)
   double max_rate_ = 0;
   IncrementRecord last_;
   long total_iterations_ = 0;
