@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "models/friction.hpp"
+#include "models/rotation.hpp"
 #include "src/core/errors.hpp"
 
 namespace tangle {
@@ -232,6 +233,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
 
   for (const DrivenGroup& g : groups_)
     for (int i : g.spheres) s.x[i] += du * g.rate;
+  if (predictor_.size()) apply_increment(s, (du / predictor_du_) * predictor_);
   if (contact && neighbours_.needs_rebuild(s)) {
     neighbours_.build(system_);
     history_.rebind(neighbours_.pairs());
@@ -343,6 +345,18 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   for (ContactState c : st) {
     rec.stick += c == ContactState::Stick;
     rec.slip += c == ContactState::Slip;
+  }
+  if (jump) {
+    predictor_.resize(0);
+  } else {
+    predictor_.setZero(kDofsPerSphere * s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (prescribed_[i]) continue;
+      predictor_.segment<3>(kDofsPerSphere * i) = s.x[i] - x0[i];
+      predictor_.segment<3>(kDofsPerSphere * i + 3) =
+          log_map(QuatT<double>::from(s.q[i]) * QuatT<double>::from(q0[i]).conj());
+    }
+    predictor_du_ = du;
   }
   model_.commit_increment(s, neighbours_.pairs(), history_);
   Attempt ok;

@@ -8,7 +8,10 @@
 // +1/2 x for C's, so lambda is the change of the clamp separation u.
 //
 // One increment d lambda, from the last converged state S0 (the Model's increment start):
-//  1. the driven spheres move by rate d lambda; the neighbour list is rebuilt if needed;
+//  1. the driven spheres move by rate d lambda, the free ones by the motion of the last
+//     accepted increment times d lambda / d lambda_last (continuation predictor: Newton starts
+//     near the solution; none at the first increment and after a snap); the neighbour list is
+//     rebuilt if needed;
 //  2. friction-lag fixed point: solve with the lagged normal forces F_n of the history
 //     (those of S0 at first), re-lag F_n from the solution, re-solve, until
 //     max |F_n,new - F_n,old| <= friction_tolerance * force_scale and no contact changed
@@ -168,6 +171,8 @@ class QuasiStaticSolver {
   NewtonMinimizer descent_;  // the descent from an unstable equilibrium (more iterations)
   KinsolSolver kinsol_;
   double load_ = 0, du_ = 0;
+  Eigen::VectorXd predictor_;  // motion (6N, dofs.hpp) of the last accepted increment, or empty
+  double predictor_du_ = 0;     // its d lambda
   double jump_load_ = HUGE_VAL;  // lambda_j of the last jump not yet passed (bracket of a limit point)
   double max_rate_ = 0;
   IncrementRecord last_;
