@@ -35,6 +35,10 @@ struct SparseCholesky::Impl {
   std::vector<int> analysed_outer;     // pattern of the last analysis
   std::vector<int> analysed_inner;
   bool analysed = false;
+  // Pattern of the last H given and, for each entry of A, the entry of H it holds (-1: a
+  // diagonal H does not store); valid when A was built from it without sorting and analysed.
+  std::vector<int> input_outer, input_inner, source;
+  bool sources_valid = false;
 
   Impl() {
     cholmod_common& c = llt.cholmod();
@@ -62,12 +66,45 @@ bool SparseCholesky::prepare(const SparseMatrix& H, const Eigen::VectorXd* metri
   Impl& im = *impl_;
   factor_ok_ = false;
 
+  if (metric) {
+    TANGLE_CHECK(metric->size() == n, "SparseCholesky: metric has the wrong size");
+    TANGLE_CHECK((metric->array() > 0.0).all(), "SparseCholesky: metric entries must be > 0");
+    im.metric = *metric;
+  } else {
+    im.metric.setOnes(n);
+  }
+  SparseMatrix compressed;  // only for a matrix given uncompressed
+  if (!H.isCompressed()) {
+    compressed = H;
+    compressed.makeCompressed();
+  }
+  const SparseMatrix& Hc = H.isCompressed() ? H : compressed;
+  const Eigen::Index h_nnz = Hc.nonZeros();
+  const int* Ho = Hc.outerIndexPtr();
+  const int* Hi = Hc.innerIndexPtr();
+  const double* Hx = Hc.valuePtr();
+  if (im.sources_valid && im.input_outer.size() == static_cast<size_t>(n) + 1 &&
+      im.input_inner.size() == static_cast<size_t>(h_nnz) && std::equal(Ho, Ho + n + 1, im.input_outer.begin()) &&
+      std::equal(Hi, Hi + h_nnz, im.input_inner.begin())) {
+    // The pattern of the last call: only the values move, the analysis stands.
+    double* Ax = im.A.valuePtr();
+    const int* Ao = im.A.outerIndexPtr();
+    const bool finite = std::all_of(Hx, Hx + h_nnz, [](double v) { return std::isfinite(v); });
+    const int* src = im.source.data();
+    for (Eigen::Index p = 0, e = im.A.nonZeros(); p < e; ++p) Ax[p] = src[p] >= 0 ? Hx[src[p]] : 0.0;
+    for (Eigen::Index j = 0; j < n; ++j) im.diagonal[j] = Ax[Ao[j]];
+    mean_diagonal_ = n > 0 ? (im.diagonal.array().abs() / im.metric.array()).mean() : 1.0;
+    if (!(mean_diagonal_ > 0.0) || !std::isfinite(mean_diagonal_)) mean_diagonal_ = 1.0;
+    if (!finite) last_error_ = "matrix has non-finite entries";
+    return finite;
+  }
+  im.sources_valid = false;
+
   // Lower triangle plus the full diagonal, diagonal first in each column.
   std::vector<int> outer(static_cast<size_t>(n) + 1, 0);
   for (Eigen::Index j = 0; j < n; ++j) {
     int count = 1;
-    for (SparseMatrix::InnerIterator it(H, j); it; ++it)
-      if (it.row() > j) ++count;
+    for (int q = Ho[j]; q < Ho[j + 1]; ++q) count += Hi[q] > j;
     outer[static_cast<size_t>(j) + 1] = outer[static_cast<size_t>(j)] + count;
   }
   const int nnz = outer.back();
@@ -77,6 +114,7 @@ bool SparseCholesky::prepare(const SparseMatrix& H, const Eigen::VectorXd* metri
   int* Ao = im.A.outerIndexPtr();
   int* Ai = im.A.innerIndexPtr();
   double* Ax = im.A.valuePtr();
+  im.source.assign(static_cast<size_t>(nnz), -1);
   bool finite = true;
   for (Eigen::Index j = 0; j < n; ++j) {
     int p = outer[static_cast<size_t>(j)];
@@ -84,25 +122,29 @@ bool SparseCholesky::prepare(const SparseMatrix& H, const Eigen::VectorXd* metri
     const int pd = p++;
     Ai[pd] = static_cast<int>(j);
     Ax[pd] = 0.0;
-    for (SparseMatrix::InnerIterator it(H, j); it; ++it) {
-      if (!std::isfinite(it.value())) finite = false;
-      if (it.row() == j) {
-        Ax[pd] += it.value();
-      } else if (it.row() > j) {
-        Ai[p] = static_cast<int>(it.row());
-        Ax[p++] = it.value();
+    for (int q = Ho[j]; q < Ho[j + 1]; ++q) {
+      if (!std::isfinite(Hx[q])) finite = false;
+      if (Hi[q] == j) {
+        Ax[pd] += Hx[q];
+        im.source[static_cast<size_t>(pd)] = q;
+      } else if (Hi[q] > j) {
+        Ai[p] = Hi[q];
+        im.source[static_cast<size_t>(p)] = q;
+        Ax[p++] = Hx[q];
       }
     }
     im.diagonal[j] = Ax[pd];
   }
   Ao[n] = nnz;
   // Row indices within a column must be sorted for CHOLMOD's packed format.
+  bool all_sorted = true;
   for (Eigen::Index j = 0; j < n; ++j) {
     const int b = Ao[j] + 1, e = Ao[j + 1];
     bool sorted = true;
     for (int p = b + 1; p < e; ++p)
       if (Ai[p - 1] > Ai[p]) sorted = false;
     if (!sorted) {
+      all_sorted = false;
       std::vector<std::pair<int, double>> col;
       for (int p = b; p < e; ++p) col.emplace_back(Ai[p], Ax[p]);
       std::sort(col.begin(), col.end());
@@ -113,13 +155,6 @@ bool SparseCholesky::prepare(const SparseMatrix& H, const Eigen::VectorXd* metri
     }
   }
 
-  if (metric) {
-    TANGLE_CHECK(metric->size() == n, "SparseCholesky: metric has the wrong size");
-    TANGLE_CHECK((metric->array() > 0.0).all(), "SparseCholesky: metric entries must be > 0");
-    im.metric = *metric;
-  } else {
-    im.metric.setOnes(n);
-  }
   mean_diagonal_ = n > 0 ? (im.diagonal.array().abs() / im.metric.array()).mean() : 1.0;
   if (!(mean_diagonal_ > 0.0) || !std::isfinite(mean_diagonal_)) mean_diagonal_ = 1.0;
 
@@ -143,6 +178,9 @@ bool SparseCholesky::prepare(const SparseMatrix& H, const Eigen::VectorXd* metri
       return false;
     }
   }
+  im.input_outer.assign(Ho, Ho + n + 1);
+  im.input_inner.assign(Hi, Hi + h_nnz);
+  im.sources_valid = all_sorted;
   return true;
 }
 
