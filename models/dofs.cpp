@@ -54,27 +54,24 @@ void DofMask::restrict(const Eigen::SparseMatrix<double>& global, Eigen::SparseM
   using Sparse = Eigen::SparseMatrix<double>;
   const int n = free_count();
   // Column c of the result is global column free_dofs_[c] without its prescribed rows; the
-  // map is increasing, so sorted rows stay sorted.
+  // map is increasing, so sorted rows stay sorted. One pass, into room for every entry.
   out.resize(n, n);  // compressed, empty; keeps the allocated storage
+  out.resizeNonZeros(global.nonZeros());
   int* outer = out.outerIndexPtr();
-  outer[0] = 0;
-  for (int c = 0; c < n; ++c) {
-    int count = 0;
-    for (Sparse::InnerIterator it(global, free_dofs_[c]); it; ++it) count += free_index_[it.row()] >= 0;
-    outer[c + 1] = outer[c] + count;
-  }
-  out.resizeNonZeros(outer[n]);
   int* inner = out.innerIndexPtr();
   double* values = out.valuePtr();
+  int p = 0;
+  outer[0] = 0;
   for (int c = 0; c < n; ++c) {
-    int p = outer[c];
     for (Sparse::InnerIterator it(global, free_dofs_[c]); it; ++it) {
       const int rr = free_index_[it.row()];
       if (rr < 0) continue;
       inner[p] = rr;
       values[p++] = it.value();
     }
+    outer[c + 1] = p;
   }
+  out.resizeNonZeros(p);
 }
 
 void apply_increment(Spheres& s, const Eigen::VectorXd& dq) {
