@@ -3,7 +3,9 @@
 // simplicial as CHOLMOD's analysis chooses, through Eigen's CholmodSupport), with
 // - reuse of the symbolic analysis (fill-reducing ordering, supernode structure) while the
 //   sparsity pattern of the lower triangle does not change. The pattern is compared exactly
-//   (column pointers and row indices of the lower triangle plus diagonal), O(nnz);
+//   (column pointers and row indices of the lower triangle plus diagonal), O(nnz); a matrix
+//   stored with exactly the pattern of the previous call (the Newton iterations of a load
+//   step) only has its values gathered;
 // - shift-and-retry: when H is not positive definite, factorise H + tau M instead, with
 //   M = diag(metric) (identity by default) and
 //       tau_0 = initial_shift * mean_j(|H_jj| / M_jj),   tau_{k+1} = shift_growth * tau_k,
