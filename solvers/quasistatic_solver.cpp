@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "models/friction.hpp"
+#include "models/rotation.hpp"
 #include "src/core/errors.hpp"
 
 namespace tangle {
@@ -232,6 +233,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
 
   for (const DrivenGroup& g : groups_)
     for (int i : g.spheres) s.x[i] += du * g.rate;
+  if (predictor_.size()) apply_increment(s, (du / predictor_du_) * predictor_);
   if (contact && neighbours_.needs_rebuild(s)) {
     neighbours_.build(system_);
     history_.rebind(neighbours_.pairs());
@@ -344,6 +346,18 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     rec.stick += c == ContactState::Stick;
     rec.slip += c == ContactState::Slip;
   }
+  if (jump) {
+    predictor_.resize(0);
+  } else {
+    predictor_.setZero(kDofsPerSphere * s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      if (prescribed_[i]) continue;
+      predictor_.segment<3>(kDofsPerSphere * i) = s.x[i] - x0[i];
+      predictor_.segment<3>(kDofsPerSphere * i + 3) =
+          log_map(QuatT<double>::from(s.q[i]) * QuatT<double>::from(q0[i]).conj());
+    }
+    predictor_du_ = du;
+  }
   model_.commit_increment(s, neighbours_.pairs(), history_);
   Attempt ok;
   ok.ok = true;
@@ -401,8 +415,11 @@ const IncrementRecord& QuasiStaticSolver::advance() {
                         rec.iterations <= options_.easy_iterations * std::max(1, rec.solves);
       if (easy) du_ = std::min(du * options_.growth, options_.max_increment);
       else du_ = du;
+      if (rec.snap || load_ >= jump_load_) jump_load_ = HUGE_VAL;
+      else if (std::isfinite(jump_load_)) du_ = std::min(du_, std::max(0.5 * (jump_load_ - load_), options_.min_increment));
       break;
     }
+    if (a.jump) jump_load_ = load_ + du;
     last_failure_ = a.why;
     if (du <= options_.min_increment * (1 + 1e-9))
       throw InvariantError("quasi-static increment " + std::to_string(last_.index + 1) + " from load " + num(load_) +

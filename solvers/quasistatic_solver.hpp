@@ -8,7 +8,10 @@
 // +1/2 x for C's, so lambda is the change of the clamp separation u.
 //
 // One increment d lambda, from the last converged state S0 (the Model's increment start):
-//  1. the driven spheres move by rate d lambda; the neighbour list is rebuilt if needed;
+//  1. the driven spheres move by rate d lambda, the free ones by the motion of the last
+//     accepted increment times d lambda / d lambda_last (continuation predictor: Newton starts
+//     near the solution; none at the first increment and after a snap); the neighbour list is
+//     rebuilt if needed;
 //  2. friction-lag fixed point: solve with the lagged normal forces F_n of the history
 //     (those of S0 at first), re-lag F_n from the solution, re-solve, until
 //     max |F_n,new - F_n,old| <= friction_tolerance * force_scale and no contact changed
@@ -38,9 +41,13 @@
 // Step size: grows x growth after an easy increment (every solve within easy_iterations,
 // at most 3 friction-lag solves, no jump), halves on failure (no convergence, a non-finite
 // value, an unstable end state, a friction lag that does not settle), never below
-// min_increment nor above max_increment. A failure at the floor restores S0 and throws
+// min_increment nor above max_increment. After a jump at load lambda_j the limit point is
+// bracketed: until the snap is accepted (or the load reaches lambda_j), an increment covers at
+// most half the distance to lambda_j (bisection; growth would only jump again, and a jump
+// costs a whole descent to the next equilibrium). A failure at the floor restores S0 and throws
 // InvariantError with a diagnosis: the dofs that dominate the residual and the most loaded
 // contacts of their spheres.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -164,6 +171,9 @@ class QuasiStaticSolver {
   NewtonMinimizer descent_;  // the descent from an unstable equilibrium (more iterations)
   KinsolSolver kinsol_;
   double load_ = 0, du_ = 0;
+  Eigen::VectorXd predictor_;  // motion (6N, dofs.hpp) of the last accepted increment, or empty
+  double predictor_du_ = 0;     // its d lambda
+  double jump_load_ = HUGE_VAL;  // lambda_j of the last jump not yet passed (bracket of a limit point)
   double max_rate_ = 0;
   IncrementRecord last_;
   long total_iterations_ = 0;
