@@ -196,7 +196,7 @@ Model::Model(const System& system, const SceneSpec& scene) : system_(&system) {
     if (!(std::isfinite(sp.mass[i]) && sp.mass[i] >= 0))
       throw InputError(sphere_name(i) + ": mass must be non-negative and finite, got " + std::to_string(sp.mass[i]));
   }
-  check_state(sp);
+  if (const std::string problem = state_problem(sp); !problem.empty()) throw InputError(problem);
   for (std::size_t k = 0; k < system.bonds.size(); ++k) {
     const Bond& b = system.bonds[k];
     if (b.i < 0 || b.j < 0 || b.i >= n || b.j >= n || b.i == b.j)
@@ -282,15 +282,21 @@ bool Model::has_term(const std::string& name) const {
   return std::find(terms_.begin(), terms_.end(), name) != terms_.end();
 }
 
-void Model::check_state(const Spheres& s) const {
+std::string Model::state_problem(const Spheres& s) const {
   TANGLE_CHECK(s.size() == system_->spheres.size(), "state has a different sphere count than the system");
   for (std::size_t k = 0; k < s.size(); ++k) {
     const int i = static_cast<int>(k);
-    if (!finite(s.x[k])) throw InputError(sphere_name(i) + ": non-finite position");
+    if (!finite(s.x[k])) return sphere_name(i) + ": non-finite position";
     if (!s.q[k].coeffs().allFinite() || std::abs(s.q[k].norm() - 1) > 1e-6)
-      throw InputError(sphere_name(i) + ": orientation is not a finite unit quaternion");
-    if (!finite(s.v[k]) || !finite(s.omega[k])) throw InputError(sphere_name(i) + ": non-finite velocity");
+      return sphere_name(i) + ": orientation is not a finite unit quaternion";
+    if (!finite(s.v[k]) || !finite(s.omega[k])) return sphere_name(i) + ": non-finite velocity";
   }
+  return "";
+}
+
+void Model::check_state(const Spheres& s) const {
+  const std::string problem = state_problem(s);
+  if (!problem.empty()) throw InvariantError(problem);
 }
 
 // ---- explicit path --------------------------------------------------------------------------

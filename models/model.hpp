@@ -150,11 +150,14 @@ class Model {
   void hessian(const Spheres& s, const PairList& pairs, const ContactHistory& history,
                Eigen::SparseMatrix<double>& H) const;
 
-  /// Always-on check of a state: finite x, q (unit), v, omega; throws InputError naming the
-  /// particle and sphere.
+  /// Always-on check of a state during a run: finite x, q (unit), v, omega; throws
+  /// InvariantError naming the particle and sphere (the system given to the constructor is
+  /// checked the same way as input: InputError).
   void check_state(const Spheres& s) const;
 
  private:
+  /// What makes a state unusable (non-finite or non-unit values), naming the sphere; empty if none.
+  std::string state_problem(const Spheres& s) const;
   std::string sphere_name(int i) const;
   FrictionIncrement friction_increment(const Spheres& s, int a, int b, std::size_t k,
                                        const ContactHistory& h) const;

@@ -383,7 +383,7 @@ TEST(ModelBadInput, ZeroRestLength) {
   }
 }
 
-TEST(ModelBadInput, NonFiniteState) {
+TEST(ModelInvariants, NonFiniteStateDuringARunIsAnInvariantFailure) {
   System sys = two_particles(false);
   Model m(sys, bare_scene());
   Spheres s = sys.spheres;
@@ -395,7 +395,7 @@ TEST(ModelBadInput, NonFiniteState) {
   try {
     m.gradient(s, pairs, h);
     FAIL() << "no error";
-  } catch (const InputError& e) {
+  } catch (const InvariantError& e) {
     EXPECT_NE(std::string(e.what()).find("particle 'A' (#0), sphere 4"), std::string::npos) << e.what();
   }
   System bad = two_particles(false);
