@@ -33,9 +33,10 @@ std::vector<ExtremeCase> extreme_cases() {
 }
 
 /// Why a run's end is acceptable, or empty when it is not: converged, or stopped (or refused)
-/// with a named diagnosis, with finite outputs.
+/// with a named diagnosis, with finite outputs. A stop on a non-finite state is a NaN that
+/// arose inside a solver: not acceptable either.
 std::string acceptable_end(const PairRun& r) {
-  if (!r.finite_outputs) return "";
+  if (!r.finite_outputs || r.diagnosis.find("non-finite") != std::string::npos) return "";
   if (r.converged()) return "converged";
   if ((r.outcome == Outcome::Stopped || r.outcome == Outcome::Refused) && !r.diagnosis.empty() &&
       r.diagnosis.rfind("no diagnosis", 0) != 0)
