@@ -210,6 +210,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   const std::vector<Vec3> x0 = s.x;
   const std::vector<Quat> q0 = s.q;
   const ContactHistory h0 = history_;
+  const BoundaryFriction b0 = model_.boundary_friction();
   const NeighbourList n0 = neighbours_;
   const Eigen::VectorXd g0 = gradient_;
   const std::vector<Vec3> f0 = forces_;
@@ -217,6 +218,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     s.x = x0;
     s.q = q0;
     history_ = h0;
+    model_.set_boundary_friction(b0);
     neighbours_ = n0;
     gradient_ = g0;
     forces_ = f0;
@@ -263,6 +265,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
       model_.lag_normal_forces(s, neighbours_.pairs(), history_);
       double change = 0;
       for (std::size_t k = 0; k < fn_old.size(); ++k) change = std::max(change, std::abs(history_.fn[k] - fn_old[k]));
+      change = std::max(change, model_.boundary_lag_change());
       // Settled when the friction force the lag moves, mu |dF_n|, is negligible: a contact
       // sitting on the Coulomb cap may flip stick/slip with no change of force.
       if (model_.friction_law().mu * change <= options_.friction_tolerance * scales_.force) {

@@ -166,6 +166,43 @@ TEST(QuasistaticSolver, FrictionLagIsIteratedToAFixedPointAndSlidingContactsSlip
   EXPECT_LT(std::abs(r.x()), 0.3 * std::abs(r.z()) * 1.01 + 1e-9);
 }
 
+/// A rod of 10 d along x lying on the wall z = 0 with an overlap of 1 % of d, its two end
+/// spheres in the groups "left" and "right".
+SceneSpec rod_on_wall(double mu) {
+  std::ostringstream t;
+  t.precision(17);
+  const double L = 10 * d, e = 4.6 * d;
+  t << "[materials.steel]\nyoung_modulus = 200e9\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+    << "[shapes.rod]\nkind = \"rod\"\nlength = " << L << "\nsphere_diameter = " << d << "\nsection = \"circle\"\n"
+    << "wire_diameter = " << d << "\n"
+    << "[[particles]]\nname = \"rod\"\nshape = \"rod\"\nposition = [0.0, 0.0, " << 0.49 * d << "]\n"
+    << "[[groups]]\nname = \"left\"\nparticles = [\"rod\"]\nbox_min = [-1.0, -1.0, -1.0]\nbox_max = [" << -e
+    << ", 1.0, 1.0]\n"
+    << "[[groups]]\nname = \"right\"\nparticles = [\"rod\"]\nbox_min = [" << e
+    << ", -1.0, -1.0]\nbox_max = [1.0, 1.0, 1.0]\n"
+    << "[[walls]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n"
+    << "[contact]\nfriction = " << mu << "\n";
+  return load_scene_text(t.str(), "<rod on a wall>");
+}
+
+// The lag of the wall contacts is part of the fixed point: pressing the ends of the rod into
+// the wall changes the wall normal forces of the free spheres within each increment, so the
+// lag is iterated (there is no sphere-sphere contact whose change could stand in for it).
+TEST(QuasistaticSolver, WallFrictionLagIsIteratedToAFixedPoint) {
+  const SceneSpec scene = rod_on_wall(0.3);
+  BuiltScene built = build_scene(scene);
+  Model model(built.system, scene);
+  std::vector<DrivenGroup> g;
+  for (const char* n : {"left", "right"}) g.push_back({n, built.groups.at(n), Vec3(0, 0, -1)});
+  QuasiStaticSolver press(built.system, model, g, fixed_steps(0.005 * d), default_scales(built.system, model));
+  for (int k = 0; k < 3; ++k) {
+    const IncrementRecord& r = press.advance();
+    EXPECT_GE(r.friction_iterations, 2) << "increment " << k + 1;
+    EXPECT_TRUE(r.friction_settled);
+  }
+  EXPECT_LE(model.boundary_lag_change(), 1e-6 * default_scales(built.system, model).force / 0.3);
+}
+
 TEST(QuasistaticSolver, OptionsNameTheSceneKey) {
   QuasiStaticOptions o = fixed_steps(1e-6);
   o.friction_iterations = 0;
