@@ -51,12 +51,14 @@ NewtonOptions newton_options(const QuasiStaticOptions& o) {
   // guards against stopping off a minimum.
   n.decrement_tolerance = std::numeric_limits<double>::infinity();
   n.max_step = o.max_step;
+  n.check_stability = false;  // of the proximal problem: solve_once() checks the model's own
   return n;
 }
 
 NewtonOptions descent_options(const QuasiStaticOptions& o) {
   NewtonOptions n = newton_options(o);
   n.max_iterations = 20 * o.max_iterations;  // a jump to the next stable equilibrium can be long
+  n.check_stability = true;                  // it minimises the model's problem itself
   return n;
 }
 
@@ -64,7 +66,16 @@ KinsolOptions kinsol_options(const QuasiStaticOptions& o) {
   KinsolOptions k;
   k.rtol = o.tolerance;
   k.max_iterations = o.max_iterations;
+  k.check_stability = false;
   return k;
+}
+
+void add_counts(SolveResult& total, const SolveResult& r) {
+  total.iterations += r.iterations;
+  total.linear_solves += r.linear_solves;
+  total.shifts += r.shifts;
+  total.function_evaluations += r.function_evaluations;
+  total.steepest_descent_steps += r.steepest_descent_steps;
 }
 
 }  // namespace
@@ -86,6 +97,61 @@ void QuasiStaticOptions::validate() const {
   if (!(max_step > 0)) bad("max_step", max_step, "must be > 0");
   if (!(jump_factor > 1) || !std::isfinite(jump_factor)) bad("jump_factor", jump_factor, "must be > 1");
   if (!(kinsol_regularization >= 0)) bad("kinsol_regularization", kinsol_regularization, "must be >= 0");
+  if (!(proximal_stiffness >= 0) || !std::isfinite(proximal_stiffness))
+    bad("proximal_stiffness", proximal_stiffness, "must be finite and >= 0");
+  if (proximal_iterations < 1) bad("proximal_iterations", proximal_iterations, "must be >= 1");
+}
+
+ProximalProblem::ProximalProblem(MinimizationProblem& inner, double stiffness) : inner_(inner) {
+  set_stiffness(stiffness);
+  const std::vector<bool> rot = inner.rotation_mask();
+  translation_.resize(inner.size());
+  for (Index i = 0; i < inner.size(); ++i) translation_[i] = rot[static_cast<std::size_t>(i)] ? 0.0 : 1.0;
+  offset_ = Vector::Zero(inner.size());
+  saved_ = offset_;
+}
+
+void ProximalProblem::set_stiffness(double k) {
+  TANGLE_CHECK(k >= 0 && std::isfinite(k), "proximal stiffness must be finite and >= 0");
+  k_ = k;
+}
+
+double ProximalProblem::energy() { return inner_.energy() + 0.5 * k_ * offset_.squaredNorm(); }
+
+void ProximalProblem::gradient(Vector& g) {
+  inner_.gradient(g);
+  g += k_ * offset_;
+}
+
+void ProximalProblem::add_diagonal(SparseMatrix& H) const {
+  if (!(k_ > 0)) return;
+  for (Index i = 0; i < H.rows(); ++i)
+    if (translation_[i] > 0) H.coeffRef(i, i) += k_;
+}
+
+void ProximalProblem::hessian(SparseMatrix& H) {
+  inner_.hessian(H);
+  add_diagonal(H);
+}
+
+void ProximalProblem::exact_hessian(SparseMatrix& H) {
+  inner_.exact_hessian(H);
+  add_diagonal(H);
+}
+
+void ProximalProblem::apply_step(const Vector& du) {
+  inner_.apply_step(du);
+  offset_ += du.cwiseProduct(translation_);
+}
+
+void ProximalProblem::save() {
+  inner_.save();
+  saved_ = offset_;
+}
+
+void ProximalProblem::restore() {
+  inner_.restore();
+  offset_ = saved_;
 }
 
 QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<DrivenGroup> groups,
@@ -98,6 +164,7 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
       mask_(make_mask(system, groups_)),
       neighbours_(skin_of(system, options.skin)),
       problem_(system, model, mask_, neighbours_.pairs(), history_, scales),
+      proximal_(problem_, options.proximal_stiffness * scales.force / scales.length),
       newton_(newton_options(options)),
       descent_(descent_options(options)),
       kinsol_(kinsol_options(options)),
@@ -178,8 +245,43 @@ double QuasiStaticSolver::max_overlap() const {
 }
 
 SolveResult QuasiStaticSolver::solve_once() {
-  if (options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol) return kinsol_.solve(problem_);
-  return newton_.solve(problem_);
+  // Proximal iteration: each step a strongly convex minimisation about the last iterate; the
+  // equilibrium is accepted on the residual of the model's problem (the proximal force
+  // k_p (x - x_ref) of the last step is part of it), so the term leaves no bias.
+  SolveResult total;
+  const Eigen::VectorXd fscale = problem_.dof_force_scales();
+  Eigen::VectorXd g;
+  const double k_p = options_.proximal_stiffness * scales_.force / scales_.length;
+  for (int k = 1;; ++k) {
+    proximal_.set_stiffness(k_p * std::pow(0.1, k - 1));
+    proximal_.set_anchor();
+    SolveResult r = options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol ? kinsol_.solve(proximal_)
+                                                                               : newton_.solve(proximal_);
+    add_counts(total, r);
+    problem_.gradient(g);
+    r.residual = g.size() ? g.cwiseAbs().maxCoeff() : 0.0;
+    r.scaled_residual = scaled_max_norm(g, fscale);
+    r.energy = problem_.energy();
+    r.iterations = total.iterations;
+    r.linear_solves = total.linear_solves;
+    r.shifts = total.shifts;
+    r.function_evaluations = total.function_evaluations;
+    r.steepest_descent_steps = total.steepest_descent_steps;
+    if (!r.converged) return r;
+    if (r.scaled_residual <= options_.tolerance) {
+      std::string diagnosis;
+      r.stability = check_stability(problem_, stability_cholesky_, newton_.options().stability_shift, &diagnosis);
+      r.diagnosis = r.stability == Stability::Unstable ? diagnosis : std::string();
+      return r;
+    }
+    if (k >= options_.proximal_iterations) {
+      r.converged = false;
+      r.reason = "the proximal iteration did not reach the tolerance in " + std::to_string(k) +
+                 " steps (scaled residual " + num(r.scaled_residual) + ")";
+      r.diagnosis = dominant_dofs(problem_, g, fscale);
+      return r;
+    }
+  }
 }
 
 std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const {
@@ -307,7 +409,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     rec.linear_solves += last.linear_solves;
     rec.shifts += last.shifts;
     if (last.converged && options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol) {
-      last = kinsol_.solve(problem_);
+      last = solve_once();
       ++rec.solves;
       rec.iterations += last.iterations;
       rec.linear_solves += last.linear_solves;
@@ -327,7 +429,12 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   double work = 0;
   for (std::size_t k = 0; k < groups_.size(); ++k)
     work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
-  const bool jump = motion > options_.jump_factor * max_rate_ * du + 1e-3 * scales_.length;
+  // A force at the residual tolerance moves a free body by up to tolerance F / k_p in one
+  // proximal step: motion within that is no jump.
+  const double k_p = options_.proximal_stiffness * scales_.force / scales_.length;
+  const double noise = std::max(1e-3 * scales_.length,
+                                k_p > 0 ? options_.tolerance * scales_.force / k_p : 0.0);
+  const bool jump = motion > options_.jump_factor * max_rate_ * du + noise;
   const std::vector<ContactState> st = states_now(x0, q0);
   if (jump && du > options_.min_increment * (1 + 1e-9)) {
     Attempt a = fail("jump past a limit point (a free sphere moved " + num(motion / scales_.length) +

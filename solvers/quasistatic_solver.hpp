@@ -23,7 +23,8 @@
 //     body), the increment is retried smaller and, at the floor, accepted with stability
 //     Unstable in the record;
 //  4. jump test: when a free sphere moved more than jump_factor * |rate|max * d lambda (plus
-//     1e-3 of the length scale), the increment crossed a limit point and the minimiser
+//     the larger of 1e-3 of the length scale and tolerance F / k_p, the motion a residual-level
+//     force can give in a proximal step), the increment crossed a limit point and the minimiser
 //     descended to another stable equilibrium. Above the floor the increment is retried at
 //     half the size (the limit point is located to min_increment); at the floor it is
 //     accepted as a snap, with energy released = W_ext - (E_end - E_start),
@@ -32,6 +33,14 @@
 //     At the floor, a lag that has not settled is accepted (friction_settled = false in the
 //     record; the caller reports it): near a frictional limit the lag can cycle at any size;
 //  5. commit (springs return-mapped, F_n re-lagged, increment start <- the solution).
+// Each solve (at fixed lag) is a short proximal iteration (ProximalProblem): minimise
+// E + 1/2 k_p |x - x_ref|^2 from x_ref = the current state, re-anchor, k_p / 10, ... until the
+// residual of E itself meets the tolerance (at most proximal_iterations steps). Before a body is
+// loaded it is held only by contacts at the residual level, its equilibrium is not unique, and
+// an unregularised Newton (or KINSOL) step sends it along its floppy modes by up to max_step;
+// the first proximal step moves it only as far as the forces push it (a residual-level force
+// by at most tolerance F / k_p), so both solvers follow the same, explicit-like path: the body
+// is pushed along by what touches it. A loaded system meets the tolerance after one or two steps.
 // Newton steps are capped at max_step length scales (rad): the near-floppy modes of a particle
 // that barely touches (forces at the residual level) otherwise give steps far too long for the
 // nonlinear energy, and the line search stalls.
@@ -67,8 +76,44 @@ struct QuasiStaticOptions {
   double max_step = 0.05;          ///< Newton step cap, in length scales (rad); > 0
   double jump_factor = 20;         ///< jump test (see above); > 1
   double kinsol_regularization = 1e-8;  ///< ModelProblem::set_jacobian_regularization for KINSOL
+  double proximal_stiffness = 1e-4;  ///< k_p of the proximal term, over force/length scale; >= 0 (0: none)
+  int proximal_iterations = 8;       ///< proximal steps of one lag solve (k_p / 10 each); >= 1
   /// Throws InputError naming the scene key (solver.increment, ...) and its value.
   void validate() const;
+};
+
+/// The minimisation of one proximal step: E(u) + 1/2 k_p sum_i |x_i - x_i,ref|^2 [J] over the
+/// free dofs of `inner`, x_i the free sphere centres, x_ref their positions at the last
+/// set_anchor() (rotations carry no term). One implicit-Euler step of the overdamped motion
+/// c dx/dt = -dE/dx with c / dt = k_p: a body held by nothing (forces at the residual level)
+/// moves only as far as the forces push it, and every step has a unique minimiser.
+class ProximalProblem : public MinimizationProblem {
+ public:
+  ProximalProblem(MinimizationProblem& inner, double stiffness);
+  /// x_ref <- the current state.
+  void set_anchor() { offset_.setZero(); }
+  /// k_p [N/m], >= 0.
+  void set_stiffness(double k);
+
+  Index size() const override { return inner_.size(); }
+  double energy() override;
+  void gradient(Vector& g) override;
+  void hessian(SparseMatrix& H) override;
+  void exact_hessian(SparseMatrix& H) override;
+  void apply_step(const Vector& du) override;
+  void save() override;
+  void restore() override;
+  double force_scale() const override { return inner_.force_scale(); }
+  double length_scale() const override { return inner_.length_scale(); }
+  std::vector<Index> rotation_blocks() const override { return inner_.rotation_blocks(); }
+  std::string describe_dof(Index i) const override { return inner_.describe_dof(i); }
+
+ private:
+  void add_diagonal(SparseMatrix& H) const;
+  MinimizationProblem& inner_;
+  double k_;                  // k_p [N/m]
+  Vector translation_;        // 1 on translation dofs, 0 on rotations
+  Vector offset_, saved_;     // x - x_ref on the translation dofs (0 on rotations) [m]
 };
 
 /// Prescribed rigid motion of a group of spheres: displacement rate * lambda.
@@ -142,6 +187,10 @@ class QuasiStaticSolver {
     std::string why;
   };
   Attempt try_increment(double du, IncrementRecord& rec);
+  /// One solve at fixed lag: proximal steps (ProximalProblem) from the current state until the
+  /// residual of the model's own problem meets the tolerance, k_p divided by 10 after each step
+  /// (a far equilibrium is reached in a few steps, not by a slow flow); the stability is that
+  /// of the model.
   SolveResult solve_once();
   /// Moves the state from an unstable equilibrium along the eigenvector of the most negative
   /// curvature of the exact Hessian, to a lower energy; false if none is found.
@@ -160,9 +209,11 @@ class QuasiStaticSolver {
   NeighbourList neighbours_;
   ContactHistory history_;
   ModelProblem problem_;
+  ProximalProblem proximal_;
   NewtonMinimizer newton_;
   NewtonMinimizer descent_;  // the descent from an unstable equilibrium (more iterations)
   KinsolSolver kinsol_;
+  SparseCholesky stability_cholesky_;
   double load_ = 0, du_ = 0;
   double max_rate_ = 0;
   IncrementRecord last_;

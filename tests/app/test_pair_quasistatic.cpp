@@ -194,6 +194,18 @@ TEST(ValidationPair, QuasistaticAndExplicitStrengthAgreeFrictionless) {
   EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);
 }
 
+// Before B's legs are loaded B is held by contacts at the residual level; the proximal steps
+// select the same equilibria for both nonlinear solvers, so the strengths agree (they differed
+// by 5 % without them: 8.379 against 7.938 N).
+TEST(ValidationPair, NewtonAndKinsolGiveTheSameStrengthFrictionless) {
+  const auto newton = run_pair({"contact.friction=0.0"}, "pair_newton");
+  const auto kinsol = run_pair({"contact.friction=0.0", "solver.nonlinear=\"kinsol\""}, "pair_kinsol");
+  std::printf("pair strength, theta 90, mu 0: newton %.8g N at u/l %.6g, kinsol %.8g N at u/l %.6g\n",
+              newton.at("strength_N"), newton.at("u_at_peak_over_l"), kinsol.at("strength_N"),
+              kinsol.at("u_at_peak_over_l"));
+  EXPECT_NEAR(kinsol.at("strength_N") / newton.at("strength_N"), 1.0, 1e-4);  // measured 2.0e-5
+}
+
 // ---- full study (ctest label: long) --------------------------------------------------------
 
 // Explicit pulls at decreasing rate and mass against the quasi-static strength, and newton

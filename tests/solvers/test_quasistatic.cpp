@@ -203,6 +203,54 @@ TEST(QuasistaticSolver, WallFrictionLagIsIteratedToAFixedPoint) {
   EXPECT_LE(model.boundary_lag_change(), 1e-6 * default_scales(built.system, model).force / 0.3);
 }
 
+// The proximal term: 1/2 k_p |x - x_ref|^2 on the sphere centres, zero at the anchor (there
+// the problem is the model's), its gradient and Hessian consistent with its energy.
+TEST(QuasistaticProblem, ProximalTermIsZeroAtTheAnchorAndConsistent) {
+  Rig rig(-0.08 * d, 0.3);
+  System& sys = rig.built.system;
+  DofMask mask(sys.spheres.size());
+  for (const DrivenGroup& g : rig.groups(Vec3::Zero()))
+    for (int i : g.spheres) mask.fix_sphere(i);
+  PairList pairs = brute_force_pairs(sys, 0.25 * d);
+  ContactHistory hist;
+  hist.rebind(pairs);
+  rig.model->set_increment_start(sys.spheres);
+  rig.model->lag_normal_forces(sys.spheres, pairs, hist);
+  ModelProblem model(sys, *rig.model, mask, pairs, hist, default_scales(sys, *rig.model));
+  const double k = 3e4;  // [N/m]
+  ProximalProblem prox(model, k);
+  const Eigen::VectorXd u = Eigen::VectorXd::Random(model.size()).cwiseProduct(model.dof_length_scales()) * 1e-3;
+  prox.apply_step(u);
+  prox.set_anchor();
+  Eigen::VectorXd g, gm;
+  prox.gradient(g);
+  model.gradient(gm);
+  EXPECT_EQ((g - gm).norm(), 0.0);
+  EXPECT_EQ(prox.energy(), model.energy());
+
+  const Eigen::VectorXd step = Eigen::VectorXd::Random(model.size()).cwiseProduct(model.dof_length_scales()) * 1e-3;
+  prox.apply_step(step);
+  const std::vector<bool> rot = model.rotation_mask();
+  double moved = 0;
+  for (Eigen::Index i = 0; i < step.size(); ++i) moved += rot[i] ? 0.0 : step[i] * step[i];
+  EXPECT_NEAR(prox.energy() - model.energy(), 0.5 * k * moved, 1e-9 * k * moved);
+  prox.gradient(g);
+  model.gradient(gm);
+  for (Eigen::Index i = 0; i < step.size(); ++i) EXPECT_NEAR(g[i] - gm[i], rot[i] ? 0.0 : k * step[i], 1e-9 * k * d);
+  Eigen::SparseMatrix<double> H, Hm;
+  prox.exact_hessian(H);
+  model.exact_hessian(Hm);
+  const Eigen::MatrixXd D = Eigen::MatrixXd(H) - Eigen::MatrixXd(Hm);
+  for (Eigen::Index i = 0; i < D.rows(); ++i)
+    for (Eigen::Index j = 0; j < D.cols(); ++j) EXPECT_NEAR(D(i, j), i == j && !rot[i] ? k : 0.0, 1e-9 * k);
+  // save/restore keeps the offset from the anchor with the state
+  prox.save();
+  const double e = prox.energy();
+  prox.apply_step(step);
+  prox.restore();
+  EXPECT_EQ(prox.energy(), e);
+}
+
 TEST(QuasistaticSolver, OptionsNameTheSceneKey) {
   QuasiStaticOptions o = fixed_steps(1e-6);
   o.friction_iterations = 0;
