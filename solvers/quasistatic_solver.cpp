@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <limits>
 
+#include <Eigen/QR>
+
 #include "models/friction.hpp"
 #include "src/core/errors.hpp"
 
@@ -100,6 +102,8 @@ void QuasiStaticOptions::validate() const {
   if (!(proximal_stiffness >= 0) || !std::isfinite(proximal_stiffness))
     bad("proximal_stiffness", proximal_stiffness, "must be finite and >= 0");
   if (proximal_iterations < 1) bad("proximal_iterations", proximal_iterations, "must be >= 1");
+  if (!(snap_step > 0) || !std::isfinite(snap_step)) bad("snap_step", snap_step, "must be finite and > 0");
+  if (snap_steps < 1) bad("snap_steps", snap_steps, "must be >= 1");
 }
 
 ProximalProblem::ProximalProblem(MinimizationProblem& inner, double stiffness) : inner_(inner) {
@@ -307,7 +311,7 @@ std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const 
   return text;
 }
 
-QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, IncrementRecord& rec) {
+QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, IncrementRecord& rec, bool accept_jump) {
   Spheres& s = system_.spheres;
   const std::vector<Vec3> x0 = s.x;
   const std::vector<Quat> q0 = s.q;
@@ -348,7 +352,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   for (int pass = 0;; ++pass) {
     int fi = 0;
     bool settled = false;
-    double omega = 1, last_change = HUGE_VAL;
+    std::vector<Eigen::VectorXd> lag_x, lag_r;  // Anderson history: lags F_n and residuals Phi(F_n) - F_n
     while (fi < options_.friction_iterations) {
       ++fi;
       last = solve_once();
@@ -374,12 +378,31 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
         settled = true;
         break;
       }
-      // Under-relaxed lag: near a frictional limit the plain fixed point F_n <- F_n(solution)
-      // can oscillate (gain about -1); halve the relaxation whenever the change does not fall.
-      if (change >= 0.5 * last_change) omega = std::max(0.5 * omega, 1.0 / 64);
-      last_change = change;
-      if (omega < 1)
-        for (std::size_t k = 0; k < fn_old.size(); ++k) history_.fn[k] = fn_old[k] + omega * (history_.fn[k] - fn_old[k]);
+      // Anderson acceleration of the lag: near a frictional limit the plain fixed point
+      // F_n <- Phi(F_n) = F_n(solution) has a gain of magnitude 1 or more when every contact of a
+      // body slips (its position along the slide follows the friction forces, which follow
+      // F_n); the next lag combines the last few so that the residual Phi(F_n) - F_n of the
+      // linearised map vanishes (a secant method on the fixed point; F_n >= 0).
+      const Eigen::Map<const Eigen::VectorXd> f(fn_old.data(), Eigen::Index(fn_old.size()));
+      const Eigen::VectorXd r = Eigen::Map<const Eigen::VectorXd>(history_.fn.data(), f.size()) - f;
+      lag_x.push_back(f);
+      lag_r.push_back(r);
+      if (lag_x.size() > 4) {
+        lag_x.erase(lag_x.begin());
+        lag_r.erase(lag_r.begin());
+      }
+      const int m = int(lag_x.size()) - 1;
+      Eigen::VectorXd next = f + r;
+      if (m > 0) {
+        Eigen::MatrixXd dX(f.size(), m), dR(f.size(), m);
+        for (int j = 0; j < m; ++j) {
+          dX.col(j) = lag_x[j + 1] - lag_x[j];
+          dR.col(j) = lag_r[j + 1] - lag_r[j];
+        }
+        const Eigen::VectorXd gamma = dR.colPivHouseholderQr().solve(r);
+        if (gamma.allFinite()) next -= (dX + dR) * gamma;
+      }
+      for (std::size_t k = 0; k < fn_old.size(); ++k) history_.fn[k] = std::max(next[Eigen::Index(k)], 0.0);
     }
     rec.friction_iterations = fi;
     rec.friction_settled = settled;
@@ -399,8 +422,12 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   // An unstable equilibrium (a saddle past a limit point, or a symmetric state whose unstable
   // mode has zero gradient) satisfies the residual test: leave it along the direction of
   // negative curvature and minimise again.
+  bool marginal = false;  // no lower energy along the negative curvature
   for (int kick = 0; last.stability == Stability::Unstable && kick < 3; ++kick) {
-    if (!descend_negative_curvature()) break;
+    if (!descend_negative_curvature()) {
+      marginal = true;
+      break;
+    }
     // The descent to the next stable equilibrium is an energy minimisation (KINSOL's line
     // search on |F| need not descend); KINSOL then polishes the minimiser's result.
     last = descent_.solve(problem_);
@@ -416,9 +443,11 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     }
     if (!last.converged) return fail("no convergence after leaving an unstable equilibrium (" + last.reason + ")");
   }
-  // No lower energy along the negative curvature (a marginal, rounding-level instability of a
-  // nearly free body): retried smaller, accepted at the floor with the flag kept in the record.
-  if (last.stability == Stability::Unstable && du > options_.min_increment * (1 + 1e-9))
+  // No lower energy along the negative curvature (a marginal, rounding-level instability: a
+  // nearly free body, or every contact of a body sliding at the Coulomb cap, where the lagged
+  // potential is flat along the slide): accepted at any size with the flag kept in the record.
+  // A saddle left three times without reaching a stable state is retried smaller.
+  if (last.stability == Stability::Unstable && !marginal && du > options_.min_increment * (1 + 1e-9))
     return fail("the equilibrium reached is unstable (" + last.diagnosis + ")");
 
   double motion = 0;
@@ -436,7 +465,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
                                 k_p > 0 ? options_.tolerance * scales_.force / k_p : 0.0);
   const bool jump = motion > options_.jump_factor * max_rate_ * du + noise;
   const std::vector<ContactState> st = states_now(x0, q0);
-  if (jump && du > options_.min_increment * (1 + 1e-9)) {
+  if (jump && (du > options_.min_increment * (1 + 1e-9) || !accept_jump)) {
     Attempt a = fail("jump past a limit point (a free sphere moved " + num(motion / scales_.length) +
                      " length scales): locating it");
     a.jump = true;
@@ -458,6 +487,61 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   Attempt ok;
   ok.ok = true;
   return ok;
+}
+
+void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec) {
+  Spheres& s = system_.spheres;
+  const bool contact = model_.has_term("contact_normal");
+  for (const DrivenGroup& g : groups_)
+    for (int i : g.spheres) s.x[i] += du * g.rate;
+  const Eigen::VectorXd fscale = problem_.dof_force_scales();
+  Eigen::VectorXd g;
+  double step_length = options_.snap_step * scales_.length;
+  for (int step = 0; step < options_.snap_steps; ++step) {
+    if (contact && neighbours_.needs_rebuild(s)) {
+      neighbours_.build(system_);
+      history_.rebind(neighbours_.pairs());
+      ++rec.rebuilds;
+    }
+    model_.lag_normal_forces(s, neighbours_.pairs(), history_);
+    problem_.gradient(g);
+    double force = 0;  // largest net force component on a free sphere centre [N]
+    for (Eigen::Index i = 0; i < g.size(); ++i)
+      if (fscale[i] == scales_.force) force = std::max(force, std::abs(g[i]));
+    if (!(force > options_.tolerance * scales_.force)) {
+      // Balanced: an end only if stable; from the saddle next to the limit point, go on
+      // downhill along the negative curvature.
+      if (check_stability(problem_, stability_cholesky_, newton_.options().stability_shift, nullptr) ==
+              Stability::Stable ||
+          !descend_negative_curvature())
+        return;
+      continue;
+    }
+    // A step whose minimisation fails (the negative curvature of the snap beats k_p) is
+    // retried from its start with half the length.
+    const std::vector<Vec3> x_step = s.x;
+    const std::vector<Quat> q_step = s.q;
+    SolveResult r;
+    for (int tries = 0;; ++tries) {
+      proximal_.set_stiffness(force / step_length);
+      proximal_.set_anchor();
+      r = newton_.solve(proximal_);
+      ++rec.solves;
+      rec.iterations += r.iterations;
+      rec.linear_solves += r.linear_solves;
+      rec.shifts += r.shifts;
+      if (r.converged) break;
+      s.x = x_step;
+      s.q = q_step;
+      step_length *= 0.5;
+      if (tries >= 10)
+        throw InvariantError("relaxation step " + std::to_string(step + 1) + " did not converge (" + r.reason +
+                             "); " + contact_diagnosis(r.diagnosis));
+    }
+    step_length = std::min(2 * step_length, options_.snap_step * scales_.length);
+    model_.commit_increment(s, neighbours_.pairs(), history_);
+  }
+  throw InvariantError("no equilibrium within " + std::to_string(options_.snap_steps) + " relaxation steps");
 }
 
 bool QuasiStaticSolver::descend_negative_curvature() {
@@ -499,8 +583,43 @@ const IncrementRecord& QuasiStaticSolver::advance() {
   while (true) {
     const double du = std::min(std::max(du_, options_.min_increment), options_.max_increment);
     IncrementRecord trial;
-    const Attempt a = try_increment(du, trial);
+    Attempt a = try_increment(du, trial, false);
     ++rec.attempts;
+    if ((a.jump || !a.ok) && du <= options_.min_increment * (1 + 1e-9)) {
+      // A limit point located to the floor (the minimiser jumped, or found no equilibrium
+      // near): relax along the snap, then converge its end.
+      const Spheres& s = system_.spheres;
+      const std::vector<Vec3> x_start = s.x;
+      const double e_start = model_.energy(s, neighbours_.pairs(), history_);
+      std::vector<Vec3> r_start;
+      for (const DrivenGroup& g : groups_) r_start.push_back(reaction(g.name));
+      const std::string why = a.why;
+      IncrementRecord relax;
+      try {
+        relax_snap(du, relax);
+        a = try_increment(0.0, trial, true);
+        if (!a.ok) throw InvariantError("the end of the relaxation did not converge: " + a.why);
+      } catch (const InvariantError& e) {
+        throw InvariantError("quasi-static increment " + std::to_string(last_.index + 1) + " from load " +
+                             num(load_) + " m failed at the smallest increment " + num(du) +
+                             " m (solver.min_increment): " + why + "; relaxed as a snap: " + e.what());
+      }
+      double work = 0, motion = 0;
+      for (std::size_t k = 0; k < groups_.size(); ++k)
+        work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
+      for (std::size_t i = 0; i < s.size(); ++i)
+        if (!prescribed_[i]) motion = std::max(motion, (s.x[i] - x_start[i]).norm());
+      trial.energy = model_.energy(s, neighbours_.pairs(), history_);
+      trial.energy_released = work - (trial.energy - e_start);
+      trial.max_motion = motion;
+      trial.increment = du;
+      trial.snap = true;
+      trial.iterations += relax.iterations;
+      trial.linear_solves += relax.linear_solves;
+      trial.shifts += relax.shifts;
+      trial.solves += relax.solves;
+      trial.rebuilds += relax.rebuilds;
+    }
     if (a.ok) {
       trial.attempts = rec.attempts;
       rec = trial;

@@ -10,18 +10,20 @@
 // One increment d lambda, from the last converged state S0 (the Model's increment start):
 //  1. the driven spheres move by rate d lambda; the neighbour list is rebuilt if needed;
 //  2. friction-lag fixed point: solve with the lagged normal forces F_n of the history
-//     (those of S0 at first), re-lag F_n from the solution, re-solve, until
-//     max |F_n,new - F_n,old| <= friction_tolerance * force_scale and no contact changed
-//     between stick and slip (at most friction_iterations solves; without friction: one);
+//     (those of S0 at first), re-lag F_n from the solution (Anderson-accelerated over the
+//     last 4 lags), re-solve, until mu max |F_n,new - F_n,old| <= friction_tolerance *
+//     force_scale, walls and rods included (at most friction_iterations solves; without
+//     friction: one);
 //  3. if a sphere moved more than skin/2 since the neighbour list was built, rebuild it,
 //     rebind the history and go back to 2 (no contact is missed);
 //     An equilibrium found unstable (a saddle satisfies the residual test) is left along the
 //     eigenvector of most negative curvature (inverse iteration on the shifted exact Hessian)
 //     and minimised again by the Newton minimiser (up to 3 times, 20 x max_iterations each;
 //     with KINSOL, KINSOL then polishes the minimiser's result). When no lower energy lies
-//     along that direction (a marginal instability at the rounding level of a nearly free
-//     body), the increment is retried smaller and, at the floor, accepted with stability
-//     Unstable in the record;
+//     along that direction (a marginal instability: a nearly free body, or a body whose
+//     contacts all slide at the Coulomb cap, the lagged potential flat along the slide), the
+//     equilibrium is accepted with stability Unstable in the record; a state still unstable
+//     after three descents is retried smaller (accepted at the floor);
 //  4. jump test: when a free sphere moved more than jump_factor * |rate|max * d lambda (plus
 //     the larger of 1e-3 of the length scale and tolerance F / k_p, the motion a residual-level
 //     force can give in a proximal step), the increment crossed a limit point and the minimiser
@@ -33,6 +35,16 @@
 //     At the floor, a lag that has not settled is accepted (friction_settled = false in the
 //     record; the caller reports it): near a frictional limit the lag can cycle at any size;
 //  5. commit (springs return-mapped, F_n re-lagged, increment start <- the solution).
+// A snap at the floor is not the equilibrium the minimiser jumps to: from the increment start
+// the drive is applied and the state relaxes at fixed drive along the overdamped path, in
+// proximal steps with k_p = (largest net force on a sphere centre) / (snap_step L): where the
+// forces are small against the stiffness a step is a Newton step, elsewhere it moves the
+// fastest sphere by about snap_step L (arc-length steps of steepest descent in the sphere
+// centres, the rotations minimised in each). Each step is lagged and committed like an
+// increment (the friction of a contact that closes during the snap acts from the next step,
+// the springs follow the path), until the net forces meet the tolerance; then an increment of
+// size 0 converges that equilibrium with a settled lag. The state reached is the end of an
+// overdamped frictional motion, the static path's stand-in for the dynamic snap.
 // Each solve (at fixed lag) is a short proximal iteration (ProximalProblem): minimise
 // E + 1/2 k_p |x - x_ref|^2 from x_ref = the current state, re-anchor, k_p / 10, ... until the
 // residual of E itself meets the tolerance (at most proximal_iterations steps). Before a body is
@@ -78,6 +90,8 @@ struct QuasiStaticOptions {
   double kinsol_regularization = 1e-8;  ///< ModelProblem::set_jacobian_regularization for KINSOL
   double proximal_stiffness = 1e-4;  ///< k_p of the proximal term, over force/length scale; >= 0 (0: none)
   int proximal_iterations = 8;       ///< proximal steps of one lag solve (k_p / 10 each); >= 1
+  double snap_step = 0.05;           ///< relaxation step of a snap, in length scales; > 0
+  int snap_steps = 3000;             ///< relaxation steps of a snap; >= 1
   /// Throws InputError naming the scene key (solver.increment, ...) and its value.
   void validate() const;
 };
@@ -186,7 +200,11 @@ class QuasiStaticSolver {
     bool jump = false;
     std::string why;
   };
-  Attempt try_increment(double du, IncrementRecord& rec);
+  /// `accept_jump`: a jump at the floor is accepted as a snap (else returned as a failure).
+  Attempt try_increment(double du, IncrementRecord& rec, bool accept_jump);
+  /// Drives the groups by du and relaxes the state past the limit point along the overdamped
+  /// frictional path, at fixed drive, to an equilibrium (see above).
+  void relax_snap(double du, IncrementRecord& rec);
   /// One solve at fixed lag: proximal steps (ProximalProblem) from the current state until the
   /// residual of the model's own problem meets the tolerance, k_p divided by 10 after each step
   /// (a far equilibrium is reached in a few steps, not by a slow flow); the stability is that
