@@ -59,9 +59,10 @@
 // Step size: grows x growth after an easy increment (every solve within easy_iterations,
 // at most 3 friction-lag solves, no jump), halves on failure (no convergence, a non-finite
 // value, an unstable end state, a friction lag that does not settle), never below
-// min_increment nor above max_increment. A failure at the floor restores S0 and throws
-// InvariantError with a diagnosis: the dofs that dominate the residual and the most loaded
-// contacts of their spheres.
+// min_increment nor above max_increment. A failure at the floor is relaxed as a snap (above);
+// when that fails too, InvariantError is thrown with a diagnosis: the dofs that dominate the
+// residual and the most loaded contacts of their spheres (the state is left where the
+// relaxation stopped).
 #include <string>
 #include <vector>
 

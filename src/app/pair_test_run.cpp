@@ -118,8 +118,9 @@ class QuasiStaticPairPath : public PairPath {
                     "(accepted; see friction_settled in increments.csv)" +
                     (unsettled_ == shown ? std::string("; further ones are not logged") : std::string()));
     if (r.stability == Stability::Unstable && ++unstable_ <= shown)
-      run_.log.warn("u/l = " + fmt("%.5g", r.load / l_) + ": accepted a marginally unstable equilibrium at the "
-                    "smallest increment (stable = 0 in increments.csv)");
+      run_.log.warn("u/l = " + fmt("%.5g", r.load / l_) + ": accepted a marginally unstable equilibrium (no lower "
+                    "energy along its negative curvature; stable = 0 in increments.csv)" +
+                    (unstable_ == shown ? std::string("; further ones are not logged") : std::string()));
     if (r.snap && snaps_ <= shown)
       run_.log.info("limit point at u/l = " + fmt("%.5g", (r.load - r.increment) / l_) + ": snap to the next stable "
                     "equilibrium, energy released " + fmt("%.4g", r.energy_released) + " J" +
