@@ -8,8 +8,9 @@
 #include <cstdlib>
 #include <limits>
 
+#include <Eigen/QR>
+
 #include "models/friction.hpp"
-#include "models/rotation.hpp"
 #include "src/core/errors.hpp"
 
 namespace tangle {
@@ -52,12 +53,14 @@ NewtonOptions newton_options(const QuasiStaticOptions& o) {
   // guards against stopping off a minimum.
   n.decrement_tolerance = std::numeric_limits<double>::infinity();
   n.max_step = o.max_step;
+  n.check_stability = false;  // of the proximal problem: solve_once() checks the model's own
   return n;
 }
 
 NewtonOptions descent_options(const QuasiStaticOptions& o) {
   NewtonOptions n = newton_options(o);
   n.max_iterations = 20 * o.max_iterations;  // a jump to the next stable equilibrium can be long
+  n.check_stability = true;                  // it minimises the model's problem itself
   return n;
 }
 
@@ -65,7 +68,16 @@ KinsolOptions kinsol_options(const QuasiStaticOptions& o) {
   KinsolOptions k;
   k.rtol = o.tolerance;
   k.max_iterations = o.max_iterations;
+  k.check_stability = false;
   return k;
+}
+
+void add_counts(SolveResult& total, const SolveResult& r) {
+  total.iterations += r.iterations;
+  total.linear_solves += r.linear_solves;
+  total.shifts += r.shifts;
+  total.function_evaluations += r.function_evaluations;
+  total.steepest_descent_steps += r.steepest_descent_steps;
 }
 
 }  // namespace
@@ -87,6 +99,63 @@ void QuasiStaticOptions::validate() const {
   if (!(max_step > 0)) bad("max_step", max_step, "must be > 0");
   if (!(jump_factor > 1) || !std::isfinite(jump_factor)) bad("jump_factor", jump_factor, "must be > 1");
   if (!(kinsol_regularization >= 0)) bad("kinsol_regularization", kinsol_regularization, "must be >= 0");
+  if (!(proximal_stiffness >= 0) || !std::isfinite(proximal_stiffness))
+    bad("proximal_stiffness", proximal_stiffness, "must be finite and >= 0");
+  if (proximal_iterations < 1) bad("proximal_iterations", proximal_iterations, "must be >= 1");
+  if (!(snap_step > 0) || !std::isfinite(snap_step)) bad("snap_step", snap_step, "must be finite and > 0");
+  if (snap_steps < 1) bad("snap_steps", snap_steps, "must be >= 1");
+}
+
+ProximalProblem::ProximalProblem(MinimizationProblem& inner, double stiffness) : inner_(inner) {
+  set_stiffness(stiffness);
+  const std::vector<bool> rot = inner.rotation_mask();
+  translation_.resize(inner.size());
+  for (Index i = 0; i < inner.size(); ++i) translation_[i] = rot[static_cast<std::size_t>(i)] ? 0.0 : 1.0;
+  offset_ = Vector::Zero(inner.size());
+  saved_ = offset_;
+}
+
+void ProximalProblem::set_stiffness(double k) {
+  TANGLE_CHECK(k >= 0 && std::isfinite(k), "proximal stiffness must be finite and >= 0");
+  k_ = k;
+}
+
+double ProximalProblem::energy() { return inner_.energy() + 0.5 * k_ * offset_.squaredNorm(); }
+
+void ProximalProblem::gradient(Vector& g) {
+  inner_.gradient(g);
+  g += k_ * offset_;
+}
+
+void ProximalProblem::add_diagonal(SparseMatrix& H) const {
+  if (!(k_ > 0)) return;
+  for (Index i = 0; i < H.rows(); ++i)
+    if (translation_[i] > 0) H.coeffRef(i, i) += k_;
+}
+
+void ProximalProblem::hessian(SparseMatrix& H) {
+  inner_.hessian(H);
+  add_diagonal(H);
+}
+
+void ProximalProblem::exact_hessian(SparseMatrix& H) {
+  inner_.exact_hessian(H);
+  add_diagonal(H);
+}
+
+void ProximalProblem::apply_step(const Vector& du) {
+  inner_.apply_step(du);
+  offset_ += du.cwiseProduct(translation_);
+}
+
+void ProximalProblem::save() {
+  inner_.save();
+  saved_ = offset_;
+}
+
+void ProximalProblem::restore() {
+  inner_.restore();
+  offset_ = saved_;
 }
 
 QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<DrivenGroup> groups,
@@ -99,6 +168,7 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
       mask_(make_mask(system, groups_)),
       neighbours_(skin_of(system, options.skin)),
       problem_(system, model, mask_, neighbours_.pairs(), history_, scales),
+      proximal_(problem_, options.proximal_stiffness * scales.force / scales.length),
       newton_(newton_options(options)),
       descent_(descent_options(options)),
       kinsol_(kinsol_options(options)),
@@ -115,6 +185,7 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
   if (model_.has_term("contact_normal")) {
     neighbours_.build(system_);
     history_.rebind(neighbours_.pairs());
+    if (max_rate_ > 0) increment_cap_ = neighbours_.skin() / max_rate_;
   }
   model_.set_increment_start(system_.spheres);
   model_.lag_normal_forces(system_.spheres, neighbours_.pairs(), history_);
@@ -179,8 +250,43 @@ double QuasiStaticSolver::max_overlap() const {
 }
 
 SolveResult QuasiStaticSolver::solve_once() {
-  if (options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol) return kinsol_.solve(problem_);
-  return newton_.solve(problem_);
+  // Proximal iteration: each step a strongly convex minimisation about the last iterate; the
+  // equilibrium is accepted on the residual of the model's problem (the proximal force
+  // k_p (x - x_ref) of the last step is part of it), so the term leaves no bias.
+  SolveResult total;
+  const Eigen::VectorXd fscale = problem_.dof_force_scales();
+  Eigen::VectorXd g;
+  const double k_p = options_.proximal_stiffness * scales_.force / scales_.length;
+  for (int k = 1;; ++k) {
+    proximal_.set_stiffness(k_p * std::pow(0.1, k - 1));
+    proximal_.set_anchor();
+    SolveResult r = options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol ? kinsol_.solve(proximal_)
+                                                                               : newton_.solve(proximal_);
+    add_counts(total, r);
+    problem_.gradient(g);
+    r.residual = g.size() ? g.cwiseAbs().maxCoeff() : 0.0;
+    r.scaled_residual = scaled_max_norm(g, fscale);
+    r.energy = problem_.energy();
+    r.iterations = total.iterations;
+    r.linear_solves = total.linear_solves;
+    r.shifts = total.shifts;
+    r.function_evaluations = total.function_evaluations;
+    r.steepest_descent_steps = total.steepest_descent_steps;
+    if (!r.converged) return r;
+    if (r.scaled_residual <= options_.tolerance) {
+      std::string diagnosis;
+      r.stability = check_stability(problem_, stability_cholesky_, newton_.options().stability_shift, &diagnosis);
+      r.diagnosis = r.stability == Stability::Unstable ? diagnosis : std::string();
+      return r;
+    }
+    if (k >= options_.proximal_iterations) {
+      r.converged = false;
+      r.reason = "the proximal iteration did not reach the tolerance in " + std::to_string(k) +
+                 " steps (scaled residual " + num(r.scaled_residual) + ")";
+      r.diagnosis = dominant_dofs(problem_, g, fscale);
+      return r;
+    }
+  }
 }
 
 std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const {
@@ -206,11 +312,12 @@ std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const 
   return text;
 }
 
-QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, IncrementRecord& rec) {
+QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, IncrementRecord& rec, bool accept_jump) {
   Spheres& s = system_.spheres;
   const std::vector<Vec3> x0 = s.x;
   const std::vector<Quat> q0 = s.q;
   const ContactHistory h0 = history_;
+  const BoundaryFriction b0 = model_.boundary_friction();
   const NeighbourList n0 = neighbours_;
   const Eigen::VectorXd g0 = gradient_;
   const std::vector<Vec3> f0 = forces_;
@@ -218,6 +325,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     s.x = x0;
     s.q = q0;
     history_ = h0;
+    model_.set_boundary_friction(b0);
     neighbours_ = n0;
     gradient_ = g0;
     forces_ = f0;
@@ -233,7 +341,6 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
 
   for (const DrivenGroup& g : groups_)
     for (int i : g.spheres) s.x[i] += du * g.rate;
-  if (predictor_.size()) apply_increment(s, (du / predictor_du_) * predictor_);
   if (contact && neighbours_.needs_rebuild(s)) {
     neighbours_.build(system_);
     history_.rebind(neighbours_.pairs());
@@ -246,7 +353,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   for (int pass = 0;; ++pass) {
     int fi = 0;
     bool settled = false;
-    double omega = 1, last_change = HUGE_VAL;
+    std::vector<Eigen::VectorXd> lag_x, lag_r;  // Anderson history: lags F_n and residuals Phi(F_n) - F_n
     while (fi < options_.friction_iterations) {
       ++fi;
       last = solve_once();
@@ -265,18 +372,38 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
       model_.lag_normal_forces(s, neighbours_.pairs(), history_);
       double change = 0;
       for (std::size_t k = 0; k < fn_old.size(); ++k) change = std::max(change, std::abs(history_.fn[k] - fn_old[k]));
+      change = std::max(change, model_.boundary_lag_change());
       // Settled when the friction force the lag moves, mu |dF_n|, is negligible: a contact
       // sitting on the Coulomb cap may flip stick/slip with no change of force.
       if (model_.friction_law().mu * change <= options_.friction_tolerance * scales_.force) {
         settled = true;
         break;
       }
-      // Under-relaxed lag: near a frictional limit the plain fixed point F_n <- F_n(solution)
-      // can oscillate (gain about -1); halve the relaxation whenever the change does not fall.
-      if (change >= 0.5 * last_change) omega = std::max(0.5 * omega, 1.0 / 64);
-      last_change = change;
-      if (omega < 1)
-        for (std::size_t k = 0; k < fn_old.size(); ++k) history_.fn[k] = fn_old[k] + omega * (history_.fn[k] - fn_old[k]);
+      // Anderson acceleration of the lag: near a frictional limit the plain fixed point
+      // F_n <- Phi(F_n) = F_n(solution) has a gain of magnitude 1 or more when every contact of a
+      // body slips (its position along the slide follows the friction forces, which follow
+      // F_n); the next lag combines the last few so that the residual Phi(F_n) - F_n of the
+      // linearised map vanishes (a secant method on the fixed point; F_n >= 0).
+      const Eigen::Map<const Eigen::VectorXd> f(fn_old.data(), Eigen::Index(fn_old.size()));
+      const Eigen::VectorXd r = Eigen::Map<const Eigen::VectorXd>(history_.fn.data(), f.size()) - f;
+      lag_x.push_back(f);
+      lag_r.push_back(r);
+      if (lag_x.size() > 4) {
+        lag_x.erase(lag_x.begin());
+        lag_r.erase(lag_r.begin());
+      }
+      const int m = int(lag_x.size()) - 1;
+      Eigen::VectorXd next = f + r;
+      if (m > 0) {
+        Eigen::MatrixXd dX(f.size(), m), dR(f.size(), m);
+        for (int j = 0; j < m; ++j) {
+          dX.col(j) = lag_x[j + 1] - lag_x[j];
+          dR.col(j) = lag_r[j + 1] - lag_r[j];
+        }
+        const Eigen::VectorXd gamma = dR.colPivHouseholderQr().solve(r);
+        if (gamma.allFinite()) next -= (dX + dR) * gamma;
+      }
+      for (std::size_t k = 0; k < fn_old.size(); ++k) history_.fn[k] = std::max(next[Eigen::Index(k)], 0.0);
     }
     rec.friction_iterations = fi;
     rec.friction_settled = settled;
@@ -296,8 +423,12 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   // An unstable equilibrium (a saddle past a limit point, or a symmetric state whose unstable
   // mode has zero gradient) satisfies the residual test: leave it along the direction of
   // negative curvature and minimise again.
+  bool marginal = false;  // no lower energy along the negative curvature
   for (int kick = 0; last.stability == Stability::Unstable && kick < 3; ++kick) {
-    if (!descend_negative_curvature()) break;
+    if (!descend_negative_curvature()) {
+      marginal = true;
+      break;
+    }
     // The descent to the next stable equilibrium is an energy minimisation (KINSOL's line
     // search on |F| need not descend); KINSOL then polishes the minimiser's result.
     last = descent_.solve(problem_);
@@ -306,16 +437,18 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     rec.linear_solves += last.linear_solves;
     rec.shifts += last.shifts;
     if (last.converged && options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol) {
-      last = kinsol_.solve(problem_);
+      last = solve_once();
       ++rec.solves;
       rec.iterations += last.iterations;
       rec.linear_solves += last.linear_solves;
     }
     if (!last.converged) return fail("no convergence after leaving an unstable equilibrium (" + last.reason + ")");
   }
-  // No lower energy along the negative curvature (a marginal, rounding-level instability of a
-  // nearly free body): retried smaller, accepted at the floor with the flag kept in the record.
-  if (last.stability == Stability::Unstable && du > options_.min_increment * (1 + 1e-9))
+  // No lower energy along the negative curvature (a marginal, rounding-level instability: a
+  // nearly free body, or every contact of a body sliding at the Coulomb cap, where the lagged
+  // potential is flat along the slide): accepted at any size with the flag kept in the record.
+  // A saddle left three times without reaching a stable state is retried smaller.
+  if (last.stability == Stability::Unstable && !marginal && du > options_.min_increment * (1 + 1e-9))
     return fail("the equilibrium reached is unstable (" + last.diagnosis + ")");
 
   double motion = 0;
@@ -326,9 +459,14 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   double work = 0;
   for (std::size_t k = 0; k < groups_.size(); ++k)
     work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
-  const bool jump = motion > options_.jump_factor * max_rate_ * du + 1e-3 * scales_.length;
+  // A force at the residual tolerance moves a free body by up to tolerance F / k_p in one
+  // proximal step: motion within that is no jump.
+  const double k_p = options_.proximal_stiffness * scales_.force / scales_.length;
+  const double noise = std::max(1e-3 * scales_.length,
+                                k_p > 0 ? options_.tolerance * scales_.force / k_p : 0.0);
+  const bool jump = motion > options_.jump_factor * max_rate_ * du + noise;
   const std::vector<ContactState> st = states_now(x0, q0);
-  if (jump && du > options_.min_increment * (1 + 1e-9)) {
+  if (jump && (du > options_.min_increment * (1 + 1e-9) || !accept_jump)) {
     Attempt a = fail("jump past a limit point (a free sphere moved " + num(motion / scales_.length) +
                      " length scales): locating it");
     a.jump = true;
@@ -346,22 +484,65 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     rec.stick += c == ContactState::Stick;
     rec.slip += c == ContactState::Slip;
   }
-  if (jump) {
-    predictor_.resize(0);
-  } else {
-    predictor_.setZero(kDofsPerSphere * s.size());
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      if (prescribed_[i]) continue;
-      predictor_.segment<3>(kDofsPerSphere * i) = s.x[i] - x0[i];
-      predictor_.segment<3>(kDofsPerSphere * i + 3) =
-          log_map(QuatT<double>::from(s.q[i]) * QuatT<double>::from(q0[i]).conj());
-    }
-    predictor_du_ = du;
-  }
   model_.commit_increment(s, neighbours_.pairs(), history_);
   Attempt ok;
   ok.ok = true;
   return ok;
+}
+
+void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec) {
+  Spheres& s = system_.spheres;
+  const bool contact = model_.has_term("contact_normal");
+  for (const DrivenGroup& g : groups_)
+    for (int i : g.spheres) s.x[i] += du * g.rate;
+  const Eigen::VectorXd fscale = problem_.dof_force_scales();
+  Eigen::VectorXd g;
+  double step_length = options_.snap_step * scales_.length;
+  for (int step = 0; step < options_.snap_steps; ++step) {
+    if (contact && neighbours_.needs_rebuild(s)) {
+      neighbours_.build(system_);
+      history_.rebind(neighbours_.pairs());
+      ++rec.rebuilds;
+    }
+    model_.lag_normal_forces(s, neighbours_.pairs(), history_);
+    problem_.gradient(g);
+    double force = 0;  // largest net force component on a free sphere centre [N]
+    for (Eigen::Index i = 0; i < g.size(); ++i)
+      if (fscale[i] == scales_.force) force = std::max(force, std::abs(g[i]));
+    if (!(force > options_.tolerance * scales_.force)) {
+      // Balanced: an end only if stable; from the saddle next to the limit point, go on
+      // downhill along the negative curvature.
+      if (check_stability(problem_, stability_cholesky_, newton_.options().stability_shift, nullptr) ==
+              Stability::Stable ||
+          !descend_negative_curvature())
+        return;
+      continue;
+    }
+    // A step whose minimisation fails (the negative curvature of the snap beats k_p) is
+    // retried from its start with half the length.
+    const std::vector<Vec3> x_step = s.x;
+    const std::vector<Quat> q_step = s.q;
+    SolveResult r;
+    for (int tries = 0;; ++tries) {
+      proximal_.set_stiffness(force / step_length);
+      proximal_.set_anchor();
+      r = newton_.solve(proximal_);
+      ++rec.solves;
+      rec.iterations += r.iterations;
+      rec.linear_solves += r.linear_solves;
+      rec.shifts += r.shifts;
+      if (r.converged) break;
+      s.x = x_step;
+      s.q = q_step;
+      step_length *= 0.5;
+      if (tries >= 10)
+        throw InvariantError("relaxation step " + std::to_string(step + 1) + " did not converge (" + r.reason +
+                             "); " + contact_diagnosis(r.diagnosis));
+    }
+    step_length = std::min(2 * step_length, options_.snap_step * scales_.length);
+    model_.commit_increment(s, neighbours_.pairs(), history_);
+  }
+  throw InvariantError("no equilibrium within " + std::to_string(options_.snap_steps) + " relaxation steps");
 }
 
 bool QuasiStaticSolver::descend_negative_curvature() {
@@ -401,10 +582,45 @@ const IncrementRecord& QuasiStaticSolver::advance() {
   IncrementRecord rec;
   rec.attempts = 0;
   while (true) {
-    const double du = std::min(std::max(du_, options_.min_increment), options_.max_increment);
+    const double du = std::min({std::max(du_, options_.min_increment), options_.max_increment, increment_cap_});
     IncrementRecord trial;
-    const Attempt a = try_increment(du, trial);
+    Attempt a = try_increment(du, trial, false);
     ++rec.attempts;
+    if ((a.jump || !a.ok) && du <= options_.min_increment * (1 + 1e-9)) {
+      // A limit point located to the floor (the minimiser jumped, or found no equilibrium
+      // near): relax along the snap, then converge its end.
+      const Spheres& s = system_.spheres;
+      const std::vector<Vec3> x_start = s.x;
+      const double e_start = model_.energy(s, neighbours_.pairs(), history_);
+      std::vector<Vec3> r_start;
+      for (const DrivenGroup& g : groups_) r_start.push_back(reaction(g.name));
+      const std::string why = a.why;
+      IncrementRecord relax;
+      try {
+        relax_snap(du, relax);
+        a = try_increment(0.0, trial, true);
+        if (!a.ok) throw InvariantError("the end of the relaxation did not converge: " + a.why);
+      } catch (const InvariantError& e) {
+        throw InvariantError("quasi-static increment " + std::to_string(last_.index + 1) + " from load " +
+                             num(load_) + " m failed at the smallest increment " + num(du) +
+                             " m (solver.min_increment): " + why + "; relaxed as a snap: " + e.what());
+      }
+      double work = 0, motion = 0;
+      for (std::size_t k = 0; k < groups_.size(); ++k)
+        work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
+      for (std::size_t i = 0; i < s.size(); ++i)
+        if (!prescribed_[i]) motion = std::max(motion, (s.x[i] - x_start[i]).norm());
+      trial.energy = model_.energy(s, neighbours_.pairs(), history_);
+      trial.energy_released = work - (trial.energy - e_start);
+      trial.max_motion = motion;
+      trial.increment = du;
+      trial.snap = true;
+      trial.iterations += relax.iterations;
+      trial.linear_solves += relax.linear_solves;
+      trial.shifts += relax.shifts;
+      trial.solves += relax.solves;
+      trial.rebuilds += relax.rebuilds;
+    }
     if (a.ok) {
       trial.attempts = rec.attempts;
       rec = trial;

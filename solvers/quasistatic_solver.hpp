@@ -8,25 +8,27 @@
 // +1/2 x for C's, so lambda is the change of the clamp separation u.
 //
 // One increment d lambda, from the last converged state S0 (the Model's increment start):
-//  1. the driven spheres move by rate d lambda, the free ones by the motion of the last
-//     accepted increment times d lambda / d lambda_last (continuation predictor: Newton starts
-//     near the solution; none at the first increment and after a snap); the neighbour list is
+//  1. the driven spheres move by rate d lambda (the free ones start where they were: the
+//     proximal steps below move them only as far as they are pushed); the neighbour list is
 //     rebuilt if needed;
 //  2. friction-lag fixed point: solve with the lagged normal forces F_n of the history
-//     (those of S0 at first), re-lag F_n from the solution, re-solve, until
-//     max |F_n,new - F_n,old| <= friction_tolerance * force_scale and no contact changed
-//     between stick and slip (at most friction_iterations solves; without friction: one);
+//     (those of S0 at first), re-lag F_n from the solution (Anderson-accelerated over the
+//     last 4 lags), re-solve, until mu max |F_n,new - F_n,old| <= friction_tolerance *
+//     force_scale, walls and rods included (at most friction_iterations solves; without
+//     friction: one);
 //  3. if a sphere moved more than skin/2 since the neighbour list was built, rebuild it,
 //     rebind the history and go back to 2 (no contact is missed);
 //     An equilibrium found unstable (a saddle satisfies the residual test) is left along the
 //     eigenvector of most negative curvature (inverse iteration on the shifted exact Hessian)
 //     and minimised again by the Newton minimiser (up to 3 times, 20 x max_iterations each;
 //     with KINSOL, KINSOL then polishes the minimiser's result). When no lower energy lies
-//     along that direction (a marginal instability at the rounding level of a nearly free
-//     body), the increment is retried smaller and, at the floor, accepted with stability
-//     Unstable in the record;
+//     along that direction (a marginal instability: a nearly free body, or a body whose
+//     contacts all slide at the Coulomb cap, the lagged potential flat along the slide), the
+//     equilibrium is accepted with stability Unstable in the record; a state still unstable
+//     after three descents is retried smaller (accepted at the floor);
 //  4. jump test: when a free sphere moved more than jump_factor * |rate|max * d lambda (plus
-//     1e-3 of the length scale), the increment crossed a limit point and the minimiser
+//     the larger of 1e-3 of the length scale and tolerance F / k_p, the motion a residual-level
+//     force can give in a proximal step), the increment crossed a limit point and the minimiser
 //     descended to another stable equilibrium. Above the floor the increment is retried at
 //     half the size (the limit point is located to min_increment); at the floor it is
 //     accepted as a snap, with energy released = W_ext - (E_end - E_start),
@@ -35,6 +37,24 @@
 //     At the floor, a lag that has not settled is accepted (friction_settled = false in the
 //     record; the caller reports it): near a frictional limit the lag can cycle at any size;
 //  5. commit (springs return-mapped, F_n re-lagged, increment start <- the solution).
+// A snap at the floor is not the equilibrium the minimiser jumps to: from the increment start
+// the drive is applied and the state relaxes at fixed drive along the overdamped path, in
+// proximal steps with k_p = (largest net force on a sphere centre) / (snap_step L): where the
+// forces are small against the stiffness a step is a Newton step, elsewhere it moves the
+// fastest sphere by about snap_step L (arc-length steps of steepest descent in the sphere
+// centres, the rotations minimised in each). Each step is lagged and committed like an
+// increment (the friction of a contact that closes during the snap acts from the next step,
+// the springs follow the path), until the net forces meet the tolerance; then an increment of
+// size 0 converges that equilibrium with a settled lag. The state reached is the end of an
+// overdamped frictional motion, the static path's stand-in for the dynamic snap.
+// Each solve (at fixed lag) is a short proximal iteration (ProximalProblem): minimise
+// E + 1/2 k_p |x - x_ref|^2 from x_ref = the current state, re-anchor, k_p / 10, ... until the
+// residual of E itself meets the tolerance (at most proximal_iterations steps). Before a body is
+// loaded it is held only by contacts at the residual level, its equilibrium is not unique, and
+// an unregularised Newton (or KINSOL) step sends it along its floppy modes by up to max_step;
+// the first proximal step moves it only as far as the forces push it (a residual-level force
+// by at most tolerance F / k_p), so both solvers follow the same, explicit-like path: the body
+// is pushed along by what touches it. A loaded system meets the tolerance after one or two steps.
 // Newton steps are capped at max_step length scales (rad): the near-floppy modes of a particle
 // that barely touches (forces at the residual level) otherwise give steps far too long for the
 // nonlinear energy, and the line search stalls.
@@ -44,9 +64,10 @@
 // min_increment nor above max_increment. After a jump at load lambda_j the limit point is
 // bracketed: until the snap is accepted (or the load reaches lambda_j), an increment covers at
 // most half the distance to lambda_j (bisection; growth would only jump again, and a jump
-// costs a whole descent to the next equilibrium). A failure at the floor restores S0 and throws
-// InvariantError with a diagnosis: the dofs that dominate the residual and the most loaded
-// contacts of their spheres.
+// costs a whole descent to the next equilibrium). A failure at the floor is relaxed as a snap
+// (above); when that fails too, InvariantError is thrown with a diagnosis: the dofs that
+// dominate the residual and the most loaded contacts of their spheres (the state is left where
+// the relaxation stopped).
 #include <cmath>
 #include <string>
 #include <vector>
@@ -74,8 +95,46 @@ struct QuasiStaticOptions {
   double max_step = 0.05;          ///< Newton step cap, in length scales (rad); > 0
   double jump_factor = 20;         ///< jump test (see above); > 1
   double kinsol_regularization = 1e-8;  ///< ModelProblem::set_jacobian_regularization for KINSOL
+  double proximal_stiffness = 1e-4;  ///< k_p of the proximal term, over force/length scale; >= 0 (0: none)
+  int proximal_iterations = 8;       ///< proximal steps of one lag solve (k_p / 10 each); >= 1
+  double snap_step = 0.05;           ///< relaxation step of a snap, in length scales; > 0
+  int snap_steps = 3000;             ///< relaxation steps of a snap; >= 1
   /// Throws InputError naming the scene key (solver.increment, ...) and its value.
   void validate() const;
+};
+
+/// The minimisation of one proximal step: E(u) + 1/2 k_p sum_i |x_i - x_i,ref|^2 [J] over the
+/// free dofs of `inner`, x_i the free sphere centres, x_ref their positions at the last
+/// set_anchor() (rotations carry no term). One implicit-Euler step of the overdamped motion
+/// c dx/dt = -dE/dx with c / dt = k_p: a body held by nothing (forces at the residual level)
+/// moves only as far as the forces push it, and every step has a unique minimiser.
+class ProximalProblem : public MinimizationProblem {
+ public:
+  ProximalProblem(MinimizationProblem& inner, double stiffness);
+  /// x_ref <- the current state.
+  void set_anchor() { offset_.setZero(); }
+  /// k_p [N/m], >= 0.
+  void set_stiffness(double k);
+
+  Index size() const override { return inner_.size(); }
+  double energy() override;
+  void gradient(Vector& g) override;
+  void hessian(SparseMatrix& H) override;
+  void exact_hessian(SparseMatrix& H) override;
+  void apply_step(const Vector& du) override;
+  void save() override;
+  void restore() override;
+  double force_scale() const override { return inner_.force_scale(); }
+  double length_scale() const override { return inner_.length_scale(); }
+  std::vector<Index> rotation_blocks() const override { return inner_.rotation_blocks(); }
+  std::string describe_dof(Index i) const override { return inner_.describe_dof(i); }
+
+ private:
+  void add_diagonal(SparseMatrix& H) const;
+  MinimizationProblem& inner_;
+  double k_;                  // k_p [N/m]
+  Vector translation_;        // 1 on translation dofs, 0 on rotations
+  Vector offset_, saved_;     // x - x_ref on the translation dofs (0 on rotations) [m]
 };
 
 /// Prescribed rigid motion of a group of spheres: displacement rate * lambda.
@@ -123,6 +182,10 @@ class QuasiStaticSolver {
 
   double load() const { return load_; }
   double next_increment() const { return du_; }
+  /// Largest increment taken, whatever max_increment asks: a driven sphere moves at most the
+  /// neighbour skin per increment, so no contact can be stepped over between two neighbour
+  /// checks (without it, increments of 0.1 l pass legs through each other) [load units].
+  double increment_cap() const { return increment_cap_; }
   const QuasiStaticOptions& options() const { return options_; }
   const ProblemScales& scales() const { return scales_; }
   const IncrementRecord& last() const { return last_; }
@@ -148,7 +211,15 @@ class QuasiStaticSolver {
     bool jump = false;
     std::string why;
   };
-  Attempt try_increment(double du, IncrementRecord& rec);
+  /// `accept_jump`: a jump at the floor is accepted as a snap (else returned as a failure).
+  Attempt try_increment(double du, IncrementRecord& rec, bool accept_jump);
+  /// Drives the groups by du and relaxes the state past the limit point along the overdamped
+  /// frictional path, at fixed drive, to an equilibrium (see above).
+  void relax_snap(double du, IncrementRecord& rec);
+  /// One solve at fixed lag: proximal steps (ProximalProblem) from the current state until the
+  /// residual of the model's own problem meets the tolerance, k_p divided by 10 after each step
+  /// (a far equilibrium is reached in a few steps, not by a slow flow); the stability is that
+  /// of the model.
   SolveResult solve_once();
   /// Moves the state from an unstable equilibrium along the eigenvector of the most negative
   /// curvature of the exact Hessian, to a lower energy; false if none is found.
@@ -167,14 +238,15 @@ class QuasiStaticSolver {
   NeighbourList neighbours_;
   ContactHistory history_;
   ModelProblem problem_;
+  ProximalProblem proximal_;
   NewtonMinimizer newton_;
   NewtonMinimizer descent_;  // the descent from an unstable equilibrium (more iterations)
   KinsolSolver kinsol_;
+  SparseCholesky stability_cholesky_;
   double load_ = 0, du_ = 0;
-  Eigen::VectorXd predictor_;  // motion (6N, dofs.hpp) of the last accepted increment, or empty
-  double predictor_du_ = 0;     // its d lambda
   double jump_load_ = HUGE_VAL;  // lambda_j of the last jump not yet passed (bracket of a limit point)
   double max_rate_ = 0;
+  double increment_cap_ = HUGE_VAL;
   IncrementRecord last_;
   long total_iterations_ = 0;
   Eigen::VectorXd gradient_;  // full gradient at the last equilibrium

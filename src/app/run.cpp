@@ -61,6 +61,10 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir)
                   scene.solver.max_increment, options.tolerance, scales.force, scales.length,
                   quasistatic->neighbours().skin());
     log.info(line);
+    if (quasistatic->increment_cap() < options.max_increment)
+      log.info("increments capped at u/l = " + std::to_string(quasistatic->increment_cap() / l) +
+               " (solver.max_increment = " + std::to_string(scene.solver.max_increment) +
+               "): a clamp moves at most the neighbour skin per increment, so no contact is stepped over");
     return;
   }
   std::vector<PrescribedGroup> groups;

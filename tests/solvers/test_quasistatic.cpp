@@ -115,21 +115,34 @@ TEST(QuasistaticProblem, GradientAndExactHessianMatchFiniteDifferencesAndTheProj
 // A contact that is not in the list when the increment starts (gap > skin) is found: the free
 // spheres move more than skin/2, the list is rebuilt and the increment re-solved; the result
 // equals a run whose list holds every pair from the start.
-TEST(QuasistaticSolver, NeighbourListIsRebuiltWithinAnIncrementAndNoContactIsMissed) {
-  auto run = [](double skin, int* rebuilds) {
+// A drive of 0.3 d asked in one increment: with a skin of 0.05 d the increments are capped at the
+// skin (the neighbour list is rebuilt on the way, within increments too), with a skin of 5 d it
+// is one increment without rebuilds; frictionless, both reach the same equilibrium.
+TEST(QuasistaticSolver, IncrementsAreCappedAtTheSkinAndNoContactIsMissed) {
+  auto run = [](double skin, int* rebuilds, long* increments) {
     Rig rig(0.2 * d, 0.0);
     QuasiStaticOptions o = fixed_steps(0.3 * d);
     o.skin = skin;
     QuasiStaticSolver solver(rig.built.system, *rig.model, rig.groups(Vec3(0, 0, -1)), o,
                              default_scales(rig.built.system, *rig.model));
-    const IncrementRecord& r = solver.advance();
-    *rebuilds = r.rebuilds;
+    EXPECT_NEAR(solver.increment_cap(), skin, 1e-15);  // drive rate 1
+    *rebuilds = 0;
+    while (solver.load() < 0.3 * d * (1 - 1e-12)) {
+      const IncrementRecord& r = solver.advance();
+      EXPECT_LE(r.increment, skin * (1 + 1e-12));
+      *rebuilds += r.rebuilds;
+    }
+    *increments = solver.increments();
+    EXPECT_NEAR(solver.load(), 0.3 * d, 1e-12 * d);
     return -solver.reaction("upper_ends").z() - solver.reaction("upper_ends2").z();
   };
   int small_rebuilds = 0, big_rebuilds = 0;
-  const double f_small = run(0.05 * d, &small_rebuilds);
-  const double f_big = run(5 * d, &big_rebuilds);
-  EXPECT_GE(small_rebuilds, 2);  // after the drive, and after the free spheres followed
+  long small_increments = 0, big_increments = 0;
+  const double f_small = run(0.05 * d, &small_rebuilds, &small_increments);
+  const double f_big = run(5 * d, &big_rebuilds, &big_increments);
+  EXPECT_EQ(small_increments, 6);
+  EXPECT_EQ(big_increments, 1);
+  EXPECT_GE(small_rebuilds, 2);
   EXPECT_EQ(big_rebuilds, 0);
   EXPECT_GT(f_big, 0.0);
   EXPECT_NEAR(f_small, f_big, 1e-6 * f_big);
@@ -164,6 +177,91 @@ TEST(QuasistaticSolver, FrictionLagIsIteratedToAFixedPointAndSlidingContactsSlip
   const Vec3 r = slide.reaction("upper_ends") + slide.reaction("upper_ends2");
   EXPECT_GT(std::abs(r.x()), 0.0);
   EXPECT_LT(std::abs(r.x()), 0.3 * std::abs(r.z()) * 1.01 + 1e-9);
+}
+
+/// A rod of 10 d along x lying on the wall z = 0 with an overlap of 1 % of d, its two end
+/// spheres in the groups "left" and "right".
+SceneSpec rod_on_wall(double mu) {
+  std::ostringstream t;
+  t.precision(17);
+  const double L = 10 * d, e = 4.6 * d;
+  t << "[materials.steel]\nyoung_modulus = 200e9\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+    << "[shapes.rod]\nkind = \"rod\"\nlength = " << L << "\nsphere_diameter = " << d << "\nsection = \"circle\"\n"
+    << "wire_diameter = " << d << "\n"
+    << "[[particles]]\nname = \"rod\"\nshape = \"rod\"\nposition = [0.0, 0.0, " << 0.49 * d << "]\n"
+    << "[[groups]]\nname = \"left\"\nparticles = [\"rod\"]\nbox_min = [-1.0, -1.0, -1.0]\nbox_max = [" << -e
+    << ", 1.0, 1.0]\n"
+    << "[[groups]]\nname = \"right\"\nparticles = [\"rod\"]\nbox_min = [" << e
+    << ", -1.0, -1.0]\nbox_max = [1.0, 1.0, 1.0]\n"
+    << "[[walls]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n"
+    << "[contact]\nfriction = " << mu << "\n";
+  return load_scene_text(t.str(), "<rod on a wall>");
+}
+
+// The lag of the wall contacts is part of the fixed point: pressing the ends of the rod into
+// the wall changes the wall normal forces of the free spheres within each increment, so the
+// lag is iterated (there is no sphere-sphere contact whose change could stand in for it).
+TEST(QuasistaticSolver, WallFrictionLagIsIteratedToAFixedPoint) {
+  const SceneSpec scene = rod_on_wall(0.3);
+  BuiltScene built = build_scene(scene);
+  Model model(built.system, scene);
+  std::vector<DrivenGroup> g;
+  for (const char* n : {"left", "right"}) g.push_back({n, built.groups.at(n), Vec3(0, 0, -1)});
+  QuasiStaticSolver press(built.system, model, g, fixed_steps(0.005 * d), default_scales(built.system, model));
+  for (int k = 0; k < 3; ++k) {
+    const IncrementRecord& r = press.advance();
+    EXPECT_GE(r.friction_iterations, 2) << "increment " << k + 1;
+    EXPECT_TRUE(r.friction_settled);
+  }
+  EXPECT_LE(model.boundary_lag_change(), 1e-6 * default_scales(built.system, model).force / 0.3);
+}
+
+// The proximal term: 1/2 k_p |x - x_ref|^2 on the sphere centres, zero at the anchor (there
+// the problem is the model's), its gradient and Hessian consistent with its energy.
+TEST(QuasistaticProblem, ProximalTermIsZeroAtTheAnchorAndConsistent) {
+  Rig rig(-0.08 * d, 0.3);
+  System& sys = rig.built.system;
+  DofMask mask(sys.spheres.size());
+  for (const DrivenGroup& g : rig.groups(Vec3::Zero()))
+    for (int i : g.spheres) mask.fix_sphere(i);
+  PairList pairs = brute_force_pairs(sys, 0.25 * d);
+  ContactHistory hist;
+  hist.rebind(pairs);
+  rig.model->set_increment_start(sys.spheres);
+  rig.model->lag_normal_forces(sys.spheres, pairs, hist);
+  ModelProblem model(sys, *rig.model, mask, pairs, hist, default_scales(sys, *rig.model));
+  const double k = 3e4;  // [N/m]
+  ProximalProblem prox(model, k);
+  const Eigen::VectorXd u = Eigen::VectorXd::Random(model.size()).cwiseProduct(model.dof_length_scales()) * 1e-3;
+  prox.apply_step(u);
+  prox.set_anchor();
+  Eigen::VectorXd g, gm;
+  prox.gradient(g);
+  model.gradient(gm);
+  EXPECT_EQ((g - gm).norm(), 0.0);
+  EXPECT_EQ(prox.energy(), model.energy());
+
+  const Eigen::VectorXd step = Eigen::VectorXd::Random(model.size()).cwiseProduct(model.dof_length_scales()) * 1e-3;
+  prox.apply_step(step);
+  const std::vector<bool> rot = model.rotation_mask();
+  double moved = 0;
+  for (Eigen::Index i = 0; i < step.size(); ++i) moved += rot[i] ? 0.0 : step[i] * step[i];
+  EXPECT_NEAR(prox.energy() - model.energy(), 0.5 * k * moved, 1e-9 * k * moved);
+  prox.gradient(g);
+  model.gradient(gm);
+  for (Eigen::Index i = 0; i < step.size(); ++i) EXPECT_NEAR(g[i] - gm[i], rot[i] ? 0.0 : k * step[i], 1e-9 * k * d);
+  Eigen::SparseMatrix<double> H, Hm;
+  prox.exact_hessian(H);
+  model.exact_hessian(Hm);
+  const Eigen::MatrixXd D = Eigen::MatrixXd(H) - Eigen::MatrixXd(Hm);
+  for (Eigen::Index i = 0; i < D.rows(); ++i)
+    for (Eigen::Index j = 0; j < D.cols(); ++j) EXPECT_NEAR(D(i, j), i == j && !rot[i] ? k : 0.0, 1e-9 * k);
+  // save/restore keeps the offset from the anchor with the state
+  prox.save();
+  const double e = prox.energy();
+  prox.apply_step(step);
+  prox.restore();
+  EXPECT_EQ(prox.energy(), e);
 }
 
 TEST(QuasistaticSolver, OptionsNameTheSceneKey) {
