@@ -53,7 +53,8 @@ std::string shortened(const std::string& text, std::size_t n) {
 void study_extreme_cases(StudyContext& c) {
   Report& rep = c.report;
   rep.heading(2, "4. Stiff and extreme cases");
-  rep.paragraph("The pair test (theta = 90 deg, mu = 0.3 unless named) on both paths. Each run must end converged "
+  rep.paragraph("The pair test (theta = 90 deg, mu = 0.3 unless named) on both paths; with friction the quasi-static "
+                "runs use solver.tolerance = 3e-6 (as in section 1). Each run must end converged "
                 "or stop with a named diagnosis, and write no NaN; a run that times out or crashes fails. "
                 "Iterations: time steps (explicit) or Newton iterations (quasi-static). Where both paths "
                 "converge, their strengths are compared.");
@@ -62,7 +63,9 @@ void study_extreme_cases(StudyContext& c) {
   for (const ExtremeCase& k : extreme_cases()) {
     if (c.quick && !k.quick) continue;
     const PairRun* ex = k.explicit_path ? &c.runner.run(pair_sets(k.theta, k.mu, k.extra)) : nullptr;
-    const PairRun* qs = k.quasistatic_path ? &c.runner.run(quasistatic_sets(k.theta, k.mu, k.extra)) : nullptr;
+    std::vector<std::string> qs_extra = k.extra;
+    if (k.mu > 0) qs_extra.push_back("solver.tolerance=3e-6");
+    const PairRun* qs = k.quasistatic_path ? &c.runner.run(quasistatic_sets(k.theta, k.mu, qs_extra)) : nullptr;
     const bool both = ex && qs && ex->converged() && qs->converged();
     for (const PairRun* r : {ex, qs}) {
       if (!r) continue;

@@ -30,10 +30,20 @@ std::vector<ExplicitSetting> explicit_settings(bool quick) {
           {0.02, 30, 0.5},  {0.01, 10, 0.5},   {0.005, 10, 0.5}};
 }
 
-/// The last one is the finest: the reference.
-std::vector<QuasistaticSetting> quasistatic_settings(bool quick) {
+/// The last one is the finest: the reference. With friction the tolerance stops at 3e-6: on the
+/// frictional slide Newton converges linearly and ends just above 1e-6, and the increments
+/// stay at the floor for many minutes (validation/README.md).
+std::vector<QuasistaticSetting> quasistatic_settings(bool quick, double mu) {
   if (quick) return {{5e-3, 1e-6}, {1e-3, 1e-8}};
+  if (mu > 0) return {{5e-3, 1e-5}, {5e-3, 3e-6}, {2e-3, 3e-6}};
   return {{1e-2, 1e-6}, {5e-3, 1e-4}, {5e-3, 1e-6}, {2e-3, 1e-6}, {1e-3, 1e-6}, {5e-4, 1e-8}};
+}
+
+/// Every run of these studies stops at u/l = 0.2, past the peaks at 60 and 90 deg: at 60 deg B
+/// keeps residual contact forces after the peak and is never called released.
+std::vector<std::string> study_sets(double theta, double mu, std::vector<std::string> extra, bool quasistatic = false) {
+  extra.insert(extra.begin(), "pair_test.max_extension=0.2");
+  return quasistatic ? quasistatic_sets(theta, mu, extra) : pair_sets(theta, mu, extra);
 }
 
 std::vector<std::string> explicit_extra(const ExplicitSetting& s) {
@@ -95,10 +105,10 @@ void study_error_against_time(StudyContext& c) {
   for (const Case& k : cases(c.quick)) {
     rep.heading(3, case_name(k));
     std::vector<const PairRun*> qs, ex;
-    for (const QuasistaticSetting& s : quasistatic_settings(c.quick))
-      qs.push_back(&c.runner.run(quasistatic_sets(k.theta, k.mu, quasistatic_extra(s))));
+    for (const QuasistaticSetting& s : quasistatic_settings(c.quick, k.mu))
+      qs.push_back(&c.runner.run(study_sets(k.theta, k.mu, quasistatic_extra(s), true)));
     std::vector<ExplicitSetting> es = explicit_settings(c.quick);
-    for (const ExplicitSetting& s : es) ex.push_back(&c.runner.run(pair_sets(k.theta, k.mu, explicit_extra(s))));
+    for (const ExplicitSetting& s : es) ex.push_back(&c.runner.run(study_sets(k.theta, k.mu, explicit_extra(s))));
     // The finest explicit run: the smallest v sqrt(m) (the inertial number at a given strength).
     std::size_t finest_ex = 0;
     for (std::size_t j = 1; j < es.size(); ++j)
@@ -142,7 +152,7 @@ void study_error_against_time(StudyContext& c) {
     for (std::size_t j = 0; j < es.size(); ++j)
       add(*ex[j], "explicit",
           format("v = %g m/s, mass x %g, dt = %g dt_stable", es[j].pull_speed, es[j].mass_scale, es[j].safety));
-    const std::vector<QuasistaticSetting> qsets = quasistatic_settings(c.quick);
+    const std::vector<QuasistaticSetting> qsets = quasistatic_settings(c.quick, k.mu);
     for (std::size_t j = 0; j < qsets.size(); ++j)
       add(*qs[j], "quasi-static", format("max increment %g l, tolerance %g", qsets[j].max_increment, qsets[j].tolerance));
     rep.table({"path", "setting", "strength", "u/l at peak", "strength error", "RMS F(u) error", "wall [s]"}, rows);
@@ -168,7 +178,8 @@ void study_mass_independence(StudyContext& c) {
   const std::vector<Case> mass_cases = c.quick ? std::vector<Case>{{90, 0}} : std::vector<Case>{{90, 0}, {90, 0.3}};
   for (const Case& k : mass_cases) {
     rep.heading(3, case_name(k));
-    const PairRun& qs = c.runner.run(quasistatic_sets(k.theta, k.mu, quasistatic_extra(quasistatic_settings(c.quick).back())));
+    const PairRun& qs =
+        c.runner.run(study_sets(k.theta, k.mu, quasistatic_extra(quasistatic_settings(c.quick, k.mu).back()), true));
     struct Point {
       double inertial, strength, wall;
       ExplicitSetting setting;
@@ -177,12 +188,12 @@ void study_mass_independence(StudyContext& c) {
     std::vector<std::vector<std::string>> rows;
     for (const ExplicitSetting& s : explicit_settings(c.quick)) {
       if (s.safety != 0.5) continue;  // the time-step variation is part of section 3
-      const PairRun& r = c.runner.run(pair_sets(k.theta, k.mu, explicit_extra(s)));
+      const PairRun& r = c.runner.run(study_sets(k.theta, k.mu, explicit_extra(s)));
       if (!r.converged()) {
         rows.push_back({format("%g", s.pull_speed), format("%g", s.mass_scale), "-", run_cell(r), "-", seconds(r.wall_seconds)});
         continue;
       }
-      const double m = PairRunner::staple_mass(pair_sets(k.theta, k.mu, explicit_extra(s)));
+      const double m = PairRunner::staple_mass(study_sets(k.theta, k.mu, explicit_extra(s)));
       points.push_back({inertial_number(r, m, kDiameter), r.strength, r.wall_seconds, s});
     }
     std::sort(points.begin(), points.end(), [](const Point& a, const Point& b) { return a.inertial > b.inertial; });
