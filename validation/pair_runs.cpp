@@ -179,6 +179,7 @@ const PairRun& PairRunner::run(const std::vector<std::string>& sets) {
     key = load_scene_text(default_scene_text(), "<default>", with_quiet_outputs(sets)).resolved_toml;
   } catch (const std::exception& e) {  // InputError; anything else would stop `tangle run` the same way
     key = "refused:" + std::string(e.what());
+    for (const std::string& set : sets) key += " " + set;
     refusal = e.what();
   }
   auto found = cache_.find(key);
