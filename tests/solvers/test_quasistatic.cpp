@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "models/model.hpp"
@@ -64,18 +65,30 @@ QuasiStaticOptions fixed_steps(double du) {
   return o;
 }
 
-TEST(QuasistaticProblem, GradientAndExactHessianMatchFiniteDifferencesAndTheProjectionIsPsd) {
-  Rig rig(-0.08 * d, 0.3);
-  System& sys = rig.built.system;
-  DofMask mask(sys.spheres.size());
-  for (const DrivenGroup& g : rig.groups(Vec3::Zero()))
-    for (int i : g.spheres) mask.fix_sphere(i);
-  PairList pairs = brute_force_pairs(sys, 0.25 * d);
+/// The model problem of a pressed rig (overlap 0.08 d, mu 0.3) at its start: the driven ends
+/// fixed, the contacts within d/4, the normal forces lagged there.
+struct PressedRigProblem {
+  Rig rig{-0.08 * d, 0.3};
+  DofMask mask{rig.built.system.spheres.size()};
+  PairList pairs;
   ContactHistory hist;
-  hist.rebind(pairs);
-  rig.model->set_increment_start(sys.spheres);
-  rig.model->lag_normal_forces(sys.spheres, pairs, hist);
-  ModelProblem problem(sys, *rig.model, mask, pairs, hist, default_scales(sys, *rig.model));
+  std::unique_ptr<ModelProblem> problem;
+
+  PressedRigProblem() {
+    System& sys = rig.built.system;
+    for (const DrivenGroup& g : rig.groups(Vec3::Zero()))
+      for (int i : g.spheres) mask.fix_sphere(i);
+    pairs = brute_force_pairs(sys, 0.25 * d);
+    hist.rebind(pairs);
+    rig.model->set_increment_start(sys.spheres);
+    rig.model->lag_normal_forces(sys.spheres, pairs, hist);
+    problem = std::make_unique<ModelProblem>(sys, *rig.model, mask, pairs, hist, default_scales(sys, *rig.model));
+  }
+};
+
+TEST(QuasistaticProblem, GradientAndExactHessianMatchFiniteDifferencesAndTheProjectionIsPsd) {
+  PressedRigProblem fixture;
+  ModelProblem& problem = *fixture.problem;
   // Move off the start so that the friction springs are loaded.
   Eigen::VectorXd step = Eigen::VectorXd::Random(problem.size()).cwiseProduct(problem.dof_length_scales()) * 1e-3;
   problem.apply_step(step);
@@ -219,17 +232,8 @@ TEST(QuasistaticSolver, WallFrictionLagIsIteratedToAFixedPoint) {
 // The proximal term: 1/2 k_p |x - x_ref|^2 on the sphere centres, zero at the anchor (there
 // the problem is the model's), its gradient and Hessian consistent with its energy.
 TEST(QuasistaticProblem, ProximalTermIsZeroAtTheAnchorAndConsistent) {
-  Rig rig(-0.08 * d, 0.3);
-  System& sys = rig.built.system;
-  DofMask mask(sys.spheres.size());
-  for (const DrivenGroup& g : rig.groups(Vec3::Zero()))
-    for (int i : g.spheres) mask.fix_sphere(i);
-  PairList pairs = brute_force_pairs(sys, 0.25 * d);
-  ContactHistory hist;
-  hist.rebind(pairs);
-  rig.model->set_increment_start(sys.spheres);
-  rig.model->lag_normal_forces(sys.spheres, pairs, hist);
-  ModelProblem model(sys, *rig.model, mask, pairs, hist, default_scales(sys, *rig.model));
+  PressedRigProblem fixture;
+  ModelProblem& model = *fixture.problem;
   const double k = 3e4;  // [N/m]
   ProximalProblem prox(model, k);
   const Eigen::VectorXd u = Eigen::VectorXd::Random(model.size()).cwiseProduct(model.dof_length_scales()) * 1e-3;
