@@ -104,13 +104,13 @@ PairRunner::PairRunner(std::string executable, std::string out_dir, double time_
   ensure_directory(out_dir_ + "/runs");
 }
 
-double PairRunner::staple_mass(const std::vector<std::string>& sets) {
+PairRunner::Staple PairRunner::staple(const std::vector<std::string>& sets) {
   const SceneSpec scene = load_scene_text(default_scene_text(), "<default>", with_quiet_outputs(sets));
   const BuiltScene built = build_scene(scene);
   double mass = 0;
   for (std::size_t i = 0; i < built.system.spheres.size(); ++i)
     if (built.system.spheres.particle[i] == 1) mass += built.system.spheres.mass[i];
-  return mass * scene.solver.mass_scale;
+  return {mass * scene.solver.mass_scale, scene.shapes.at(scene.pair_test->shape).sphere_diameter};
 }
 
 PairRun& PairRunner::add(const std::string& key, const std::vector<std::string>& sets) {

@@ -67,8 +67,12 @@ class PairRunner {
   /// Makes every recorded run, `jobs` at a time, with progress in the log; ends the plan.
   void run_plan();
 
-  /// The staple's mass (times solver.mass_scale) in the scene these overrides give [kg].
-  static double staple_mass(const std::vector<std::string>& sets);
+  /// The staple of the scene these overrides give: its mass (times solver.mass_scale) [kg]
+  /// and its sphere diameter [m].
+  struct Staple {
+    double mass, diameter;
+  };
+  static Staple staple(const std::vector<std::string>& sets);
 
   int runs() const { return static_cast<int>(cache_.size()); }
   int jobs() const { return jobs_; }

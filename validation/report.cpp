@@ -20,6 +20,10 @@ std::string format(const char* pattern, ...) {
 
 std::string percent(double relative) { return std::isfinite(relative) ? format("%.3g %%", 100 * relative) : "-"; }
 
+std::string shortened(const std::string& text, std::size_t n) {
+  return text.size() <= n ? text : text.substr(0, n - 3) + "...";
+}
+
 std::string seconds(double s) { return format("%.3g", s); }
 
 void Report::heading(int level, const std::string& text) { body_ += "\n" + std::string(level, '#') + " " + text + "\n\n"; }

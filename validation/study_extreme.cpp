@@ -45,10 +45,6 @@ std::string acceptable_end(const PairRun& r) {
   return "";
 }
 
-std::string shortened(const std::string& text, std::size_t n) {
-  return text.size() <= n ? text : text.substr(0, n - 3) + "...";
-}
-
 }  // namespace
 
 void study_extreme_cases(StudyContext& c) {

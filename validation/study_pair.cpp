@@ -64,8 +64,6 @@ double inertial_number(const PairRun& run, double staple_mass, double diameter) 
   return run.summary.at("pull_speed_m_s") * std::sqrt(staple_mass / (run.strength * diameter));
 }
 
-constexpr double kDiameter = 0.45e-3;  // the default scene's sphere diameter [m]
-
 struct Case {
   double theta, mu;
 };
@@ -193,8 +191,8 @@ void study_mass_independence(StudyContext& c) {
         rows.push_back({format("%g", s.pull_speed), format("%g", s.mass_scale), "-", run_cell(r), "-", seconds(r.wall_seconds)});
         continue;
       }
-      const double m = PairRunner::staple_mass(study_sets(k.theta, k.mu, explicit_extra(s)));
-      points.push_back({inertial_number(r, m, kDiameter), r.strength, r.wall_seconds, s});
+      const PairRunner::Staple staple = PairRunner::staple(study_sets(k.theta, k.mu, explicit_extra(s)));
+      points.push_back({inertial_number(r, staple.mass, staple.diameter), r.strength, r.wall_seconds, s});
     }
     std::sort(points.begin(), points.end(), [](const Point& a, const Point& b) { return a.inertial > b.inertial; });
     std::vector<double> xs, ys, ref;

@@ -69,8 +69,7 @@ std::vector<std::string> quasistatic_sets(double theta_deg, double mu, const std
 
 std::string run_cell(const PairRun& r) {
   if (r.converged()) return format("%.5g N", r.strength);
-  const std::string d = r.diagnosis.size() > 160 ? r.diagnosis.substr(0, 157) + "..." : r.diagnosis;
-  return std::string(outcome_name(r.outcome)) + ": " + d;
+  return std::string(outcome_name(r.outcome)) + ": " + shortened(r.diagnosis, 160);
 }
 
 void StudyContext::plot(const std::string& name, const std::vector<std::string>& columns,

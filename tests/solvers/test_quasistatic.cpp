@@ -19,16 +19,25 @@ namespace {
 
 constexpr double d = 0.45e-3;
 
+/// The end groups of a rod take its spheres beyond +-kEndBox from its centre [m].
+constexpr double kEndBox = 4.6 * d;
+
+/// The start of a rod scene: steel, and the shape "rod" (10 d long, circular wire of diameter d),
+/// written to t with round-trip precision.
+void rod_scene_header(std::ostringstream& t) {
+  t.precision(17);
+  t << "[materials.steel]\nyoung_modulus = 200e9\npoisson_ratio = 0.3\ndensity = 7850.0\n"
+    << "[shapes.rod]\nkind = \"rod\"\nlength = " << 10 * d << "\nsphere_diameter = " << d
+    << "\nsection = \"circle\"\nwire_diameter = " << d << "\n";
+}
+
 /// Rod "lower" along x at z = 0, rod "upper" along y at z = d + gap (gap < 0: overlap), each
 /// 10 d long with its two end spheres in a group.
 SceneSpec crossing_rods(double gap, double mu) {
   std::ostringstream t;
-  t.precision(17);
-  const double L = 10 * d, e = 4.6 * d;
-  t << "[materials.steel]\nyoung_modulus = 200e9\npoisson_ratio = 0.3\ndensity = 7850.0\n"
-    << "[shapes.rod]\nkind = \"rod\"\nlength = " << L << "\nsphere_diameter = " << d << "\nsection = \"circle\"\n"
-    << "wire_diameter = " << d << "\n"
-    << "[[particles]]\nname = \"lower\"\nshape = \"rod\"\n"
+  rod_scene_header(t);
+  const double e = kEndBox;
+  t << "[[particles]]\nname = \"lower\"\nshape = \"rod\"\n"
     << "[[particles]]\nname = \"upper\"\nshape = \"rod\"\nposition = [0.0, 0.0, " << d + gap
     << "]\nrotation = [0.0, 0.0, 90.0]\n"
     << "[[groups]]\nname = \"lower_ends\"\nparticles = [\"lower\"]\nbox_min = [-1.0, -1.0, -1.0]\nbox_max = [" << -e
@@ -196,12 +205,9 @@ TEST(QuasistaticSolver, FrictionLagIsIteratedToAFixedPointAndSlidingContactsSlip
 /// spheres in the groups "left" and "right".
 SceneSpec rod_on_wall(double mu) {
   std::ostringstream t;
-  t.precision(17);
-  const double L = 10 * d, e = 4.6 * d;
-  t << "[materials.steel]\nyoung_modulus = 200e9\npoisson_ratio = 0.3\ndensity = 7850.0\n"
-    << "[shapes.rod]\nkind = \"rod\"\nlength = " << L << "\nsphere_diameter = " << d << "\nsection = \"circle\"\n"
-    << "wire_diameter = " << d << "\n"
-    << "[[particles]]\nname = \"rod\"\nshape = \"rod\"\nposition = [0.0, 0.0, " << 0.49 * d << "]\n"
+  rod_scene_header(t);
+  const double e = kEndBox;
+  t << "[[particles]]\nname = \"rod\"\nshape = \"rod\"\nposition = [0.0, 0.0, " << 0.49 * d << "]\n"
     << "[[groups]]\nname = \"left\"\nparticles = [\"rod\"]\nbox_min = [-1.0, -1.0, -1.0]\nbox_max = [" << -e
     << ", 1.0, 1.0]\n"
     << "[[groups]]\nname = \"right\"\nparticles = [\"rod\"]\nbox_min = [" << e
