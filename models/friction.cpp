@@ -32,14 +32,26 @@ QsKinematics<T> qs_kinematics(const FrictionIncrement& f, const Vec3T<T>& xa, co
   return k;
 }
 
-/// d psi / d xi: k_t xi (stick) or mu F_n xi / |xi| (slip) [N].
+/// Magnitude of d psi / d xi at |xi| = s [N]: k_t s (stick), mu F_n (slip); with a band
+/// h = smoothing xi_c, k_t (s - (s - xi_c + h)^2 / (4 h)) for |s - xi_c| < h (C2 potential).
+template <class T>
+T huber_magnitude(const FrictionLaw& law, double Fn, const T& s) {
+  const double xc = law.mu * Fn / law.k_t, h = law.smoothing * xc;
+  if (s <= T(xc - h)) return T(law.k_t) * s;
+  if (s >= T(xc + h)) return T(law.mu * Fn);
+  const T a = s - T(xc - h);
+  return T(law.k_t) * (s - a * a / T(4 * h));
+}
+
+/// d psi / d xi = huber_magnitude(|xi|) xi / |xi| [N].
 template <class T>
 Vec3T<T> huber_force(const FrictionIncrement& f, const Vec3T<T>& xi) {
   using std::sqrt;
-  const double xc = f.law.mu * f.Fn / f.law.k_t;
+  const double xc = f.law.mu * f.Fn / f.law.k_t, h = f.law.smoothing * xc;
   const T s2 = xi.squaredNorm();
-  if (s2 <= T(xc * xc)) return T(f.law.k_t) * xi;
-  return (T(f.law.mu * f.Fn) / sqrt(s2)) * xi;
+  if (s2 <= T((xc - h) * (xc - h))) return T(f.law.k_t) * xi;
+  const T s = sqrt(s2);
+  return (huber_magnitude(f.law, f.Fn, s) / s) * xi;
 }
 
 /// Gradient of psi(xi(state)): with f = d psi/d xi (f . n = 0),
@@ -136,16 +148,18 @@ bool friction_qs_slipping(const FrictionIncrement& f, const Vec3& xa, const Quat
 Vec3 friction_qs_committed(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
                            const Quat& qb) {
   const Vec3 xi = friction_qs_spring(f, xa, qa, xb, qb);
-  const double xc = f.law.mu * f.Fn / f.law.k_t, s = xi.norm();
-  return s > xc ? Vec3(xi * (xc / s)) : xi;
+  const double s = xi.norm(), elastic = huber_magnitude(f.law, f.Fn, s) / f.law.k_t;
+  return s > elastic ? Vec3(xi * (elastic / s)) : xi;
 }
 
 double friction_qs_energy(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
                           const Quat& qb) {
   const double s = friction_qs_spring(f, xa, qa, xb, qb).norm();
-  const double xc = f.law.mu * f.Fn / f.law.k_t;
-  if (s <= xc) return 0.5 * f.law.k_t * s * s;
-  return f.law.mu * f.Fn * (s - 0.5 * xc);
+  const double kt = f.law.k_t, xc = f.law.mu * f.Fn / kt, h = f.law.smoothing * xc;
+  if (s <= xc - h) return 0.5 * kt * s * s;
+  if (s >= xc + h) return kt * xc * (s - 0.5 * xc) - kt * h * h / 6;
+  const double a = s - (xc - h);
+  return 0.5 * kt * s * s - kt * a * a * a / (12 * h);
 }
 
 Vec12 friction_qs_gradient(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,

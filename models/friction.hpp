@@ -21,6 +21,16 @@
 //     d psi/d xi = k_t xi (stick) or mu F_n xi/|xi| (slip) is the return-mapped force, and the
 //     Hessian in xi, k_t I or mu F_n/|xi| (I - xi^ xi^T), is PSD. Stencil dofs
 //     [x_a, theta_a, x_b, theta_b].
+//     Smoothing (law.smoothing = eps, h = eps xi_c): over |s - xi_c| < h, s = |xi|, the force
+//     magnitude is k_t (s - (s - xi_c + h)^2 / (4 h)), which meets k_t s and mu F_n with equal
+//     slopes, so psi is C2 (its Hessian continuous); psi = 1/2 k_t s^2 - k_t (s - xi_c + h)^3 /
+//     (12 h) in the band and mu F_n (s - xi_c/2) - k_t h^2/6 beyond. The force never exceeds
+//     mu F_n and equals it from xi_c + h on. The committed spring is the elastic part, force /
+//     k_t (shortened to xi_c beyond the band): the next increment starts inside the band, stiff
+//     both ways (shortened to xi_c + h instead, a sliding contact would start with no stiffness
+//     along the slide either way, and a sliding body be floppy); its force then starts up to
+//     h/4 k_t below the last one. At eps = 0 the kink of the bare potential lets a contact at
+//     the cap flip stick/slip from one lag to the next.
 //     General normal: n = A d / |A d|, d = x_b - x_a, with a symmetric projector A fixed over
 //     the increment (FrictionIncrement::normal_projector): A = I for two spheres; for a
 //     sphere (b) on a boundary (a, see below) A = m m^T (plane of normal m through x_a) or
@@ -46,6 +56,10 @@ namespace tangle {
 struct FrictionLaw {
   double k_t = 0;  ///< tangential stiffness [N/m]
   double mu = 0;   ///< Coulomb coefficient [-]
+  /// Quasi-static law only: half-width h / xi_c of the band |xi| in (xi_c - h, xi_c + h) over
+  /// which the potential turns from the quadratic to the linear branch with a continuous
+  /// Hessian (0: the Huber potential itself, C1) [-]; in [0, 1).
+  double smoothing = 0;
 };
 
 // ---- (a) explicit law -------------------------------------------------------------------
@@ -95,7 +109,8 @@ Vec3 friction_qs_spring(const FrictionIncrement& f, const Vec3& xa, const Quat& 
 /// True when |xi| > xi_c = mu F_n / k_t (sliding branch of the potential).
 bool friction_qs_slipping(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
                           const Quat& qb);
-/// Spring to commit at the end of the increment [m]: xi, shortened to xi_c when slipping.
+/// Spring to commit at the end of the increment [m]: xi shortened to its elastic part
+/// |d psi/d xi| / k_t (to xi_c when slipping).
 Vec3 friction_qs_committed(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
                            const Quat& qb);
 /// Huber potential psi(xi) [J].

@@ -465,6 +465,11 @@ void Model::each_boundary_friction(const Spheres& s, std::size_t i, Fn&& fn) con
   visit(rods_, start_rods_, boundary_.rods);
 }
 
+void Model::set_friction_smoothing(double smoothing) {
+  TANGLE_CHECK(smoothing >= 0 && smoothing < 1, "friction smoothing must be in [0, 1)");
+  friction_.smoothing = smoothing;
+}
+
 void Model::set_increment_start(const Spheres& s) {
   start_x_ = s.x;
   start_q_ = s.q;

@@ -88,6 +88,8 @@ class Model {
   bool has_damping() const { return damping_beta_ > 0; }
   const NormalLaw& normal_law() const { return law_; }
   const FrictionLaw& friction_law() const { return friction_; }
+  /// Smoothing of the quasi-static friction potential (FrictionLaw::smoothing), in [0, 1).
+  void set_friction_smoothing(double smoothing);
 
   /// Boundaries: move (point/axis, velocity), deactivate or append during a run. Do not
   /// erase or reorder: the boundary friction history is indexed by position.

@@ -95,6 +95,8 @@ void QuasiStaticOptions::validate() const {
   if (friction_iterations < 1) bad("friction_iterations", friction_iterations, "must be >= 1");
   if (!(friction_tolerance > 0) || !std::isfinite(friction_tolerance))
     bad("friction_tolerance", friction_tolerance, "must be > 0");
+  if (!(friction_smoothing >= 0 && friction_smoothing < 1))
+    bad("friction_smoothing", friction_smoothing, "must be in [0, 1)");
   if (!(skin >= 0) || !std::isfinite(skin)) bad("skin", skin, "must be >= 0");
   if (!(max_step > 0)) bad("max_step", max_step, "must be > 0");
   if (!(jump_factor > 1) || !std::isfinite(jump_factor)) bad("jump_factor", jump_factor, "must be > 1");
@@ -180,6 +182,7 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
     max_rate_ = std::max(max_rate_, g.rate.norm());
     for (int i : g.spheres) prescribed_[i] = 1;
   }
+  model_.set_friction_smoothing(options_.friction_smoothing);
   if (options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol)
     problem_.set_jacobian_regularization(options_.kinsol_regularization);
   if (model_.has_term("contact_normal")) {

@@ -91,6 +91,10 @@ struct QuasiStaticOptions {
   int max_iterations = 50;         ///< iterations of each solve; >= 1
   int friction_iterations = 20;    ///< solves of the friction-lag fixed point; >= 1
   double friction_tolerance = 1e-6;///< change of the lagged F_n, over force_scale; > 0
+  /// FrictionLaw::smoothing set on the model: a C2 band of this half-width (over xi_c) at the
+  /// Coulomb cap; in [0, 1). At the bare kink (0) a contact at the cap flips stick/slip from
+  /// one lag to the next and the lag cycles.
+  double friction_smoothing = 0.01;
   double skin = 0;                 ///< neighbour skin [m]; 0 = a quarter of the smallest diameter
   double max_step = 0.05;          ///< Newton step cap, in length scales (rad); > 0
   double jump_factor = 20;         ///< jump test (see above); > 1

@@ -86,6 +86,20 @@ void study_convergence(StudyContext& c) {
   rep.check(std::isfinite(dt_tol.back()) && dt_tol.back() < 0.001,
             "the last tolerance refinement changes the strength by less than 0.1 %: " + percent(dt_tol.back()));
 
+  rep.heading(3, "Friction smoothing (quasi-static path, mu = 0.3)");
+  rep.paragraph("solver.friction_smoothing: the half-width, over the Coulomb cap's spring length, of the band where "
+                "the incremental friction potential turns from sticking to sliding with a continuous Hessian. The "
+                "bare potential (0) is the limit; it is not run here: its lag cycles at the cap and a run takes "
+                "minutes.");
+  Series smoothing{"friction smoothing", {}, {}};
+  for (double e : c.quick ? std::vector<double>{1e-2, 3e-3} : std::vector<double>{1e-1, 3e-2, 1e-2, 3e-3, 1e-3}) {
+    smoothing.labels.push_back(format("%g", e));
+    smoothing.runs.push_back(&c.runner.run(quasistatic_sets(90, 0.3, {"solver.friction_smoothing=" + format_number(e)})));
+  }
+  const std::vector<double> dsm = tabulate(rep, smoothing);
+  rep.check(std::isfinite(dsm.back()) && dsm.back() < 0.005,
+            "the last smoothing refinement changes the strength by less than 0.5 %: " + percent(dsm.back()));
+
   rep.heading(3, "Time step (explicit path, default pull, mu = 0.3)");
   Series step{"dt / dt_stable", {}, {}};
   for (double s : c.quick ? std::vector<double>{0.5, 0.25} : std::vector<double>{0.5, 0.25, 0.125}) {

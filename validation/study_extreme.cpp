@@ -50,8 +50,7 @@ std::string acceptable_end(const PairRun& r) {
 void study_extreme_cases(StudyContext& c) {
   Report& rep = c.report;
   rep.heading(2, "4. Stiff and extreme cases");
-  rep.paragraph("The pair test (theta = 90 deg, mu = 0.3 unless named) on both paths; with friction the quasi-static "
-                "runs use solver.tolerance = 3e-6 (as in section 1). Each run must end converged "
+  rep.paragraph("The pair test (theta = 90 deg, mu = 0.3 unless named) on both paths. Each run must end converged "
                 "or stop with a named diagnosis, and write no NaN; a run that times out or crashes fails. "
                 "Iterations: time steps (explicit) or Newton iterations (quasi-static). Where both paths "
                 "converge, their strengths are compared. A case that changes only a numerical setting (the "
@@ -62,9 +61,7 @@ void study_extreme_cases(StudyContext& c) {
   for (const ExtremeCase& k : extreme_cases()) {
     if (c.quick && !k.quick) continue;
     const PairRun* ex = k.explicit_path ? &c.runner.run(pair_sets(k.theta, k.mu, k.extra)) : nullptr;
-    std::vector<std::string> qs_extra = k.extra;
-    if (k.mu > 0) qs_extra.push_back("solver.tolerance=3e-6");
-    const PairRun* qs = k.quasistatic_path ? &c.runner.run(quasistatic_sets(k.theta, k.mu, qs_extra)) : nullptr;
+    const PairRun* qs = k.quasistatic_path ? &c.runner.run(quasistatic_sets(k.theta, k.mu, k.extra)) : nullptr;
     const bool both = ex && qs && ex->converged() && qs->converged();
     for (const auto& [r, path] : {std::pair<const PairRun*, std::string>{ex, "explicit"}, {qs, "quasi-static"}}) {
       if (!r) continue;
@@ -73,9 +70,7 @@ void study_extreme_cases(StudyContext& c) {
                                             (r->finite_outputs ? "" : ", NON-FINITE OUTPUT"));
       if (k.numerical_only && r->converged()) {
         // The same scene without the numerical setting, on the same path.
-        std::vector<std::string> base = {};
-        if (r == qs && k.mu > 0) base.push_back("solver.tolerance=3e-6");
-        const PairRun& ref = r == qs ? c.runner.run(quasistatic_sets(k.theta, k.mu, base)) : c.runner.run(pair_sets(k.theta, k.mu));
+        const PairRun& ref = r == qs ? c.runner.run(quasistatic_sets(k.theta, k.mu)) : c.runner.run(pair_sets(k.theta, k.mu));
         const double gap = ref.converged() ? relative_error(r->strength, ref.strength) : std::nan("");
         checks.emplace_back(std::isfinite(gap) && gap <= 0.02,
                             k.name + ", " + path + format(": strength %.4g N within 2 %% of the default setting's "

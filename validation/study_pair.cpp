@@ -30,12 +30,11 @@ std::vector<ExplicitSetting> explicit_settings(bool quick) {
           {0.02, 30, 0.5},  {0.01, 10, 0.5},   {0.005, 10, 0.5}};
 }
 
-/// The last one is the finest: the reference. With friction the tolerance stops at 3e-6: on the
-/// frictional slide Newton converges linearly and ends just above 1e-6, and the increments
-/// stay at the floor for many minutes (validation/README.md).
+/// The last one is the finest: the reference. With friction the finest is 2e-3 / 1e-6 (a
+/// frictional run at 1e-8 takes minutes).
 std::vector<QuasistaticSetting> quasistatic_settings(bool quick, double mu) {
   if (quick) return {{5e-3, 1e-6}, {1e-3, 1e-8}};
-  if (mu > 0) return {{5e-3, 1e-5}, {5e-3, 3e-6}, {2e-3, 3e-6}};
+  if (mu > 0) return {{5e-3, 1e-5}, {5e-3, 1e-6}, {2e-3, 1e-6}};
   return {{1e-2, 1e-6}, {5e-3, 1e-4}, {5e-3, 1e-6}, {2e-3, 1e-6}, {1e-3, 1e-6}, {5e-4, 1e-8}};
 }
 

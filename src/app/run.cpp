@@ -49,6 +49,7 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir)
     options.max_iterations = scene.solver.max_iterations;
     options.friction_iterations = scene.solver.friction_iterations;
     options.friction_tolerance = scene.solver.friction_tolerance;
+    options.friction_smoothing = scene.solver.friction_smoothing;
     options.skin = scene.solver.skin;
     const ProblemScales scales = default_scales(built.system, *model);
     quasistatic = std::make_unique<QuasiStaticSolver>(built.system, *model, std::move(groups), options, scales);

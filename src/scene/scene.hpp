@@ -124,6 +124,7 @@ struct SolverSpec {
   int max_iterations = 50;         ///< iterations per solve
   int friction_iterations = 20;    ///< solves of the friction-lag fixed point
   double friction_tolerance = 1e-6;///< settled normal forces, over K_n d [-]
+  double friction_smoothing = 0.01;///< band of the friction potential at the cap, over xi_c [-]
   // both paths
   double time_step = 0;            ///< [s]; 0 = safety * stable estimate
   double safety = 0.5;             ///< fraction of the stable time step [-]

@@ -277,6 +277,13 @@ std::vector<Key> make_keys() {
                        "change of a lagged normal force, is at most this times K_n d."),
                    open(0), open(1)),
            "kind", {"quasistatic"}),
+      when(bounded(flt("solver", "friction_smoothing", "0.01", "-",
+                       "Half-width of the band around the Coulomb cap, over the cap's spring length mu F_n / "
+                       "k_t, over which the incremental friction potential turns from sticking to sliding "
+                       "with a continuous Hessian (0: the Huber potential itself). Bias of the pair strength "
+                       "about 0.15 times this; the lag settles in a few solves instead of cycling at the cap."),
+                   closed(0), open(1)),
+           "kind", {"quasistatic"}),
       bounded(flt("solver", "duration", "0.0", "s",
                   "Simulated time of a scene without a protocol (required > 0 there)."),
               closed(0)),

@@ -131,6 +131,43 @@ TEST(FrictionLaws, StickSlipQueryAndCommittedSpring) {
   EXPECT_NEAR(friction_qs_committed(f, xa, Quat::Identity(), xb + large, Quat::Identity()).norm(), 5e-5, 1e-12);
 }
 
+TEST(FrictionLaws, SmoothedPotentialIsC2AndKeepsTheCap) {
+  // a sphere sliding by s along x on the plane z = 0 (normal fixed): |xi| = s, and the radial
+  // stiffness d^2 psi / ds^2 is the xx entry of the Hessian
+  BoundaryContact plane;
+  plane.projector = Vec3::UnitZ() * Vec3::UnitZ().transpose();
+  plane.delta = 0.05 * kD;
+  const Vec3 xs(0, 0, kR - plane.delta);
+  const FrictionLaw law{1e4, 0.5, 0.1};  // F_n = 1 N: xi_c = 5e-5 m, band (4.5e-5, 5.5e-5) m
+  const FrictionIncrement f = friction_boundary_increment(law, plane, xs, Quat::Identity(), kR, Vec3::Zero(), 1.0);
+  FrictionIncrement bare = f;
+  bare.law.smoothing = 0;
+  const double xc = 5e-5, h = 0.1 * xc;
+  auto at = [&](double s) { return Vec3(xs + Vec3(s, 0, 0)); };
+  auto force = [&](const FrictionIncrement& g, double s) {
+    return friction_boundary_gradient(g, Vec3::Zero(), at(s), Quat::Identity())[0];
+  };
+  auto stiffness = [&](const FrictionIncrement& g, double s) {
+    return friction_boundary_hessian(g, Vec3::Zero(), at(s), Quat::Identity())(0, 0);
+  };
+  EXPECT_NEAR(force(f, xc - h), 1e4 * (xc - h), 1e-12);  // meets the spring ...
+  EXPECT_NEAR(force(f, xc + h), 0.5, 1e-12);             // ... and the cap
+  EXPECT_NEAR(force(f, xc), 1e4 * (xc - h / 4), 1e-12);  // k_t (xi_c - h/4) mid-band
+  for (double s = 0; s < 3 * xc; s += 1e-7) ASSERT_LE(force(f, s), 0.5 * (1 + 1e-12)) << "s = " << s;
+  const double ds = 1e-9;  // curvature continuous at both edges; the bare kink jumps by k_t
+  EXPECT_NEAR(stiffness(f, xc - h - ds), stiffness(f, xc - h + ds), 1e4 * ds / h * 1.01);
+  EXPECT_NEAR(stiffness(f, xc + h - ds), stiffness(f, xc + h + ds), 1e4 * ds / h * 1.01);
+  EXPECT_NEAR(stiffness(bare, xc - ds) - stiffness(bare, xc + ds), 1e4, 1e-6);
+  // the energy is continuous through the band and its slope is the force
+  auto energy = [&](double s) { return friction_boundary_energy(f, Vec3::Zero(), at(s), Quat::Identity()); };
+  for (double s : {xc - h, xc, xc + h, 2 * xc})
+    EXPECT_NEAR((energy(s + ds) - energy(s - ds)) / (2 * ds), force(f, s), 1e-6) << "s = " << s;
+  // the committed spring is the elastic part, force / k_t
+  EXPECT_NEAR(friction_boundary_committed(f, Vec3::Zero(), at(2 * xc), Quat::Identity()).norm(), xc, 1e-15);
+  EXPECT_NEAR(friction_boundary_committed(f, Vec3::Zero(), at(xc), Quat::Identity()).norm(), xc - h / 4, 1e-15);
+  EXPECT_NEAR(friction_boundary_committed(f, Vec3::Zero(), at(0.5 * xc), Quat::Identity()).norm(), 0.5 * xc, 1e-15);
+}
+
 // ---- a sphere on a moving boundary -----------------------------------------------------------
 
 /// Slide profile 0 -> +3 xi_c -> -3 xi_c -> 0 over t in [0, 1].

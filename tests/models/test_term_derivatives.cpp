@@ -285,10 +285,10 @@ struct FrictionCase {
   double Fn;
 };
 
-Stencil friction_stencil(const std::string& name, const FrictionCase& c) {
+Stencil friction_stencil(const std::string& name, const FrictionCase& c, double smoothing = 0) {
   const double r = 0.5 * kD;
   FrictionIncrement f;
-  f.law = {2.0 / 7.0 * 1e5, 0.3};
+  f.law = {2.0 / 7.0 * 1e5, 0.3, smoothing};
   f.xi0 = c.xi0;
   f.Fn = c.Fn;
   f.anchor = friction_anchor(c.start.x[0], c.start.q[0], r, c.start.x[1], c.start.q[1], r);
@@ -341,6 +341,31 @@ TEST(FrictionDerivatives, Reversal) {
   // spring at the cap one way, motion back: stick while |xi| < xi_c, then slip the other way
   check_derivatives(friction_stencil("reversal, sticking", friction_case(0.95 * xc, -0.8 * xc)));
   check_derivatives(friction_stencil("reversal, slipping", friction_case(0.95 * xc, -3.0 * xc)));
+}
+
+/// |xi| / xi_c of a case (trial spring at the current iterate).
+double spring_over_cap(const FrictionCase& c) {
+  FrictionIncrement f;
+  f.law = {2.0 / 7.0 * 1e5, 0.3};
+  f.xi0 = c.xi0;
+  f.Fn = c.Fn;
+  f.anchor = friction_anchor(c.start.x[0], c.start.q[0], 0.5 * kD, c.start.x[1], c.start.q[1], 0.5 * kD);
+  return friction_qs_spring(f, c.now.x[0], c.now.q[0], c.now.x[1], c.now.q[1]).norm() / cap(c);
+}
+
+TEST(FrictionDerivatives, SmoothedBand) {
+  // smoothing 0.2: the C2 band is |xi| in (0.8, 1.2) xi_c
+  const double xc = cap(friction_case(0, 0));
+  const FrictionCase in_band = friction_case(0.3 * xc, 0.3 * xc), beyond = friction_case(0.8 * xc, 1.5 * xc),
+                     reversal = friction_case(1.2 * xc, -0.6 * xc);
+  ASSERT_GT(spring_over_cap(in_band), 0.85);
+  ASSERT_LT(spring_over_cap(in_band), 1.15);
+  ASSERT_GT(spring_over_cap(beyond), 1.25);
+  ASSERT_GT(spring_over_cap(reversal), 0.85);
+  ASSERT_LT(spring_over_cap(reversal), 1.15);
+  check_derivatives(friction_stencil("smoothed, in the band", in_band, 0.2));
+  check_derivatives(friction_stencil("smoothed, beyond the band", beyond, 0.2));
+  check_derivatives(friction_stencil("smoothed, reversal into the band", reversal, 0.2));
 }
 
 TEST(FrictionDerivatives, Objectivity) {
