@@ -263,8 +263,26 @@ SolveResult QuasiStaticSolver::solve_once() {
   for (int k = 1;; ++k) {
     proximal_.set_stiffness(k_p * std::pow(0.1, k - 1));
     proximal_.set_anchor();
-    SolveResult r = options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol ? kinsol_.solve(proximal_)
-                                                                               : newton_.solve(proximal_);
+    SolveResult r;
+    if (options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol) {
+      const double e_start = proximal_.energy();
+      r = kinsol_.solve(proximal_);
+      if (!r.converged || !(proximal_.energy() <= e_start + 1e-12 * std::abs(e_start))) {
+        // KINSOL's line search on |F| stalls where a barely touching body moves along a soft mode
+        // into contacts whose force grows as delta^3/2 (or it ends above the step's starting
+        // energy: a root that is no minimiser of the step): the Newton minimiser takes the step
+        // from the same start, and KINSOL must then converge from its result.
+        add_counts(total, r);
+        proximal_.restore();
+        const SolveResult m = newton_.solve(proximal_);
+        add_counts(total, m);
+        ++kinsol_fallbacks_;
+        if (m.converged) r = kinsol_.solve(proximal_);
+        else r = m;
+      }
+    } else {
+      r = newton_.solve(proximal_);
+    }
     add_counts(total, r);
     problem_.gradient(g);
     r.residual = g.size() ? g.cwiseAbs().maxCoeff() : 0.0;

@@ -55,6 +55,12 @@
 // the first proximal step moves it only as far as the forces push it (a residual-level force
 // by at most tolerance F / k_p), so both solvers follow the same, explicit-like path: the body
 // is pushed along by what touches it. A loaded system meets the tolerance after one or two steps.
+// With KINSOL, a proximal step on which KINSOL stalls (its line search on |F| makes no progress
+// where a barely touching body moves along a soft mode into contacts whose force grows as
+// delta^3/2), or which it ends above the step's starting energy (a root that is no minimiser
+// of the step), is taken by the Newton minimiser from the same start, and KINSOL must converge
+// from there (kinsol_fallbacks() counts them; the run reports the number): the two solvers
+// then share the path through the floppy phase and KINSOL still confirms every equilibrium.
 // Newton steps are capped at max_step length scales (rad): the near-floppy modes of a particle
 // that barely touches (forces at the residual level) otherwise give steps far too long for the
 // nonlinear energy, and the line search stalls.
@@ -195,6 +201,9 @@ class QuasiStaticSolver {
   const IncrementRecord& last() const { return last_; }
   long increments() const { return last_.index; }
   long total_iterations() const { return total_iterations_; }
+  /// KINSOL only: proximal steps on which KINSOL stalled and the Newton minimiser took the step
+  /// (KINSOL then converged from its result), over the whole run.
+  long kinsol_fallbacks() const { return kinsol_fallbacks_; }
 
   /// Reaction on a group at the last equilibrium [N]: the force the prescription applies,
   /// sum of the gradient over the group's translations.
@@ -253,6 +262,7 @@ class QuasiStaticSolver {
   double increment_cap_ = HUGE_VAL;
   IncrementRecord last_;
   long total_iterations_ = 0;
+  long kinsol_fallbacks_ = 0;
   Eigen::VectorXd gradient_;  // full gradient at the last equilibrium
   std::vector<Vec3> forces_;
   std::string last_failure_;

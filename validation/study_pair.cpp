@@ -157,6 +157,16 @@ void study_error_against_time(StudyContext& c) {
     for (double level : {0.1, 0.01, 0.001})
       cheaper.push_back({percent(level), cheapest(ex, *ref, level), cheapest(qs, *ref, level)});
     rep.table({"within", "explicit: cheapest run", "quasi-static: cheapest run"}, cheaper);
+    if (!c.quick) {
+      // The two nonlinear solvers of the quasi-static path at the default settings.
+      const PairRun& newton = c.runner.run(study_sets(k.theta, k.mu, {}, true));
+      const PairRun& kinsol = c.runner.run(study_sets(k.theta, k.mu, {"solver.nonlinear=kinsol"}, true));
+      const double gap = newton.converged() && kinsol.converged() ? relative_error(kinsol.strength, newton.strength) : kNaN;
+      rep.check(std::isfinite(gap) && gap <= 1e-6,
+                case_name(k) + ": newton and kinsol (default settings) give the same strength to 1e-6: newton " +
+                    run_cell(newton) + ", kinsol " + run_cell(kinsol) + ", " +
+                    (std::isfinite(gap) ? format("%.2g", gap) : std::string("a run did not converge")));
+    }
     c.plot(case_file("error_time", k), {"wall_s", "explicit strength", "quasi-static strength", "explicit RMS F(u)",
                                         "quasi-static RMS F(u)"},
            {wall, ex_err, qs_err, ex_rms, qs_rms}, "Error against run time, " + case_name(k), "wall time [s]",

@@ -158,12 +158,12 @@ class QuasiStaticPairPath : public PairPath {
   }
   std::vector<std::string> summary_columns() const override {
     return {"increments", "iterations", "iterations_per_increment", "solves", "limit_point_snaps",
-            "unsettled_friction_increments", "unstable_increments"};
+            "unsettled_friction_increments", "unstable_increments", "kinsol_fallbacks"};
   }
   std::vector<double> summary_values() const override {
     const double n = std::max(1.0, double(s_.increments()));
     return {double(s_.increments()), double(iterations_), iterations_ / n, double(solves_), double(snaps_),
-            double(unsettled_), double(unstable_)};
+            double(unsettled_), double(unstable_), double(s_.kinsol_fallbacks())};
   }
   std::string start_text() const override {
     return std::string("quasi-static (") +
@@ -174,7 +174,11 @@ class QuasiStaticPairPath : public PairPath {
     return std::to_string(s_.increments()) + " increments (" + std::to_string(snaps_) + " limit-point snaps, " +
            std::to_string(unsettled_) + " with an unsettled friction lag), " + std::to_string(iterations_) + " iterations (" +
            fmt("%.3g", iterations_ / std::max(1.0, double(s_.increments()))) + " per increment), " +
-           std::to_string(solves_) + " solves";
+           std::to_string(solves_) + " solves" +
+           (s_.options().nonlinear == QuasiStaticOptions::Nonlinear::Kinsol
+                ? " (" + std::to_string(s_.kinsol_fallbacks()) + " proximal steps where KINSOL stalled taken by the "
+                  "Newton minimiser)"
+                : std::string());
   }
 
  private:

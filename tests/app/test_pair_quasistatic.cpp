@@ -202,7 +202,7 @@ TEST(ValidationPair, NewtonAndKinsolGiveTheSameStrengthFrictionless) {
   std::printf("pair strength, theta 90, mu 0: newton %.8g N at u/l %.6g, kinsol %.8g N at u/l %.6g\n",
               newton.at("strength_N"), newton.at("u_at_peak_over_l"), kinsol.at("strength_N"),
               kinsol.at("u_at_peak_over_l"));
-  EXPECT_NEAR(kinsol.at("strength_N") / newton.at("strength_N"), 1.0, 1e-4);  // measured 1.1e-5
+  EXPECT_NEAR(kinsol.at("strength_N") / newton.at("strength_N"), 1.0, 2e-5);  // measured 4.8e-6
 }
 
 // ---- full study (ctest label: long) --------------------------------------------------------
