@@ -59,8 +59,7 @@ NewtonOptions newton_options(const QuasiStaticOptions& o) {
 
 NewtonOptions descent_options(const QuasiStaticOptions& o) {
   NewtonOptions n = newton_options(o);
-  n.max_iterations = 20 * o.max_iterations;  // a jump to the next stable equilibrium can be long
-  n.check_stability = true;                  // it minimises the model's problem itself
+  n.check_stability = true;  // it minimises the model's problem itself
   return n;
 }
 
@@ -304,7 +303,7 @@ SolveResult QuasiStaticSolver::solve_once() {
       r.converged = false;
       r.reason = "the proximal iteration did not reach the tolerance in " + std::to_string(k) +
                  " steps (scaled residual " + num(r.scaled_residual) + ")";
-      r.diagnosis = dominant_dofs(problem_, g, fscale);
+      r.diagnosis = "residual dominated by " + dominant_dofs(problem_, g, fscale);
       return r;
     }
   }
@@ -328,7 +327,7 @@ std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const 
     out += (j ? "; " : "") + problem_.sphere_name(a) + " - " + problem_.sphere_name(b) + ": overlap " +
            num(loaded[j].first / scales_.length) + " d, F_n " + num(history_.fn[loaded[j].second]) + " N";
   }
-  std::string text = "residual dominated by " + (dofs.empty() ? std::string("(none)") : dofs);
+  std::string text = dofs.empty() ? std::string("no residual diagnosis") : dofs;
   if (!out.empty()) text += "; most compressed contacts: " + out;
   return text;
 }
@@ -445,7 +444,11 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   // mode has zero gradient) satisfies the residual test: leave it along the direction of
   // negative curvature and minimise again.
   bool marginal = false;  // no lower energy along the negative curvature
+  const bool at_floor = du <= options_.min_increment * (1 + 1e-9);
   for (int kick = 0; last.stability == Stability::Unstable && kick < 3; ++kick) {
+    const std::vector<Vec3> x_kick = s.x;
+    const std::vector<Quat> q_kick = s.q;
+    const SolveResult before_kick = last;
     if (!descend_negative_curvature()) {
       marginal = true;
       break;
@@ -463,13 +466,24 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
       rec.iterations += last.iterations;
       rec.linear_solves += last.linear_solves;
     }
-    if (!last.converged) return fail("no convergence after leaving an unstable equilibrium (" + last.reason + ")");
+    if (!last.converged) {
+      // A descent that does not end within max_iterations (the energy falls ever more slowly
+      // along a slide at the Coulomb cap) leaves the equilibrium it started from marginal:
+      // accepted, flagged. A jump past a limit point is found by the jump test below and
+      // relaxed at the floor by relax_snap(). (Descents of 20 x max_iterations, retried smaller
+      // on failure, released B at the first snap of the frictional pair test: 6.9 N, not 14.7.)
+      s.x = x_kick;
+      s.q = q_kick;
+      last = before_kick;
+      marginal = true;
+      break;
+    }
   }
   // No lower energy along the negative curvature (a marginal, rounding-level instability: a
   // nearly free body, or every contact of a body sliding at the Coulomb cap, where the lagged
   // potential is flat along the slide): accepted at any size with the flag kept in the record.
   // A saddle left three times without reaching a stable state is retried smaller.
-  if (last.stability == Stability::Unstable && !marginal && du > options_.min_increment * (1 + 1e-9))
+  if (last.stability == Stability::Unstable && !marginal && !at_floor)
     return fail("the equilibrium reached is unstable (" + last.diagnosis + ")");
 
   double motion = 0;
@@ -511,7 +525,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   return ok;
 }
 
-void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec) {
+void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_when_stalled) {
   Spheres& s = system_.spheres;
   const bool contact = model_.has_term("contact_normal");
   for (const DrivenGroup& g : groups_)
@@ -519,6 +533,15 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec) {
   const Eigen::VectorXd fscale = problem_.dof_force_scales();
   Eigen::VectorXd g;
   double step_length = options_.snap_step * scales_.length;
+  int balanced_kicks = 0;  // kicks along negative curvature since the state was last out of balance
+  auto centre_force = [&]() {  // largest net force component on a free sphere centre [N]
+    problem_.gradient(g);
+    double f = 0;
+    for (Eigen::Index i = 0; i < g.size(); ++i)
+      if (fscale[i] == scales_.force) f = std::max(f, std::abs(g[i]));
+    return f;
+  };
+  bool stalled = false;  // the last step ended balanced before its commit
   for (int step = 0; step < options_.snap_steps; ++step) {
     if (contact && neighbours_.needs_rebuild(s)) {
       neighbours_.build(system_);
@@ -526,16 +549,15 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec) {
       ++rec.rebuilds;
     }
     model_.lag_normal_forces(s, neighbours_.pairs(), history_);
-    problem_.gradient(g);
-    double force = 0;  // largest net force component on a free sphere centre [N]
-    for (Eigen::Index i = 0; i < g.size(); ++i)
-      if (fscale[i] == scales_.force) force = std::max(force, std::abs(g[i]));
-    if (!(force > options_.tolerance * scales_.force)) {
+    const double force = centre_force();
+    if (stalled || !(force > options_.tolerance * scales_.force)) {
       // Balanced: an end only if stable; from the saddle next to the limit point, go on
-      // downhill along the negative curvature.
+      // downhill along the negative curvature. Three kicks without the state moving off again
+      // (a step that ends unbalanced) are a marginal instability (as in an increment): the end.
+      stalled = false;
       if (check_stability(problem_, stability_cholesky_, newton_.options().stability_shift, nullptr) ==
               Stability::Stable ||
-          !descend_negative_curvature())
+          ++balanced_kicks > 3 || !descend_negative_curvature())
         return;
       continue;
     }
@@ -561,6 +583,13 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec) {
                              "); " + contact_diagnosis(r.diagnosis));
     }
     step_length = std::min(2 * step_length, options_.snap_step * scales_.length);
+    // Balanced at the step's own anchors: the motion has stopped. The commit may still leave a
+    // net force of up to smoothing/4 of a sliding contact's cap (its spring shortened to the
+    // elastic part) that would drive a creep of ever smaller steps; the increment of size 0
+    // that ends the relaxation balances it.
+    const bool balanced_at_anchors = !(centre_force() > options_.tolerance * scales_.force);
+    stalled = end_when_stalled && balanced_at_anchors;
+    if (!balanced_at_anchors) balanced_kicks = 0;
     model_.commit_increment(s, neighbours_.pairs(), history_);
   }
   throw InvariantError("no equilibrium within " + std::to_string(options_.snap_steps) + " relaxation steps");
@@ -618,8 +647,14 @@ const IncrementRecord& QuasiStaticSolver::advance() {
       const std::string why = a.why;
       IncrementRecord relax;
       try {
-        relax_snap(du, relax);
+        // An end that does not converge (the neighbour list keeps changing, or no convergence)
+        // is relaxed on until balanced after the commits too, and converged again.
+        relax_snap(du, relax, true);
         a = try_increment(0.0, trial, true);
+        if (!a.ok) {
+          relax_snap(0.0, relax, false);
+          a = try_increment(0.0, trial, true);
+        }
         if (!a.ok) throw InvariantError("the end of the relaxation did not converge: " + a.why);
       } catch (const InvariantError& e) {
         throw InvariantError("quasi-static increment " + std::to_string(last_.index + 1) + " from load " +

@@ -20,12 +20,13 @@
 //     rebind the history and go back to 2 (no contact is missed);
 //     An equilibrium found unstable (a saddle satisfies the residual test) is left along the
 //     eigenvector of most negative curvature (inverse iteration on the shifted exact Hessian)
-//     and minimised again by the Newton minimiser (up to 3 times, 20 x max_iterations each;
-//     with KINSOL, KINSOL then polishes the minimiser's result). When no lower energy lies
-//     along that direction (a marginal instability: a nearly free body, or a body whose
-//     contacts all slide at the Coulomb cap, the lagged potential flat along the slide), the
-//     equilibrium is accepted with stability Unstable in the record; a state still unstable
-//     after three descents is retried smaller (accepted at the floor);
+//     and minimised again by the Newton minimiser (up to 3 times, max_iterations each; with
+//     KINSOL, KINSOL then polishes the minimiser's result). When no lower energy lies along
+//     that direction, or the descent does not end within max_iterations (a marginal
+//     instability: a nearly free body, or a body whose contacts all slide at the Coulomb cap,
+//     the lagged potential flat along the slide), the equilibrium it started from is accepted
+//     with stability Unstable in the record; a state still unstable after three descents is
+//     retried smaller (accepted at the floor);
 //  4. jump test: when a free sphere moved more than jump_factor * |rate|max * d lambda (plus
 //     the larger of 1e-3 of the length scale and tolerance F / k_p, the motion a residual-level
 //     force can give in a proximal step), the increment crossed a limit point and the minimiser
@@ -46,7 +47,10 @@
 // increment (the friction of a contact that closes during the snap acts from the next step,
 // the springs follow the path), until the net forces meet the tolerance; then an increment of
 // size 0 converges that equilibrium with a settled lag. The state reached is the end of an
-// overdamped frictional motion, the static path's stand-in for the dynamic snap.
+// overdamped frictional motion, the static path's stand-in for the dynamic snap. The motion
+// has ended when a step is balanced at its own anchors (before its commit, which can leave a
+// sliding contact up to smoothing/4 of its cap short and drive a creep of ever smaller steps),
+// or when three kicks along negative curvature leave the state where it was (marginal).
 // Each solve (at fixed lag) is a short proximal iteration (ProximalProblem): minimise
 // E + 1/2 k_p |x - x_ref|^2 from x_ref = the current state, re-anchor, k_p / 10, ... until the
 // residual of E itself meets the tolerance (at most proximal_iterations steps). Before a body is
@@ -227,8 +231,9 @@ class QuasiStaticSolver {
   /// `accept_jump`: a jump at the floor is accepted as a snap (else returned as a failure).
   Attempt try_increment(double du, IncrementRecord& rec, bool accept_jump);
   /// Drives the groups by du and relaxes the state past the limit point along the overdamped
-  /// frictional path, at fixed drive, to an equilibrium (see above).
-  void relax_snap(double du, IncrementRecord& rec);
+  /// frictional path, at fixed drive, to an equilibrium (see above); `end_when_stalled`: also
+  /// ends when a step is balanced before its commit.
+  void relax_snap(double du, IncrementRecord& rec, bool end_when_stalled);
   /// One solve at fixed lag: proximal steps (ProximalProblem) from the current state until the
   /// residual of the model's own problem meets the tolerance, k_p divided by 10 after each step
   /// (a far equilibrium is reached in a few steps, not by a slow flow); the stability is that
@@ -253,7 +258,7 @@ class QuasiStaticSolver {
   ModelProblem problem_;
   ProximalProblem proximal_;
   NewtonMinimizer newton_;
-  NewtonMinimizer descent_;  // the descent from an unstable equilibrium (more iterations)
+  NewtonMinimizer descent_;  // the descent from an unstable equilibrium (checks stability)
   KinsolSolver kinsol_;
   SparseCholesky stability_cholesky_;
   double load_ = 0, du_ = 0;

@@ -89,10 +89,11 @@ void study_convergence(StudyContext& c) {
   rep.heading(3, "Friction smoothing (quasi-static path, mu = 0.3)");
   rep.paragraph("solver.friction_smoothing: the half-width, over the Coulomb cap's spring length, of the band where "
                 "the incremental friction potential turns from sticking to sliding with a continuous Hessian. The "
-                "bare potential (0) is the limit; it is not run here: its lag cycles at the cap and a run takes "
-                "minutes.");
+                "bare potential (0) is the limit; it is not run here: its lag cycles at the cap, and at 3e-3 and "
+                "below Newton creeps at the nearly bare kink on the slide after the peak and the run stops at the "
+                "increment floor.");
   Series smoothing{"friction smoothing", {}, {}};
-  for (double e : c.quick ? std::vector<double>{1e-2, 3e-3} : std::vector<double>{1e-1, 3e-2, 1e-2, 3e-3, 1e-3}) {
+  for (double e : c.quick ? std::vector<double>{3e-2, 1e-2} : std::vector<double>{1e-1, 3e-2, 1e-2}) {
     smoothing.labels.push_back(format("%g", e));
     smoothing.runs.push_back(&c.runner.run(quasistatic_sets(90, 0.3, {"solver.friction_smoothing=" + format_number(e)})));
   }

@@ -10,6 +10,7 @@ namespace tangle::validation {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNoLatch = 0.1;  ///< a pair strength below this [N] (1 % of theta 90's) holds nothing
 
 /// One explicit run of the rate / mass / time-step series.
 struct ExplicitSetting {
@@ -30,11 +31,11 @@ std::vector<ExplicitSetting> explicit_settings(bool quick) {
           {0.02, 30, 0.5},  {0.01, 10, 0.5},   {0.005, 10, 0.5}};
 }
 
-/// The last one is the finest: the reference. With friction the finest is 2e-3 / 1e-6 (a
-/// frictional run at 1e-8 takes minutes).
+/// The last one is the finest: the reference. With friction the finest is 1e-3 / 1e-6 (at
+/// 1e-8 Newton creeps on the frictional slide).
 std::vector<QuasistaticSetting> quasistatic_settings(bool quick, double mu) {
   if (quick) return {{5e-3, 1e-6}, {1e-3, 1e-8}};
-  if (mu > 0) return {{5e-3, 1e-5}, {5e-3, 1e-6}, {2e-3, 1e-6}};
+  if (mu > 0) return {{5e-3, 1e-6}, {2e-3, 1e-5}, {2e-3, 1e-6}, {1e-3, 1e-6}};
   return {{1e-2, 1e-6}, {5e-3, 1e-4}, {5e-3, 1e-6}, {2e-3, 1e-6}, {1e-3, 1e-6}, {5e-4, 1e-8}};
 }
 
@@ -69,7 +70,7 @@ struct Case {
 
 std::vector<Case> cases(bool quick) {
   if (quick) return {{90, 0}};
-  return {{90, 0}, {90, 0.3}, {60, 0}, {60, 0.3}};
+  return {{90, 0}, {90, 0.3}, {60, 0}, {60, 0.3}, {40, 0}, {40, 0.3}, {120, 0}, {120, 0.3}};
 }
 
 std::string case_name(const Case& k) { return format("theta = %g deg, mu = %g", k.theta, k.mu); }
@@ -124,7 +125,12 @@ void study_error_against_time(StudyContext& c) {
     }
     if (!qs_reference)
       rep.paragraph("The quasi-static reference did not converge: errors below are against the finest explicit run.");
-    if (qs_reference && ex_ref.converged()) {
+    if (qs_reference && ex_ref.converged() && std::max(qs_ref.strength, ex_ref.strength) < kNoLatch) {
+      // An open U (120 deg) does not hold: both strengths are residual forces, not comparable.
+      rep.check(true, case_name(k) + format(": neither path holds the staples (quasi-static %.3g N, explicit %.3g N, "
+                                            "both below %g N)",
+                                            qs_ref.strength, ex_ref.strength, kNoLatch));
+    } else if (qs_reference && ex_ref.converged()) {
       const double gap = relative_error(ex_ref.strength, qs_ref.strength);
       rep.check(gap <= 0.02, case_name(k) + format(": finest explicit run (%.4g N) within 2 %% of the quasi-static "
                                                    "reference (%.4g N): %s",

@@ -119,7 +119,7 @@ struct SolverSpec {
   enum class Nonlinear { Newton, Kinsol } nonlinear = Nonlinear::Newton;
   double increment = 1e-3;         ///< first increment of u / l [-]
   double min_increment = 1e-6;     ///< floor of u / l increments [-]
-  double max_increment = 5e-3;     ///< ceiling of u / l increments [-]
+  double max_increment = 2e-3;     ///< ceiling of u / l increments [-]
   double tolerance = 1e-6;         ///< scaled residual tolerance [-]
   int max_iterations = 50;         ///< iterations per solve
   int friction_iterations = 20;    ///< solves of the friction-lag fixed point

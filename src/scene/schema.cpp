@@ -255,7 +255,7 @@ std::vector<Key> make_keys() {
                        "fails at this size stops the run with a diagnosis."),
                    open(0)),
            "kind", {"quasistatic"}),
-      when(bounded(flt("solver", "max_increment", "5e-3", "-",
+      when(bounded(flt("solver", "max_increment", "2e-3", "-",
                        "Largest increment, over l (the size grows x1.5 after an easy increment)."),
                    open(0)),
            "kind", {"quasistatic"}),
