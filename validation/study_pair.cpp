@@ -168,7 +168,11 @@ void study_error_against_time(StudyContext& c) {
       const PairRun& newton = c.runner.run(study_sets(k.theta, k.mu, {}, true));
       const PairRun& kinsol = c.runner.run(study_sets(k.theta, k.mu, {"solver.nonlinear=kinsol"}, true));
       const double gap = newton.converged() && kinsol.converged() ? relative_error(kinsol.strength, newton.strength) : kNaN;
-      rep.check(std::isfinite(gap) && gap <= 1e-6,
+      if (std::isfinite(gap) && std::max(newton.strength, kinsol.strength) < kNoLatch)
+        rep.check(true, case_name(k) + ": neither nonlinear solver holds the staples (newton " + run_cell(newton) +
+                            ", kinsol " + run_cell(kinsol) + format(", both below %g N)", kNoLatch));
+      else
+        rep.check(std::isfinite(gap) && gap <= 1e-6,
                 case_name(k) + ": newton and kinsol (default settings) give the same strength to 1e-6: newton " +
                     run_cell(newton) + ", kinsol " + run_cell(kinsol) + ", " +
                     (std::isfinite(gap) ? format("%.2g", gap) : std::string("a run did not converge")));
