@@ -1,6 +1,7 @@
 // Section 3 of the report: convergence in sphere spacing, load increment, Newton tolerance and
 // time step.
 #include <cmath>
+#include <functional>
 
 #include "src/io/csv.hpp"
 #include "validation/studies.hpp"
@@ -30,6 +31,21 @@ std::vector<double> tabulate(Report& rep, const Series& s) {
   }
   rep.table({s.parameter, "strength", "u/l at peak", "change from the previous", "wall [s]"}, rows);
   return changes;
+}
+
+/// One numerical setting refined over `values` (labels "%g"), each run made by `run`: the
+/// table, and the check that the last refinement changes the strength by less than `bound`.
+void refine(StudyContext& c, const std::string& parameter, const std::vector<double>& values,
+            const std::function<const PairRun&(double)>& run, double bound, const std::string& what) {
+  Series series{parameter, {}, {}};
+  for (double v : values) {
+    series.labels.push_back(format("%g", v));
+    series.runs.push_back(&run(v));
+  }
+  const std::vector<double> changes = tabulate(c.report, series);
+  c.report.check(std::isfinite(changes.back()) && changes.back() < bound,
+                 "the last " + what + " refinement changes the strength by less than " + percent(bound) + ": " +
+                     percent(changes.back()));
 }
 
 }  // namespace
@@ -64,27 +80,20 @@ void study_convergence(StudyContext& c) {
   }
 
   rep.heading(3, "Load increment (quasi-static path, mu = 0)");
-  Series increment{"largest increment / l", {}, {}};
-  const std::vector<double> increments = c.quick ? std::vector<double>{5e-3, 2e-3} : std::vector<double>{1e-2, 5e-3, 2e-3, 1e-3};
-  for (double h : increments) {
-    increment.labels.push_back(format("%g", h));
-    std::vector<std::string> extra = {"solver.max_increment=" + format_number(h)};
-    if (h < 1e-3) extra.push_back("solver.increment=" + format_number(h));
-    increment.runs.push_back(&c.runner.run(quasistatic_sets(90, 0, extra)));
-  }
-  const std::vector<double> dh = tabulate(rep, increment);
-  rep.check(std::isfinite(dh.back()) && dh.back() < 0.005,
-            "the last increment refinement changes the strength by less than 0.5 %: " + percent(dh.back()));
+  refine(c, "largest increment / l", c.quick ? std::vector<double>{5e-3, 2e-3} : std::vector<double>{1e-2, 5e-3, 2e-3, 1e-3},
+         [&](double h) -> const PairRun& {
+           std::vector<std::string> extra = {"solver.max_increment=" + format_number(h)};
+           if (h < 1e-3) extra.push_back("solver.increment=" + format_number(h));
+           return c.runner.run(quasistatic_sets(90, 0, extra));
+         },
+         0.005, "increment");
 
   rep.heading(3, "Newton tolerance (quasi-static path, mu = 0)");
-  Series tolerance{"tolerance", {}, {}};
-  for (double t : c.quick ? std::vector<double>{1e-5, 1e-7} : std::vector<double>{1e-4, 1e-6, 1e-8}) {
-    tolerance.labels.push_back(format("%g", t));
-    tolerance.runs.push_back(&c.runner.run(quasistatic_sets(90, 0, {"solver.tolerance=" + format_number(t)})));
-  }
-  const std::vector<double> dt_tol = tabulate(rep, tolerance);
-  rep.check(std::isfinite(dt_tol.back()) && dt_tol.back() < 0.001,
-            "the last tolerance refinement changes the strength by less than 0.1 %: " + percent(dt_tol.back()));
+  refine(c, "tolerance", c.quick ? std::vector<double>{1e-5, 1e-7} : std::vector<double>{1e-4, 1e-6, 1e-8},
+         [&](double t) -> const PairRun& {
+           return c.runner.run(quasistatic_sets(90, 0, {"solver.tolerance=" + format_number(t)}));
+         },
+         0.001, "tolerance");
 
   rep.heading(3, "Friction smoothing (quasi-static path, mu = 0.3)");
   rep.paragraph("solver.friction_smoothing: the half-width, over the Coulomb cap's spring length, of the band where "
@@ -92,24 +101,16 @@ void study_convergence(StudyContext& c) {
                 "bare potential (0) is the limit; it is not run here: its lag cycles at the cap, and at 3e-3 and "
                 "below Newton creeps at the nearly bare kink on the slide after the peak and the run stops at the "
                 "increment floor.");
-  Series smoothing{"friction smoothing", {}, {}};
-  for (double e : c.quick ? std::vector<double>{3e-2, 1e-2} : std::vector<double>{1e-1, 3e-2, 1e-2}) {
-    smoothing.labels.push_back(format("%g", e));
-    smoothing.runs.push_back(&c.runner.run(quasistatic_sets(90, 0.3, {"solver.friction_smoothing=" + format_number(e)})));
-  }
-  const std::vector<double> dsm = tabulate(rep, smoothing);
-  rep.check(std::isfinite(dsm.back()) && dsm.back() < 0.005,
-            "the last smoothing refinement changes the strength by less than 0.5 %: " + percent(dsm.back()));
+  refine(c, "friction smoothing", c.quick ? std::vector<double>{3e-2, 1e-2} : std::vector<double>{1e-1, 3e-2, 1e-2},
+         [&](double e) -> const PairRun& {
+           return c.runner.run(quasistatic_sets(90, 0.3, {"solver.friction_smoothing=" + format_number(e)}));
+         },
+         0.005, "smoothing");
 
   rep.heading(3, "Time step (explicit path, default pull, mu = 0.3)");
-  Series step{"dt / dt_stable", {}, {}};
-  for (double s : c.quick ? std::vector<double>{0.5, 0.25} : std::vector<double>{0.5, 0.25, 0.125}) {
-    step.labels.push_back(format("%g", s));
-    step.runs.push_back(&c.runner.run(pair_sets(90, 0.3, {"solver.safety=" + format_number(s)})));
-  }
-  const std::vector<double> dstep = tabulate(rep, step);
-  rep.check(std::isfinite(dstep.back()) && dstep.back() < 0.01,
-            "the last time-step refinement changes the strength by less than 1 %: " + percent(dstep.back()));
+  refine(c, "dt / dt_stable", c.quick ? std::vector<double>{0.5, 0.25} : std::vector<double>{0.5, 0.25, 0.125},
+         [&](double f) -> const PairRun& { return c.runner.run(pair_sets(90, 0.3, {"solver.safety=" + format_number(f)})); },
+         0.01, "time-step");
 }
 
 }  // namespace tangle::validation
