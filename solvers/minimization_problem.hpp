@@ -70,6 +70,11 @@ class MinimizationProblem {
   virtual std::vector<Index> rotation_blocks() const { return {}; }
   /// Human-readable name of a dof for diagnoses, e.g. "sphere 12 rotation y".
   virtual std::string describe_dof(Index i) const { return "dof " + std::to_string(i); }
+  /// Whether the current state lies outside the region where the caller seeks the solution
+  /// (e.g. beyond a motion bound about a load increment's start). A minimiser checks it after
+  /// every step it accepts and stops, unconverged, with SolveResult::left_region. Default: no
+  /// region.
+  virtual bool left_region() const { return false; }
 
   // ---- Non-virtual helpers derived from the above -------------------------------------
 
@@ -125,6 +130,7 @@ struct SolveResult {
   Stability stability = Stability::NotChecked;
   std::vector<double> residual_history;  ///< scaled residual at each iterate, first to last
   std::string diagnosis;        ///< on failure or instability: what and where (dominant dofs)
+  bool left_region = false;     ///< stopped because the state left the problem's region
 };
 
 /// max_i |g_i| / scale_i.

@@ -227,6 +227,11 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem) {
         problem.restore();
       }
     }
+    if (accepted && problem.left_region()) {
+      ++res.iterations;
+      res.left_region = true;
+      return finish(false, "the state left the problem's region", where("left the region"));
+    }
     if (!accepted) {
       if (grad_ok)  // the residual is below tolerance and no step improves: the best we can do
         return finish(true, "gradient below tolerance (Newton decrement test limited by rounding)", "");

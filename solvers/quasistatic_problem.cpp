@@ -94,6 +94,20 @@ void ModelProblem::hessian(SparseMatrix& H) {
 
 void ModelProblem::apply_step(const Vector& du) { apply_increment(system_.spheres, mask_.expand(du)); }
 
+void ModelProblem::set_motion_bound(const std::vector<Vec3>& start, double bound) {
+  TANGLE_CHECK(start.size() == system_.spheres.size() && bound > 0, "motion bound needs a start per sphere and a bound > 0");
+  bound_start_ = &start;
+  bound_ = bound;
+}
+
+bool ModelProblem::left_region() const {
+  if (!bound_start_) return false;
+  const Spheres& s = system_.spheres;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (mask_.is_free(kDofsPerSphere * static_cast<int>(i)) && ((*bound_start_)[i] - s.x[i]).norm() > bound_) return true;
+  return false;
+}
+
 void ModelProblem::save() {
   saved_x_ = system_.spheres.x;
   saved_q_ = system_.spheres.q;

@@ -65,6 +65,13 @@ class ModelProblem : public MinimizationProblem {
   std::string describe_dof(Index i) const override;
 
   void set_jacobian_regularization(double r) { regularization_ = r; }
+  /// Region of the solution: every free sphere centre within `bound` [m] of `start` (one
+  /// position per sphere, kept by the caller while the bound is set); left_region() is true
+  /// outside it.
+  void set_motion_bound(const std::vector<Vec3>& start, double bound);
+  /// No region (the default).
+  void clear_motion_bound() { bound_start_ = nullptr; }
+  bool left_region() const override;
   /// Global dof index of free dof i.
   int global_dof(Index i) const { return mask_.free_dofs()[static_cast<std::size_t>(i)]; }
   /// Full gradient (all 6N dofs, prescribed ones included) at the current state.
@@ -86,6 +93,8 @@ class ModelProblem : public MinimizationProblem {
   std::vector<Vec3> saved_x_;
   std::vector<Quat> saved_q_;
   Eigen::SparseMatrix<double> full_;  // reused storage of the Model's Hessian
+  const std::vector<Vec3>* bound_start_ = nullptr;  // motion bound: none when null
+  double bound_ = 0;                                // [m]
 };
 
 }  // namespace tangle

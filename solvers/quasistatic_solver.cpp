@@ -332,6 +332,14 @@ std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const 
   return text;
 }
 
+double QuasiStaticSolver::jump_bound(double du) const {
+  // A force at the residual tolerance moves a free body by up to tolerance F / k_p in one
+  // proximal step: motion within that is no jump.
+  const double k_p = options_.proximal_stiffness * scales_.force / scales_.length;
+  const double noise = std::max(1e-3 * scales_.length, k_p > 0 ? options_.tolerance * scales_.force / k_p : 0.0);
+  return options_.jump_factor * max_rate_ * du + noise;
+}
+
 QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, IncrementRecord& rec, bool accept_jump) {
   Spheres& s = system_.spheres;
   const std::vector<Vec3> x0 = s.x;
@@ -355,6 +363,26 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   };
   const bool contact = model_.has_term("contact_normal");
   const bool friction = model_.has_term("friction");
+  const bool at_floor = du <= options_.min_increment * (1 + 1e-9);
+  const double bound = jump_bound(du);
+  const bool jump_fails = !at_floor || !accept_jump;
+  auto jump_fail = [&](double motion) {
+    Attempt a = fail("jump past a limit point (a free sphere moved " + num(motion / scales_.length) +
+                     " length scales): locating it");
+    a.jump = true;
+    return a;
+  };
+  // Without friction, where a jump fails the attempt, a minimiser (or a descent from a saddle)
+  // that moves a sphere beyond the bound stops there: it would descend all the way to the far
+  // equilibrium only to be refused, and a descent that does not end within max_iterations is a
+  // jump, not a marginal state (only a slide at the Coulomb cap is flat enough to be one). With
+  // friction, a Newton path along a slide at the cap can leave the bound and come back to an
+  // equilibrium near the start: no bound (its jumps are found at the end).
+  struct BoundGuard {
+    ModelProblem& p;
+    ~BoundGuard() { p.clear_motion_bound(); }
+  } guard{problem_};
+  if (jump_fails && !friction) problem_.set_motion_bound(x0, bound);
   const double e_start = model_.energy(s, neighbours_.pairs(), history_);
   std::vector<Vec3> r_start;
   for (const DrivenGroup& g : groups_) r_start.push_back(reaction(g.name));
@@ -381,6 +409,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
       rec.iterations += last.iterations;
       rec.linear_solves += last.linear_solves;
       rec.shifts += last.shifts;
+      if (last.left_region) return jump_fail(bound);
       if (!last.converged || !std::isfinite(last.energy) || !std::isfinite(last.residual))
         return fail("no convergence (" + last.reason + "); " +
                     contact_diagnosis(last.diagnosis.empty() ? std::string() : last.diagnosis));
@@ -444,7 +473,6 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   // mode has zero gradient) satisfies the residual test: leave it along the direction of
   // negative curvature and minimise again.
   bool marginal = false;  // no lower energy along the negative curvature
-  const bool at_floor = du <= options_.min_increment * (1 + 1e-9);
   for (int kick = 0; last.stability == Stability::Unstable && kick < 3; ++kick) {
     const std::vector<Vec3> x_kick = s.x;
     const std::vector<Quat> q_kick = s.q;
@@ -460,6 +488,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     rec.iterations += last.iterations;
     rec.linear_solves += last.linear_solves;
     rec.shifts += last.shifts;
+    if (last.left_region) return jump_fail(bound);
     if (last.converged && options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol) {
       last = solve_once();
       ++rec.solves;
@@ -494,19 +523,9 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   double work = 0;
   for (std::size_t k = 0; k < groups_.size(); ++k)
     work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
-  // A force at the residual tolerance moves a free body by up to tolerance F / k_p in one
-  // proximal step: motion within that is no jump.
-  const double k_p = options_.proximal_stiffness * scales_.force / scales_.length;
-  const double noise = std::max(1e-3 * scales_.length,
-                                k_p > 0 ? options_.tolerance * scales_.force / k_p : 0.0);
-  const bool jump = motion > options_.jump_factor * max_rate_ * du + noise;
+  const bool jump = motion > bound;
   const std::vector<ContactState> st = states_now(x0, q0);
-  if (jump && (du > options_.min_increment * (1 + 1e-9) || !accept_jump)) {
-    Attempt a = fail("jump past a limit point (a free sphere moved " + num(motion / scales_.length) +
-                     " length scales): locating it");
-    a.jump = true;
-    return a;
-  }
+  if (jump && jump_fails) return jump_fail(motion);
   rec.increment = du;
   rec.energy = e_end;
   rec.residual = last.scaled_residual;
@@ -670,7 +689,9 @@ const IncrementRecord& QuasiStaticSolver::advance() {
       trial.energy_released = work - (trial.energy - e_start);
       trial.max_motion = motion;
       trial.increment = du;
-      trial.snap = true;
+      // A relaxation that ends within the jump bound reached the increment's own equilibrium
+      // (the minimiser only overshot on its way there): no snap.
+      trial.snap = motion > jump_bound(du);
       trial.iterations += relax.iterations;
       trial.linear_solves += relax.linear_solves;
       trial.shifts += relax.shifts;

@@ -32,9 +32,16 @@
 //     force can give in a proximal step), the increment crossed a limit point and the minimiser
 //     descended to another stable equilibrium. Above the floor the increment is retried at
 //     half the size (the limit point is located to min_increment); at the floor it is
-//     accepted as a snap, with energy released = W_ext - (E_end - E_start),
+//     accepted as a snap (relaxed, below; a relaxation that ends within the bound reached the
+//     increment's own equilibrium and is no snap), with energy released = W_ext - (E_end - E_start),
 //     W_ext = sum_g 1/2 (R_g,start + R_g,end) . rate_g d lambda (trapezoid; ~0 on a smooth
-//     path, the energy lost in the jump at a snap; frictional dissipation counts too);
+//     path, the energy lost in the jump at a snap; frictional dissipation counts too).
+//     Without friction the bound is set on the problem (ModelProblem::set_motion_bound): a
+//     solve or a descent from a saddle stops as soon as a sphere leaves it (a jump, found
+//     after a few steps instead of a descent to the far equilibrium; and a descent that would
+//     not end within max_iterations is a jump, not a marginal state). With friction a Newton
+//     path along a slide at the cap can leave the bound and come back to an equilibrium near
+//     the start, so its jumps are found at the end only;
 //     At the floor, a lag that has not settled is accepted (friction_settled = false in the
 //     record; the caller reports it): near a frictional limit the lag can cycle at any size;
 //  5. commit (springs return-mapped, F_n re-lagged, increment start <- the solution).
@@ -142,6 +149,7 @@ class ProximalProblem : public MinimizationProblem {
   double length_scale() const override { return inner_.length_scale(); }
   std::vector<Index> rotation_blocks() const override { return inner_.rotation_blocks(); }
   std::string describe_dof(Index i) const override { return inner_.describe_dof(i); }
+  bool left_region() const override { return inner_.left_region(); }
 
  private:
   void add_diagonal(SparseMatrix& H) const;
@@ -228,6 +236,9 @@ class QuasiStaticSolver {
     bool jump = false;
     std::string why;
   };
+  /// The jump test's bound for an increment du [m]: a free sphere moving more than this from
+  /// the increment start has jumped (step 4 above).
+  double jump_bound(double du) const;
   /// `accept_jump`: a jump at the floor is accepted as a snap (else returned as a failure).
   Attempt try_increment(double du, IncrementRecord& rec, bool accept_jump);
   /// Drives the groups by du and relaxes the state past the limit point along the overdamped

@@ -152,6 +152,39 @@ TEST(NewtonMinimizer, VonMisesTrussDescendsFromNearTheSaddleToTheFarStableBranch
   EXPECT_NEAR(t.load_at(t.x[1]), t.P, 1e-9 * t.limit_load());
 }
 
+TEST(NewtonMinimizer, StopsWhenTheStateLeavesTheProblemsRegion) {
+  // Past the limit load the truss snaps through to the inverted branch (y < -h); a region
+  // |y - y_start| <= bound around the upper branch stops the minimiser on its way there, and a
+  // region that holds the inverted branch lets it converge.
+  struct BoundedTruss : VonMisesTruss {
+    using VonMisesTruss::VonMisesTruss;
+    double y_start = 0, bound = 0;
+    bool left_region() const override { return std::abs(x[1] - y_start) > bound; }
+  };
+  const double a = 1.0, h = 0.5, k = 100.0;
+  NewtonOptions o;
+  o.rtol = 1e-12;
+  o.max_iterations = 200;
+  for (double bound : {0.1 * h, 4 * h}) {
+    BoundedTruss t(a, h, k, 0.0);
+    t.P = 1.01 * t.limit_load();
+    t.y_start = t.x[1];
+    t.bound = bound;
+    const SolveResult r = NewtonMinimizer(o).solve(t);
+    if (bound < h) {
+      EXPECT_FALSE(r.converged);
+      EXPECT_TRUE(r.left_region) << r.reason;
+      EXPECT_GE(r.iterations, 1);
+      EXPECT_GT(std::abs(t.x[1] - t.y_start), bound);  // stopped at the first step outside
+      EXPECT_GT(t.x[1], -h);                          // short of the inverted branch
+    } else {
+      ASSERT_TRUE(r.converged) << r.reason;
+      EXPECT_FALSE(r.left_region);
+      EXPECT_LT(t.x[1], -h);
+    }
+  }
+}
+
 TEST(NewtonMinimizer, RigidBodyRotationWithTheExponentialRetraction) {
   const Eigen::Vector3d x_star(0.3, -0.2, 0.5);
   const Eigen::Matrix3d R_star = exp_so3(Eigen::Vector3d(0.9, -1.1, 0.6));  // 1.5 rad away

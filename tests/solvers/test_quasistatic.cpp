@@ -274,6 +274,46 @@ TEST(QuasistaticProblem, ProximalTermIsZeroAtTheAnchorAndConsistent) {
   EXPECT_EQ(prox.energy(), e);
 }
 
+TEST(QuasistaticProblem, MotionBoundHoldsTheFreeSpheresOnlyAndTheProximalProblemForwardsIt) {
+  PressedRigProblem fixture;
+  ModelProblem& model = *fixture.problem;
+  ProximalProblem prox(model, 1.0);
+  const Spheres& s = fixture.rig.built.system.spheres;
+  const std::vector<Vec3> start = s.x;
+  EXPECT_FALSE(model.left_region());  // no bound by default
+  const double bound = 0.1 * d;
+  model.set_motion_bound(start, bound);
+  EXPECT_FALSE(model.left_region());
+  EXPECT_FALSE(prox.left_region());
+  // One free sphere moved just inside, then just outside the bound.
+  const Eigen::Index dof = 0;  // first free dof: a translation of a free sphere
+  int moved = -1;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (fixture.mask.is_free(kDofsPerSphere * static_cast<int>(i))) {
+      moved = static_cast<int>(i);
+      break;
+    }
+  ASSERT_GE(moved, 0);
+  Eigen::VectorXd step = Eigen::VectorXd::Zero(model.size());
+  step[dof] = 0.99 * bound;
+  model.apply_step(step);
+  EXPECT_FALSE(model.left_region());
+  step[dof] = 0.02 * bound;
+  model.apply_step(step);
+  EXPECT_TRUE(model.left_region());
+  EXPECT_TRUE(prox.left_region());
+  EXPECT_NEAR((s.x[moved] - start[moved]).norm(), 1.01 * bound, 1e-12 * d);
+  model.clear_motion_bound();
+  EXPECT_FALSE(model.left_region());
+  // A prescribed sphere far from its start does not leave the region.
+  std::vector<Vec3> shifted = start;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (!fixture.mask.is_free(kDofsPerSphere * static_cast<int>(i))) shifted[i] += Vec3(10 * d, 0, 0);
+    else shifted[i] = s.x[i];
+  model.set_motion_bound(shifted, bound);
+  EXPECT_FALSE(model.left_region());
+}
+
 TEST(QuasistaticSolver, OptionsNameTheSceneKey) {
   QuasiStaticOptions o = fixed_steps(1e-6);
   o.friction_iterations = 0;
