@@ -11,6 +11,7 @@
 #include <Eigen/QR>
 
 #include "models/friction.hpp"
+#include "models/rotation.hpp"
 #include "src/core/errors.hpp"
 
 namespace tangle {
@@ -389,6 +390,26 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
 
   for (const DrivenGroup& g : groups_)
     for (int i : g.spheres) s.x[i] += du * g.rate;
+  double secant_motion = 0;  // largest sphere motion of the prediction [m]
+  for (std::size_t i = 0; i < secant_x_.size(); ++i)
+    if (!prescribed_[i]) secant_motion = std::max(secant_motion, du * secant_x_[i].norm());
+  if (options_.predictor && !secant_x_.empty() && du > 0 && secant_motion < 0.1 * bound) {
+    // Predictor: the free spheres go on along the last smooth increment's secant (first-order
+    // continuation), kept when it lowers the incremental energy. Only the start of the
+    // minimisation changes, not the equilibrium sought (the motion is measured from x0).
+    const double e_plain = model_.energy(s, neighbours_.pairs(), history_);
+    const std::vector<Vec3> x_plain = s.x;
+    const std::vector<Quat> q_plain = s.q;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (!prescribed_[i]) {
+        s.x[i] += du * secant_x_[i];
+        s.q[i] = (exp_map(du * secant_w_[i]) * s.q[i]).normalized();
+      }
+    if (!(model_.energy(s, neighbours_.pairs(), history_) < e_plain)) {
+      s.x = x_plain;
+      s.q = q_plain;
+    }
+  }
   if (contact && neighbours_.needs_rebuild(s)) {
     neighbours_.build(system_);
     history_.rebind(neighbours_.pairs());
@@ -537,6 +558,17 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   for (ContactState c : st) {
     rec.stick += c == ContactState::Stick;
     rec.slip += c == ContactState::Slip;
+  }
+  if (jump || !(du > 0)) {
+    secant_x_.clear();
+    secant_w_.clear();
+  } else {
+    secant_x_.resize(s.size());
+    secant_w_.resize(s.size());
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      secant_x_[i] = (s.x[i] - x0[i]) / du;
+      secant_w_[i] = log_map(QuatT<double>::from(s.q[i] * q0[i].conjugate())) / du;
+    }
   }
   model_.commit_increment(s, neighbours_.pairs(), history_);
   Attempt ok;

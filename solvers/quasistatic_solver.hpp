@@ -112,6 +112,11 @@ struct QuasiStaticOptions {
   /// Coulomb cap; in [0, 1). At the bare kink (0) a contact at the cap flips stick/slip from
   /// one lag to the next and the lag cycles.
   double friction_smoothing = 0.01;
+  /// Secant predictor: each increment's minimisation starts from the last smooth increment's
+  /// secant, scaled to the increment, where that moves no free sphere by more than a tenth of
+  /// the jump bound (a response that smooth; in a floppy phase or next to a limit point the
+  /// secant overshoots) and lowers the incremental energy. Changes the start only.
+  bool predictor = true;
   double skin = 0;                 ///< neighbour skin [m]; 0 = a quarter of the smallest diameter
   double max_step = 0.05;          ///< Newton step cap, in length scales (rad); > 0
   double jump_factor = 20;         ///< jump test (see above); > 1
@@ -282,6 +287,9 @@ class QuasiStaticSolver {
   Eigen::VectorXd gradient_;  // full gradient at the last equilibrium
   std::vector<Vec3> forces_;
   std::string last_failure_;
+  // Secant of the last smooth increment, per unit load: translation and rotation vector of each
+  // sphere (empty after a snap or before the first increment).
+  std::vector<Vec3> secant_x_, secant_w_;
 };
 
 }  // namespace tangle

@@ -100,12 +100,13 @@ void study_convergence(StudyContext& c) {
                 "the incremental friction potential turns from sticking to sliding with a continuous Hessian. The "
                 "bare potential (0) is the limit; it is not run here: its lag cycles at the cap, and at 3e-3 and "
                 "below Newton creeps at the nearly bare kink on the slide after the peak and the run stops at the "
-                "increment floor.");
+                "increment floor. The frictional strength depends on the path by about 0.5 % (the load increment, "
+                "the start of each minimisation), so the check asks for a change below 1 %.");
   refine(c, "friction smoothing", c.quick ? std::vector<double>{3e-2, 1e-2} : std::vector<double>{1e-1, 3e-2, 1e-2},
          [&](double e) -> const PairRun& {
            return c.runner.run(quasistatic_sets(90, 0.3, {"solver.friction_smoothing=" + format_number(e)}));
          },
-         0.005, "smoothing");
+         0.01, "smoothing");
 
   rep.heading(3, "Time step (explicit path, default pull, mu = 0.3)");
   refine(c, "dt / dt_stable", c.quick ? std::vector<double>{0.5, 0.25} : std::vector<double>{0.5, 0.25, 0.125},

@@ -125,6 +125,7 @@ struct SolverSpec {
   int friction_iterations = 20;    ///< solves of the friction-lag fixed point
   double friction_tolerance = 1e-6;///< settled normal forces, over K_n d [-]
   double friction_smoothing = 0.01;///< band of the friction potential at the cap, over xi_c [-]
+  bool predictor = true;           ///< secant predictor of the quasi-static increments
   // both paths
   double time_step = 0;            ///< [s]; 0 = safety * stable estimate
   double safety = 0.5;             ///< fraction of the stable time step [-]

@@ -284,6 +284,11 @@ std::vector<Key> make_keys() {
                        "about 0.15 times this; the lag settles in a few solves instead of cycling at the cap."),
                    closed(0), open(1)),
            "kind", {"quasistatic"}),
+      when(of_type(Type::Bool, "solver", "predictor", "true", "",
+                   "Start each increment's minimisation from the last smooth increment's secant (first-order "
+                   "continuation) where that moves no sphere by more than a tenth of the jump test's bound "
+                   "and lowers the energy; false: from the last equilibrium. The equilibria sought are the same."),
+           "kind", {"quasistatic"}),
       bounded(flt("solver", "duration", "0.0", "s",
                   "Simulated time of a scene without a protocol (required > 0 there)."),
               closed(0)),

@@ -235,6 +235,44 @@ TEST(QuasistaticSolver, WallFrictionLagIsIteratedToAFixedPoint) {
   EXPECT_LE(model.boundary_lag_change(), 1e-6 * default_scales(built.system, model).force / 0.3);
 }
 
+// The secant predictor changes where each increment's minimisation starts, not the equilibrium
+// it finds: pressing the ends of a frictionless rod into a wall moves it along the same path
+// with and without it, in fewer iterations with it (every increment after the first starts
+// from the secant of the one before).
+TEST(QuasistaticSolver, SecantPredictorFindsTheSameEquilibriaInFewerIterations) {
+  // Displacements of every sphere after 6 increments, and the iterations they took.
+  auto press = [](bool predictor, long* iterations) {
+    const SceneSpec scene = rod_on_wall(0.0);
+    BuiltScene built = build_scene(scene);
+    Model model(built.system, scene);
+    std::vector<DrivenGroup> g;
+    for (const char* n : {"left", "right"}) g.push_back({n, built.groups.at(n), Vec3(0, 0, -1)});
+    QuasiStaticOptions o = fixed_steps(0.002 * d);
+    o.predictor = predictor;
+    const std::vector<Vec3> start = built.system.spheres.x;
+    QuasiStaticSolver solver(built.system, model, g, o, default_scales(built.system, model));
+    *iterations = 0;
+    for (int k = 0; k < 6; ++k) {
+      const IncrementRecord& r = solver.advance();
+      EXPECT_EQ(r.stability, Stability::Stable);
+      *iterations += r.iterations;
+    }
+    std::vector<Vec3> u = built.system.spheres.x;
+    for (std::size_t i = 0; i < u.size(); ++i) u[i] -= start[i];
+    return u;
+  };
+  long with = 0, without = 0;
+  const std::vector<Vec3> u_with = press(true, &with);
+  const std::vector<Vec3> u_without = press(false, &without);
+  const std::size_t middle = u_with.size() / 2;  // a free sphere, pressed into the wall
+  const double pressed = -u_with[middle].z();
+  EXPECT_GT(pressed, 1e-3 * d);
+  double diff = 0;
+  for (std::size_t i = 0; i < u_with.size(); ++i) diff = std::max(diff, (u_with[i] - u_without[i]).norm());
+  EXPECT_LT(diff, 1e-6 * pressed);
+  EXPECT_LT(with, without);
+}
+
 // The proximal term: 1/2 k_p |x - x_ref|^2 on the sphere centres, zero at the anchor (there
 // the problem is the model's), its gradient and Hessian consistent with its energy.
 TEST(QuasistaticProblem, ProximalTermIsZeroAtTheAnchorAndConsistent) {
