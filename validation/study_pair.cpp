@@ -164,16 +164,19 @@ void study_error_against_time(StudyContext& c) {
       cheaper.push_back({percent(level), cheapest(ex, *ref, level), cheapest(qs, *ref, level)});
     rep.table({"within", "explicit: cheapest run", "quasi-static: cheapest run"}, cheaper);
     if (!c.quick) {
-      // The two nonlinear solvers of the quasi-static path at the default settings.
-      const PairRun& newton = c.runner.run(study_sets(k.theta, k.mu, {}, true));
-      const PairRun& kinsol = c.runner.run(study_sets(k.theta, k.mu, {"solver.nonlinear=kinsol"}, true));
+      // The two nonlinear solvers of the quasi-static path at the default settings but the
+      // tolerance: a peak force is resolved to the residual tolerance times F (45 N here), at the
+      // default 1e-6 to 4.5e-5 N, 3.6e-6 of a 12.4 N strength; 1e-7 resolves 1e-6 of it.
+      const PairRun& newton = c.runner.run(study_sets(k.theta, k.mu, {"solver.tolerance=1e-7"}, true));
+      const PairRun& kinsol =
+          c.runner.run(study_sets(k.theta, k.mu, {"solver.tolerance=1e-7", "solver.nonlinear=kinsol"}, true));
       const double gap = newton.converged() && kinsol.converged() ? relative_error(kinsol.strength, newton.strength) : kNaN;
       if (std::isfinite(gap) && std::max(newton.strength, kinsol.strength) < kNoLatch)
         rep.check(true, case_name(k) + ": neither nonlinear solver holds the staples (newton " + run_cell(newton) +
                             ", kinsol " + run_cell(kinsol) + format(", both below %g N)", kNoLatch));
       else
         rep.check(std::isfinite(gap) && gap <= 1e-6,
-                case_name(k) + ": newton and kinsol (default settings) give the same strength to 1e-6: newton " +
+                case_name(k) + ": newton and kinsol (tolerance 1e-7) give the same strength to 1e-6: newton " +
                     run_cell(newton) + ", kinsol " + run_cell(kinsol) + ", " +
                     (std::isfinite(gap) ? format("%.2g", gap) : std::string("a run did not converge")));
     }
