@@ -202,7 +202,8 @@ TEST(ValidationPair, NewtonAndKinsolGiveTheSameStrengthFrictionless) {
   std::printf("pair strength, theta 90, mu 0: newton %.8g N at u/l %.6g, kinsol %.8g N at u/l %.6g\n",
               newton.at("strength_N"), newton.at("u_at_peak_over_l"), kinsol.at("strength_N"),
               kinsol.at("u_at_peak_over_l"));
-  EXPECT_NEAR(kinsol.at("strength_N") / newton.at("strength_N"), 1.0, 2e-5);  // measured 4.8e-6
+  // The peak is resolved to the tolerance times F (4.5e-5 N at the default 1e-6): 5.4e-6 of it.
+  EXPECT_NEAR(kinsol.at("strength_N") / newton.at("strength_N"), 1.0, 1e-5);  // measured 2.3e-7
 }
 
 // ---- full study (ctest label: long) --------------------------------------------------------
