@@ -106,6 +106,7 @@ void QuasiStaticOptions::validate() const {
   if (proximal_iterations < 1) bad("proximal_iterations", proximal_iterations, "must be >= 1");
   if (!(snap_step > 0) || !std::isfinite(snap_step)) bad("snap_step", snap_step, "must be finite and > 0");
   if (snap_steps < 1) bad("snap_steps", snap_steps, "must be >= 1");
+  if (!(max_slip > 0) || !std::isfinite(max_slip)) bad("max_slip", max_slip, "must be > 0");
 }
 
 ProximalProblem::ProximalProblem(MinimizationProblem& inner, double stiffness) : inner_(inner) {
@@ -229,6 +230,23 @@ std::vector<ContactState> QuasiStaticSolver::states_now(const std::vector<Vec3>&
     if (friction_qs_slipping(f, s.x[a], s.q[a], s.x[b], s.q[b])) st[k] = ContactState::Slip;
   }
   return st;
+}
+
+double QuasiStaticSolver::largest_slide(const std::vector<Vec3>& sx, const std::vector<Quat>& sq) const {
+  const PairList& pairs = neighbours_.pairs();
+  const Spheres& s = system_.spheres;
+  double slide = 0;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (!(history_.fn[k] > 0)) continue;
+    const int a = pairs[k].first, b = pairs[k].second;
+    FrictionIncrement f;
+    f.law = model_.friction_law();
+    f.xi0 = history_.xi[k];
+    f.Fn = history_.fn[k];
+    f.anchor = friction_anchor(sx[a], sq[a], s.radius[a], sx[b], sq[b], s.radius[b]);
+    slide = std::max(slide, (friction_qs_spring(f, s.x[a], s.q[a], s.x[b], s.q[b]) - f.xi0).norm());
+  }
+  return slide;
 }
 
 std::vector<ContactState> QuasiStaticSolver::contact_states() const {
@@ -547,11 +565,22 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   const bool jump = motion > bound;
   const std::vector<ContactState> st = states_now(x0, q0);
   if (jump && jump_fails) return jump_fail(motion);
+  // The incremental friction potential takes each contact's tangential path in an increment
+  // as a straight segment: a loaded contact may slide at most max_slip length scales in one
+  // (above the floor), or its path is not resolved (increments of 0.1 l: 14.39 N against 14.70).
+  const double slide = friction ? largest_slide(x0, q0) : 0.0;
+  if (slide > options_.max_slip * scales_.length && !at_floor) {
+    Attempt a = fail("a loaded contact slid " + num(slide / scales_.length) + " length scales (solver.max_slip = " +
+                     num(options_.max_slip) + ")");
+    a.slide = slide;
+    return a;
+  }
   rec.increment = du;
   rec.energy = e_end;
   rec.residual = last.scaled_residual;
   rec.stability = last.stability;
   rec.max_motion = motion;
+  rec.max_slide = slide;
   rec.snap = jump;
   rec.energy_released = work - (e_end - e_start);
   rec.stick = rec.slip = 0;
@@ -682,6 +711,7 @@ const IncrementRecord& QuasiStaticSolver::advance() {
   const double t0 = now_seconds();
   IncrementRecord rec;
   rec.attempts = 0;
+  const double slide_limit = options_.max_slip * scales_.length;  // [m]
   while (true) {
     const double du = std::min({std::max(du_, options_.min_increment), options_.max_increment, increment_cap_});
     IncrementRecord trial;
@@ -740,6 +770,8 @@ const IncrementRecord& QuasiStaticSolver::advance() {
                         rec.iterations <= options_.easy_iterations * std::max(1, rec.solves);
       if (easy) du_ = std::min(du * options_.growth, options_.max_increment);
       else du_ = du;
+      // The next increment is sized to slide at most 0.9 max_slip (the slide scales with it).
+      if (rec.max_slide > 0) du_ = std::min(du_, std::max(du * 0.9 * slide_limit / rec.max_slide, options_.min_increment));
       if (rec.snap || load_ >= jump_load_) jump_load_ = HUGE_VAL;
       else if (std::isfinite(jump_load_)) du_ = std::min(du_, std::max(0.5 * (jump_load_ - load_), options_.min_increment));
       break;
@@ -749,7 +781,7 @@ const IncrementRecord& QuasiStaticSolver::advance() {
     if (du <= options_.min_increment * (1 + 1e-9))
       throw InvariantError("quasi-static increment " + std::to_string(last_.index + 1) + " from load " + num(load_) +
                            " m failed at the smallest increment " + num(du) + " m (solver.min_increment): " + a.why);
-    du_ = std::max(0.5 * du, options_.min_increment);
+    du_ = std::max(a.slide > 0 ? std::min(0.5, 0.9 * slide_limit / a.slide) * du : 0.5 * du, options_.min_increment);
   }
   rec.wall_seconds = now_seconds() - t0;
   total_iterations_ += rec.iterations;

@@ -117,6 +117,10 @@ struct QuasiStaticOptions {
   /// the jump bound (a response that smooth; in a floppy phase or next to a limit point the
   /// secant overshoots) and lowers the incremental energy. Changes the start only.
   bool predictor = true;
+  /// Largest tangential displacement of a loaded contact in one increment, in length scales
+  /// (above the floor; the next increment is sized to it): the friction potential takes each
+  /// contact's path in an increment as a straight segment. > 0.
+  double max_slip = 0.1;
   double skin = 0;                 ///< neighbour skin [m]; 0 = a quarter of the smallest diameter
   double max_step = 0.05;          ///< Newton step cap, in length scales (rad); > 0
   double jump_factor = 20;         ///< jump test (see above); > 1
@@ -191,6 +195,7 @@ struct IncrementRecord {
   bool snap = false;
   double energy_released = 0;   ///< W_ext - (E_end - E_start) [J]
   double max_motion = 0;        ///< largest displacement of a free sphere in the increment [m]
+  double max_slide = 0;         ///< largest tangential displacement of a loaded contact [m]
   double wall_seconds = 0;      ///< of all attempts
 };
 
@@ -239,6 +244,7 @@ class QuasiStaticSolver {
   struct Attempt {
     bool ok = false;
     bool jump = false;
+    double slide = 0;  ///< > 0: refused for a contact that slid this far [m]
     std::string why;
   };
   /// The jump test's bound for an increment du [m]: a free sphere moving more than this from
@@ -258,6 +264,9 @@ class QuasiStaticSolver {
   /// Moves the state from an unstable equilibrium along the eigenvector of the most negative
   /// curvature of the exact Hessian, to a lower energy; false if none is found.
   bool descend_negative_curvature();
+  /// Largest tangential displacement of a loaded contact since the increment start (sx, sq),
+  /// the committed spring's origin [m].
+  double largest_slide(const std::vector<Vec3>& sx, const std::vector<Quat>& sq) const;
   std::vector<ContactState> states_now(const std::vector<Vec3>& start_x, const std::vector<Quat>& start_q) const;
   std::string contact_diagnosis(const std::string& dofs) const;
   void update_reactions();

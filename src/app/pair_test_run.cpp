@@ -104,7 +104,7 @@ class QuasiStaticPairPath : public PairPath {
         table_(run.path("increments.csv"),
                {"increment", "u_m", "u_over_l", "du_over_l", "force_N", "energy_J", "iterations", "linear_solves",
                 "shifts", "friction_iterations", "solves", "rebuilds", "attempts", "residual", "stable", "stick",
-                "slip", "snap", "friction_settled", "energy_released_J", "max_motion_m", "wall_time_s"}) {}
+                "slip", "snap", "friction_settled", "energy_released_J", "max_motion_m", "max_slide_m", "wall_time_s"}) {}
   double advance() override {
     const IncrementRecord& r = s_.advance();
     iterations_ += r.iterations;
@@ -137,7 +137,7 @@ class QuasiStaticPairPath : public PairPath {
                       double(r.linear_solves), double(r.shifts), double(r.friction_iterations), double(r.solves),
                       double(r.rebuilds), double(r.attempts), r.residual, r.stability == Stability::Stable ? 1.0 : 0.0,
                       double(r.stick), double(r.slip), r.snap ? 1.0 : 0.0, r.friction_settled ? 1.0 : 0.0, r.energy_released, r.max_motion,
-                      r.wall_seconds});
+                      r.max_slide, r.wall_seconds});
       if (r.index % 50 == 0) table_.flush();
     }
     if (at_peak) write_contacts();

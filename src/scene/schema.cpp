@@ -284,6 +284,13 @@ std::vector<Key> make_keys() {
                        "about 0.15 times this; the lag settles in a few solves instead of cycling at the cap."),
                    closed(0), open(1)),
            "kind", {"quasistatic"}),
+      when(bounded(flt("solver", "max_slip", "0.1", "-",
+                       "Largest tangential displacement of a loaded frictional contact in one increment, over "
+                       "the sphere diameter d: a larger one is retried smaller and the next increment is sized "
+                       "to it (the incremental friction potential takes each contact's path in an increment "
+                       "as a straight segment)."),
+                   open(0)),
+           "kind", {"quasistatic"}),
       when(of_type(Type::Bool, "solver", "predictor", "true", "",
                    "Start each increment's minimisation from the last smooth increment's secant (first-order "
                    "continuation) where that moves no sphere by more than a tenth of the jump test's bound "

@@ -201,6 +201,34 @@ TEST(QuasistaticSolver, FrictionLagIsIteratedToAFixedPointAndSlidingContactsSlip
   EXPECT_LT(std::abs(r.x()), 0.3 * std::abs(r.z()) * 1.01 + 1e-9);
 }
 
+// A contact slides at most solver.max_slip (in d) per increment: sliding the upper rod by d in
+// increments of 0.5 d asked for, each accepted increment slides its contact by no more than
+// 0.1 d, and the step control sizes the increments to that (about ten of them).
+TEST(QuasistaticSolver, ContactSlideIsLimitedPerIncrement) {
+  Rig rig(-0.01 * d, 0.3);
+  {
+    QuasiStaticSolver press(rig.built.system, *rig.model, rig.groups(Vec3(0, 0, -1)), fixed_steps(0.02 * d),
+                            default_scales(rig.built.system, *rig.model));
+    for (int k = 0; k < 3; ++k) press.advance();
+  }
+  QuasiStaticOptions o = fixed_steps(0.5 * d);
+  o.min_increment = 1e-4 * d;
+  o.max_slip = 0.1;
+  QuasiStaticSolver slide(rig.built.system, *rig.model, rig.groups(Vec3(1, 0, 0)), o,
+                          default_scales(rig.built.system, *rig.model));
+  double largest = 0;
+  int slipping = 0;
+  while (slide.load() < d) {
+    const IncrementRecord& r = slide.advance();
+    EXPECT_LE(r.max_slide, 0.1 * d * (1 + 1e-12)) << "increment " << r.index;
+    largest = std::max(largest, r.max_slide);
+    slipping += r.slip > 0;
+  }
+  EXPECT_GT(largest, 0.05 * d);  // the limit is what sized the increments
+  EXPECT_GE(slide.increments(), 10);
+  EXPECT_GE(slipping, 1);
+}
+
 /// A rod of 10 d along x lying on the wall z = 0 with an overlap of 1 % of d, its two end
 /// spheres in the groups "left" and "right".
 SceneSpec rod_on_wall(double mu) {
