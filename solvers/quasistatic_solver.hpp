@@ -78,7 +78,10 @@
 // Step size: grows x growth after an easy increment (every solve within easy_iterations,
 // at most 3 friction-lag solves, no jump), halves on failure (no convergence, a non-finite
 // value, an unstable end state, a friction lag that does not settle), never below
-// min_increment nor above max_increment. After a jump at load lambda_j the limit point is
+// min_increment nor above max_increment; with friction, an increment in which a loaded contact
+// slides more than max_slip length scales is retried at the smaller of half its size and
+// 0.9 max_slip / slide of it (above the floor), and every next increment is at most
+// 0.9 max_slip / slide of the last one. After a jump at load lambda_j the limit point is
 // bracketed: until the snap is accepted (or the load reaches lambda_j), an increment covers at
 // most half the distance to lambda_j (bisection; growth would only jump again, and a jump
 // costs a whole descent to the next equilibrium). A failure at the floor is relaxed as a snap
