@@ -157,12 +157,15 @@ class Model {
   /// checked the same way as input: InputError).
   void check_state(const Spheres& s) const;
 
+  /// What the friction potential of pair k (spheres a, b) holds fixed in the increment: the
+  /// committed spring and lagged F_n of h, the contact anchor at the increment start.
+  FrictionIncrement friction_increment(const Spheres& s, int a, int b, std::size_t k,
+                                       const ContactHistory& h) const;
+
  private:
   /// What makes a state unusable (non-finite or non-unit values), naming the sphere; empty if none.
   std::string state_problem(const Spheres& s) const;
   std::string sphere_name(int i) const;
-  FrictionIncrement friction_increment(const Spheres& s, int a, int b, std::size_t k,
-                                       const ContactHistory& h) const;
   bool boundary_friction_on() const { return friction_on_ && (!walls_.empty() || !rods_.empty()); }
   /// Size the boundary history to the current boundary and sphere counts (new entries zero).
   void fit_boundary_history(std::size_t spheres) const;

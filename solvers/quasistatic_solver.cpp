@@ -212,7 +212,7 @@ Vec3 QuasiStaticSolver::reaction(const std::string& name) const {
   throw InvariantError("no driven group named '" + name + "'");
 }
 
-std::vector<ContactState> QuasiStaticSolver::states_now(const std::vector<Vec3>& sx, const std::vector<Quat>& sq) const {
+std::vector<ContactState> QuasiStaticSolver::states_now() const {
   const PairList& pairs = neighbours_.pairs();
   const Spheres& s = system_.spheres;
   std::vector<ContactState> st(pairs.size(), ContactState::Open);
@@ -222,28 +222,20 @@ std::vector<ContactState> QuasiStaticSolver::states_now(const std::vector<Vec3>&
     st[k] = ContactState::Stick;
     if (!friction) continue;
     const int a = pairs[k].first, b = pairs[k].second;
-    FrictionIncrement f;
-    f.law = model_.friction_law();
-    f.xi0 = history_.xi[k];
-    f.Fn = history_.fn[k];
-    f.anchor = friction_anchor(sx[a], sq[a], s.radius[a], sx[b], sq[b], s.radius[b]);
-    if (friction_qs_slipping(f, s.x[a], s.q[a], s.x[b], s.q[b])) st[k] = ContactState::Slip;
+    if (friction_qs_slipping(model_.friction_increment(s, a, b, k, history_), s.x[a], s.q[a], s.x[b], s.q[b]))
+      st[k] = ContactState::Slip;
   }
   return st;
 }
 
-double QuasiStaticSolver::largest_slide(const std::vector<Vec3>& sx, const std::vector<Quat>& sq) const {
+double QuasiStaticSolver::largest_slide() const {
   const PairList& pairs = neighbours_.pairs();
   const Spheres& s = system_.spheres;
   double slide = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     if (!(history_.fn[k] > 0)) continue;
     const int a = pairs[k].first, b = pairs[k].second;
-    FrictionIncrement f;
-    f.law = model_.friction_law();
-    f.xi0 = history_.xi[k];
-    f.Fn = history_.fn[k];
-    f.anchor = friction_anchor(sx[a], sq[a], s.radius[a], sx[b], sq[b], s.radius[b]);
+    const FrictionIncrement f = model_.friction_increment(s, a, b, k, history_);
     slide = std::max(slide, (friction_qs_spring(f, s.x[a], s.q[a], s.x[b], s.q[b]) - f.xi0).norm());
   }
   return slide;
@@ -563,12 +555,12 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   for (std::size_t k = 0; k < groups_.size(); ++k)
     work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
   const bool jump = motion > bound;
-  const std::vector<ContactState> st = states_now(x0, q0);
+  const std::vector<ContactState> st = states_now();
   if (jump && jump_fails) return jump_fail(motion);
   // The incremental friction potential takes each contact's tangential path in an increment
   // as a straight segment: a loaded contact may slide at most max_slip length scales in one
   // (above the floor), or its path is not resolved (increments of 0.1 l: 14.39 N against 14.70).
-  const double slide = friction ? largest_slide(x0, q0) : 0.0;
+  const double slide = friction ? largest_slide() : 0.0;
   if (slide > options_.max_slip * scales_.length && !at_floor) {
     Attempt a = fail("a loaded contact slid " + num(slide / scales_.length) + " length scales (solver.max_slip = " +
                      num(options_.max_slip) + ")");

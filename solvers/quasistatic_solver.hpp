@@ -267,10 +267,11 @@ class QuasiStaticSolver {
   /// Moves the state from an unstable equilibrium along the eigenvector of the most negative
   /// curvature of the exact Hessian, to a lower energy; false if none is found.
   bool descend_negative_curvature();
-  /// Largest tangential displacement of a loaded contact since the increment start (sx, sq),
-  /// the committed spring's origin [m].
-  double largest_slide(const std::vector<Vec3>& sx, const std::vector<Quat>& sq) const;
-  std::vector<ContactState> states_now(const std::vector<Vec3>& start_x, const std::vector<Quat>& start_q) const;
+  /// Largest tangential displacement of a loaded contact since the increment start (the
+  /// Model's), the committed spring's origin [m].
+  double largest_slide() const;
+  /// Stick/slip state of each pair at the current state, in the increment from the Model's start.
+  std::vector<ContactState> states_now() const;
   std::string contact_diagnosis(const std::string& dofs) const;
   void update_reactions();
 
