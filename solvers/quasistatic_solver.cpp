@@ -377,7 +377,14 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   const bool at_floor = du <= options_.min_increment * (1 + 1e-9);
   const double bound = jump_bound(du);
   const bool jump_fails = !at_floor || !accept_jump;
-  auto jump_fail = [&](double motion) {
+  auto motion_from_start = [&]() {  // largest displacement of a free sphere [m]
+    double m = 0;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (!prescribed_[i]) m = std::max(m, (s.x[i] - x0[i]).norm());
+    return m;
+  };
+  auto jump_fail = [&]() {
+    const double motion = motion_from_start();
     Attempt a = fail("jump past a limit point (a free sphere moved " + num(motion / scales_.length) +
                      " length scales): locating it");
     a.jump = true;
@@ -440,7 +447,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
       rec.iterations += last.iterations;
       rec.linear_solves += last.linear_solves;
       rec.shifts += last.shifts;
-      if (last.left_region) return jump_fail(bound);
+      if (last.left_region) return jump_fail();
       if (!last.converged || !std::isfinite(last.energy) || !std::isfinite(last.residual))
         return fail("no convergence (" + last.reason + "); " +
                     contact_diagnosis(last.diagnosis.empty() ? std::string() : last.diagnosis));
@@ -519,7 +526,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     rec.iterations += last.iterations;
     rec.linear_solves += last.linear_solves;
     rec.shifts += last.shifts;
-    if (last.left_region) return jump_fail(bound);
+    if (last.left_region) return jump_fail();
     if (last.converged && options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol) {
       last = solve_once();
       ++rec.solves;
@@ -546,9 +553,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   if (last.stability == Stability::Unstable && !marginal && !at_floor)
     return fail("the equilibrium reached is unstable (" + last.diagnosis + ")");
 
-  double motion = 0;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if (!prescribed_[i]) motion = std::max(motion, (s.x[i] - x0[i]).norm());
+  const double motion = motion_from_start();
   const double e_end = model_.energy(s, neighbours_.pairs(), history_);
   update_reactions();
   double work = 0;
@@ -556,7 +561,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
   const bool jump = motion > bound;
   const std::vector<ContactState> st = states_now();
-  if (jump && jump_fails) return jump_fail(motion);
+  if (jump && jump_fails) return jump_fail();
   // The incremental friction potential takes each contact's tangential path in an increment
   // as a straight segment: a loaded contact may slide at most max_slip length scales in one
   // (above the floor), or its path is not resolved (increments of 0.1 l: 14.39 N against 14.70).
