@@ -638,15 +638,20 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
         return;
       continue;
     }
-    // A step whose minimisation fails (the negative curvature of the snap beats k_p) is
-    // retried from its start with half the length.
+    // A step whose minimisation fails, or moves a sphere by more than twice its length (the
+    // negative curvature of the snap beats k_p: the minimiser of the step runs off to a far
+    // state and the path is no longer the overdamped one), is retried from its start with half
+    // the length.
     const std::vector<Vec3> x_step = s.x;
     const std::vector<Quat> q_step = s.q;
     SolveResult r;
-    for (int tries = 0;; ++tries) {
+    int tries = 0;
+    for (;; ++tries) {
       proximal_.set_stiffness(force / step_length);
       proximal_.set_anchor();
+      problem_.set_motion_bound(x_step, 2 * step_length);
       r = newton_.solve(proximal_);
+      problem_.clear_motion_bound();
       ++rec.solves;
       rec.iterations += r.iterations;
       rec.linear_solves += r.linear_solves;
@@ -659,7 +664,8 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
         throw InvariantError("relaxation step " + std::to_string(step + 1) + " did not converge (" + r.reason +
                              "); " + contact_diagnosis(r.diagnosis));
     }
-    step_length = std::min(2 * step_length, options_.snap_step * scales_.length);
+    // A length that had to be halved is kept for the next step (doubled, it would only fail again).
+    if (tries == 0) step_length = std::min(2 * step_length, options_.snap_step * scales_.length);
     // Balanced at the step's own anchors: the motion has stopped. The commit may still leave a
     // net force of up to smoothing/4 of a sliding contact's cap (its spring shortened to the
     // elastic part) that would drive a creep of ever smaller steps; the increment of size 0

@@ -206,6 +206,20 @@ TEST(ValidationPair, NewtonAndKinsolGiveTheSameStrengthFrictionless) {
   EXPECT_NEAR(kinsol.at("strength_N") / newton.at("strength_N"), 1.0, 1e-5);  // measured 2.3e-7
 }
 
+// At theta = 40 the frictionless pair snaps three times before its peak, and which branch
+// each snap ends on decides the strength. A snap relaxes along the overdamped path in short
+// steps; a step that ran off to a far minimum (under the negative curvature next to the limit
+// point) released B at the third snap at the default increment: 9.09 N against 13.29 N at
+// 0.01 l (explicit 13.45 N at its slowest rate).
+TEST(ValidationPair, SnapsEndOnTheSameBranchAtEveryIncrementTheta40Frictionless) {
+  const auto fine = run_pair({"contact.friction=0.0", "shapes.staple.theta=40.0"}, "pair_theta40_default");
+  const auto coarse =
+      run_pair({"contact.friction=0.0", "shapes.staple.theta=40.0", "solver.max_increment=0.01"}, "pair_theta40_coarse");
+  std::printf("pair strength, theta 40, mu 0: %.6g N at the default increment, %.6g N at 0.01 l\n",
+              fine.at("strength_N"), coarse.at("strength_N"));
+  EXPECT_NEAR(fine.at("strength_N") / coarse.at("strength_N"), 1.0, 0.01);  // measured 1e-5
+}
+
 // ---- full study (ctest label: long) --------------------------------------------------------
 
 // Explicit pulls at decreasing rate and mass against the quasi-static strength, and newton
