@@ -50,7 +50,9 @@
 // proximal steps with k_p = (largest net force on a sphere centre) / (snap_step L): where the
 // forces are small against the stiffness a step is a Newton step, elsewhere it moves the
 // fastest sphere by about snap_step L (arc-length steps of steepest descent in the sphere
-// centres, the rotations minimised in each). Each step is lagged and committed like an
+// centres, the rotations minimised in each); a step that moves a sphere by more than twice its
+// length (its minimiser runs off where the negative curvature beats k_p) is retried at half
+// the length. Each step is lagged and committed like an
 // increment (the friction of a contact that closes during the snap acts from the next step,
 // the springs follow the path), until the net forces meet the tolerance; then an increment of
 // size 0 converges that equilibrium with a settled lag. The state reached is the end of an
