@@ -46,4 +46,27 @@ template <int S, class Gradient>
   return h;
 }
 
+/// Hessian (3S x 3S) over the rotations only of an energy that depends on the orientations
+/// alone, from its rotation gradient grad(q[]) -> Matrix<T, 3S, 1> (same rule as above, with
+/// dual numbers of 3S derivatives).
+template <int S, class Gradient>
+[[gnu::flatten]] Eigen::Matrix<double, 3 * S, 3 * S> rotation_hessian_by_dual(const Quat* q, Gradient&& grad) {
+  constexpr int N = 3 * S;
+  using J = ceres::Jet<double, N>;
+  QuatT<J> qs[S];
+  for (int s = 0; s < S; ++s) {
+    Vec3T<J> half_theta;
+    for (int k = 0; k < 3; ++k) half_theta[k] = J(0.0, 3 * s + k) * 0.5;
+    qs[s] = QuatT<J>{J(1.0), half_theta} * QuatT<J>::from(q[s]);
+  }
+  const Eigen::Matrix<J, N, 1> g = grad(qs);
+  Eigen::Matrix<double, N, N> h;
+  for (int r = 0; r < N; ++r) h.row(r) = g[r].v.transpose();
+  for (int s = 0; s < S; ++s) {
+    const Vec3 gt(g[3 * s].a, g[3 * s + 1].a, g[3 * s + 2].a);
+    h.template block<3, 3>(3 * s, 3 * s) += 0.5 * skew(gt);
+  }
+  return h;
+}
+
 }  // namespace tangle
