@@ -39,11 +39,35 @@ std::vector<QuasistaticSetting> quasistatic_settings(bool quick, double mu) {
   return {{1e-2, 1e-6}, {5e-3, 1e-4}, {5e-3, 1e-6}, {2e-3, 1e-6}, {1e-3, 1e-6}, {5e-4, 1e-8}};
 }
 
+/// A pair-test case. normal_stiffness > 0 replaces the scene's (the paper's) K_n: with friction
+/// the closed U's (60 and 40 deg) wedge their contacts until the overlap passes
+/// solver.max_overlap (0.5 d) before the peak on both paths at K_n = 1e5 N/m, and the
+/// strength is compared at K_n = 1e6 N/m (the bonds' k_r ~ 9e7 N/m still sets the time step).
+struct Case {
+  double theta, mu;
+  double normal_stiffness = 0;  ///< [N/m]; 0: the scene's
+};
+
+std::vector<Case> cases(bool quick) {
+  if (quick) return {{90, 0}};
+  return {{90, 0}, {90, 0.3}, {60, 0}, {60, 0.3, 1e6}, {40, 0}, {40, 0.3, 1e6}, {120, 0}, {120, 0.3}};
+}
+
+std::string case_name(const Case& k) {
+  return format("theta = %g deg, mu = %g", k.theta, k.mu) +
+         (k.normal_stiffness > 0 ? format(", K_n = %g N/m", k.normal_stiffness) : std::string());
+}
+std::string case_file(const std::string& prefix, const Case& k) {
+  return format("%s_theta%g_mu%g", prefix.c_str(), k.theta, k.mu) +
+         (k.normal_stiffness > 0 ? format("_Kn%g", k.normal_stiffness) : std::string());
+}
+
 /// Every run of these studies stops at u/l = 0.2, past the peaks at 60 and 90 deg: at 60 deg B
 /// keeps residual contact forces after the peak and is never called released.
-std::vector<std::string> study_sets(double theta, double mu, std::vector<std::string> extra, bool quasistatic = false) {
+std::vector<std::string> study_sets(const Case& k, std::vector<std::string> extra, bool quasistatic = false) {
   extra.insert(extra.begin(), "pair_test.max_extension=0.2");
-  return quasistatic ? quasistatic_sets(theta, mu, extra) : pair_sets(theta, mu, extra);
+  if (k.normal_stiffness > 0) extra.insert(extra.begin(), "contact.normal_stiffness=" + format_number(k.normal_stiffness));
+  return quasistatic ? quasistatic_sets(k.theta, k.mu, extra) : pair_sets(k.theta, k.mu, extra);
 }
 
 std::vector<std::string> explicit_extra(const ExplicitSetting& s) {
@@ -64,19 +88,6 @@ double inertial_number(const PairRun& run, double staple_mass, double diameter) 
   return run.summary.at("pull_speed_m_s") * std::sqrt(staple_mass / (run.strength * diameter));
 }
 
-struct Case {
-  double theta, mu;
-};
-
-std::vector<Case> cases(bool quick) {
-  if (quick) return {{90, 0}};
-  return {{90, 0}, {90, 0.3}, {60, 0}, {60, 0.3}, {40, 0}, {40, 0.3}, {120, 0}, {120, 0.3}};
-}
-
-std::string case_name(const Case& k) { return format("theta = %g deg, mu = %g", k.theta, k.mu); }
-std::string case_file(const std::string& prefix, const Case& k) {
-  return format("%s_theta%g_mu%g", prefix.c_str(), k.theta, k.mu);
-}
 
 /// The cheapest run of a path within `level` of the reference (the reference itself excluded).
 std::string cheapest(const std::vector<const PairRun*>& runs, const PairRun& ref, double level) {
@@ -102,11 +113,18 @@ void study_error_against_time(StudyContext& c) {
       "itself excluded).");
   for (const Case& k : cases(c.quick)) {
     rep.heading(3, case_name(k));
+    if (k.normal_stiffness > 0) {
+      const PairRun& soft = c.runner.run(study_sets(Case{k.theta, k.mu}, {}, true));
+      rep.paragraph("With friction this closed U wedges its contacts: at the scene's K_n (the paper's) the "
+                    "overlap passes solver.max_overlap before the peak on both paths (the quasi-static run at the "
+                    "default settings: " + run_cell(soft) + "). The case is run at K_n = " +
+                    format("%g", k.normal_stiffness) + " N/m.");
+    }
     std::vector<const PairRun*> qs, ex;
     for (const QuasistaticSetting& s : quasistatic_settings(c.quick, k.mu))
-      qs.push_back(&c.runner.run(study_sets(k.theta, k.mu, quasistatic_extra(s), true)));
+      qs.push_back(&c.runner.run(study_sets(k, quasistatic_extra(s), true)));
     std::vector<ExplicitSetting> es = explicit_settings(c.quick);
-    for (const ExplicitSetting& s : es) ex.push_back(&c.runner.run(study_sets(k.theta, k.mu, explicit_extra(s))));
+    for (const ExplicitSetting& s : es) ex.push_back(&c.runner.run(study_sets(k, explicit_extra(s))));
     // The finest explicit run: the smallest v sqrt(m) (the inertial number at a given strength).
     std::size_t finest_ex = 0;
     for (std::size_t j = 1; j < es.size(); ++j)
@@ -167,9 +185,9 @@ void study_error_against_time(StudyContext& c) {
       // The two nonlinear solvers of the quasi-static path at the default settings but the
       // tolerance: a peak force is resolved to the residual tolerance times F (45 N here), at the
       // default 1e-6 to 4.5e-5 N, 3.6e-6 of a 12.4 N strength; 1e-7 resolves 1e-6 of it.
-      const PairRun& newton = c.runner.run(study_sets(k.theta, k.mu, {"solver.tolerance=1e-7"}, true));
+      const PairRun& newton = c.runner.run(study_sets(k, {"solver.tolerance=1e-7"}, true));
       const PairRun& kinsol =
-          c.runner.run(study_sets(k.theta, k.mu, {"solver.tolerance=1e-7", "solver.nonlinear=kinsol"}, true));
+          c.runner.run(study_sets(k, {"solver.tolerance=1e-7", "solver.nonlinear=kinsol"}, true));
       const double gap = newton.converged() && kinsol.converged() ? relative_error(kinsol.strength, newton.strength) : kNaN;
       if (std::isfinite(gap) && std::max(newton.strength, kinsol.strength) < kNoLatch)
         rep.check(true, case_name(k) + ": neither nonlinear solver holds the staples (newton " + run_cell(newton) +
@@ -199,7 +217,7 @@ void study_mass_independence(StudyContext& c) {
   for (const Case& k : mass_cases) {
     rep.heading(3, case_name(k));
     const PairRun& qs =
-        c.runner.run(study_sets(k.theta, k.mu, quasistatic_extra(quasistatic_settings(c.quick, k.mu).back()), true));
+        c.runner.run(study_sets(k, quasistatic_extra(quasistatic_settings(c.quick, k.mu).back()), true));
     struct Point {
       double inertial, strength, wall;
       ExplicitSetting setting;
@@ -208,12 +226,12 @@ void study_mass_independence(StudyContext& c) {
     std::vector<std::vector<std::string>> rows;
     for (const ExplicitSetting& s : explicit_settings(c.quick)) {
       if (s.safety != 0.5) continue;  // the time-step variation is part of section 3
-      const PairRun& r = c.runner.run(study_sets(k.theta, k.mu, explicit_extra(s)));
+      const PairRun& r = c.runner.run(study_sets(k, explicit_extra(s)));
       if (!r.converged()) {
         rows.push_back({format("%g", s.pull_speed), format("%g", s.mass_scale), "-", run_cell(r), "-", seconds(r.wall_seconds)});
         continue;
       }
-      const PairRunner::Staple staple = PairRunner::staple(study_sets(k.theta, k.mu, explicit_extra(s)));
+      const PairRunner::Staple staple = PairRunner::staple(study_sets(k, explicit_extra(s)));
       points.push_back({inertial_number(r, staple.mass, staple.diameter), r.strength, r.wall_seconds, s});
     }
     std::sort(points.begin(), points.end(), [](const Point& a, const Point& b) { return a.inertial > b.inertial; });
