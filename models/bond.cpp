@@ -198,9 +198,10 @@ Mat12 bond_hessian(const Bond& b, const Vec3& xi, const Quat& qi, const Vec3& xj
   // Axial and shear in closed form; bending and twist (the log map and the plastic return
   // mapping) by dual numbers over the 6 rotation dofs it depends on.
   Mat12 h = stretch_shear_hessian(b, stretch_shear_geometry(b, xi, qi, xj, qj));
+  const Vec3 x[2] = {xi, xj};
   const Quat q[2] = {qi, qj};
-  const Eigen::Matrix<double, 6, 6> hr = rotation_hessian_by_dual<2>(
-      q, [&](const auto* qs) { return bend_twist(b, qs[0], qs[1], psi_p_old).gradient; });
+  const Eigen::Matrix<double, 6, 6> hr = hessian_by_dual<2, true>(
+      x, q, [&](const auto*, const auto* qs) { return bend_twist(b, qs[0], qs[1], psi_p_old).gradient; });
   for (int s = 0; s < 2; ++s)
     for (int t = 0; t < 2; ++t) h.block<3, 3>(6 * s + 3, 6 * t + 3) += hr.block<3, 3>(3 * s, 3 * t);
   return h;
