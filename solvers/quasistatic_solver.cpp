@@ -609,7 +609,9 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
     for (int i : g.spheres) s.x[i] += du * g.rate;
   const Eigen::VectorXd fscale = problem_.dof_force_scales();
   Eigen::VectorXd g;
-  double step_length = options_.snap_step * scales_.length;
+  const double cap = options_.snap_step * scales_.length;  // arc length of a step [m]
+  const bool friction = model_.has_term("friction");
+  double step_length = cap;
   int balanced_kicks = 0;  // kicks along negative curvature since the state was last out of balance
   auto centre_force = [&]() {  // largest net force component on a free sphere centre [N]
     problem_.gradient(g);
@@ -649,7 +651,7 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
     for (;; ++tries) {
       proximal_.set_stiffness(force / step_length);
       proximal_.set_anchor();
-      problem_.set_motion_bound(x_step, 2 * step_length);
+      problem_.set_motion_bound(x_step, 2 * std::min(step_length, cap));
       r = newton_.solve(proximal_);
       problem_.clear_motion_bound();
       ++rec.solves;
@@ -665,7 +667,17 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
                              "); " + contact_diagnosis(r.diagnosis));
     }
     // A length that had to be halved is kept for the next step (doubled, it would only fail again).
-    if (tries == 0) step_length = std::min(2 * step_length, options_.snap_step * scales_.length);
+    // With friction, a step that moved less than a tenth of its length (held by the stiffness,
+    // not by k_p) lets the next one grow past snap_step: k_p then falls away and the step
+    // becomes a Newton step. A contact that carries its Coulomb cap creeps otherwise: each
+    // commit leaves its spring short of the load by up to smoothing/4 of the cap, each step
+    // slides it by about the band and ends with k_p times that slide unbalanced, and the
+    // relaxation never ends (mu = 1: 3000 steps at 4.5e-3 N). The motion bound stays at
+    // twice the capped length.
+    double step_motion = 0;
+    for (std::size_t i = 0; i < s.size(); ++i) step_motion = std::max(step_motion, (s.x[i] - x_step[i]).norm());
+    const bool stiff = friction && step_motion < 0.1 * step_length;
+    if (tries == 0) step_length = stiff ? 2 * step_length : std::min(2 * step_length, cap);
     // Balanced at the step's own anchors: the motion has stopped. The commit may still leave a
     // net force of up to smoothing/4 of a sliding contact's cap (its spring shortened to the
     // elastic part) that would drive a creep of ever smaller steps; the increment of size 0

@@ -52,7 +52,9 @@
 // fastest sphere by about snap_step L (arc-length steps of steepest descent in the sphere
 // centres, the rotations minimised in each); a step that moves a sphere by more than twice its
 // length (its minimiser runs off where the negative curvature beats k_p) is retried at half
-// the length. Each step is lagged and committed like an
+// the length; with friction, after a step that moved less than a tenth of its length the next
+// may grow past snap_step (k_p falls away), so that a contact carrying its Coulomb cap, which
+// each commit leaves short of its load, is found balanced instead of creeping. Each step is lagged and committed like an
 // increment (the friction of a contact that closes during the snap acts from the next step,
 // the springs follow the path), until the net forces meet the tolerance; then an increment of
 // size 0 converges that equilibrium with a settled lag. The state reached is the end of an

@@ -220,6 +220,25 @@ TEST(ValidationPair, SnapsEndOnTheSameBranchAtEveryIncrementTheta40Frictionless)
   EXPECT_NEAR(fine.at("strength_N") / coarse.at("strength_N"), 1.0, 0.01);  // measured 1e-5
 }
 
+// With mu = 1 a contact of B carries its Coulomb cap through the relaxation of a snap. Each
+// commit leaves the spring short of the load by up to smoothing/4 of the cap, and with steps
+// held at snap_step the relaxation crept without end (3000 steps at 4.5e-3 N): the run
+// stopped at u/l = 0.032, 8.1 N. Against the explicit path at the default (fast) pull, which
+// overestimates the frictional strength by ~5 % (26.69 N at 0.01 m/s, mass x 10).
+TEST(ValidationPair, StrongFrictionRunsThroughThePeakAndReleasesB) {
+  const auto qs = run_pair({"contact.friction=1.0"}, "pair_mu1_qs");
+  const std::string out = out_dir("pair_mu1_ex");
+  ASSERT_EQ(run_job(load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml",
+                                    {"output.vtk=false", "output.plots=false", "contact.friction=1.0"}),
+                    out),
+            0);
+  const auto ex = read_csv(out + "/pair_summary.csv").at(0);
+  std::printf("pair strength, theta 90, mu 1: quasi-static %.6g N at u/l %.4g (%.3g s), explicit %.6g N\n",
+              qs.at("strength_N"), qs.at("u_at_peak_over_l"), qs.at("wall_time_s"), ex.at("strength_N"));
+  EXPECT_EQ(qs.at("released"), 1.0);
+  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);  // measured 26.26 / 27.08 N
+}
+
 // ---- full study (ctest label: long) --------------------------------------------------------
 
 // Explicit pulls at decreasing rate and mass against the quasi-static strength, and newton
