@@ -58,6 +58,8 @@ NewtonOptions newton_options(const QuasiStaticOptions& o) {
   return n;
 }
 
+constexpr double kStiffGrowth = 256;  ///< largest relaxation step length with friction, over snap_step
+
 NewtonOptions descent_options(const QuasiStaticOptions& o) {
   NewtonOptions n = newton_options(o);
   n.check_stability = true;  // it minimises the model's problem itself
@@ -673,11 +675,12 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
     // commit leaves its spring short of the load by up to smoothing/4 of the cap, each step
     // slides it by about the band and ends with k_p times that slide unbalanced, and the
     // relaxation never ends (mu = 1: 3000 steps at 4.5e-3 N). The motion bound stays at
-    // twice the capped length.
+    // twice the capped length, and the length at kStiffGrowth times the cap (the retries that
+    // halve it must come back under the cap).
     double step_motion = 0;
     for (std::size_t i = 0; i < s.size(); ++i) step_motion = std::max(step_motion, (s.x[i] - x_step[i]).norm());
     const bool stiff = friction && step_motion < 0.1 * step_length;
-    if (tries == 0) step_length = stiff ? 2 * step_length : std::min(2 * step_length, cap);
+    if (tries == 0) step_length = std::min(2 * step_length, stiff ? kStiffGrowth * cap : cap);
     // Balanced at the step's own anchors: the motion has stopped. The commit may still leave a
     // net force of up to smoothing/4 of a sliding contact's cap (its spring shortened to the
     // elastic part) that would drive a creep of ever smaller steps; the increment of size 0
