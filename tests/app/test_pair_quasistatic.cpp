@@ -34,15 +34,18 @@ std::string out_dir(const std::string& name) {
   return out;
 }
 
-SceneSpec pair_scene(std::vector<std::string> overrides) {
-  overrides.insert(overrides.begin(), {"output.vtk=false", "output.plots=false", "solver.kind=\"quasistatic\""});
+/// The pair scene on the quasi-static path (or, with quasistatic = false, the scene's explicit one).
+SceneSpec pair_scene(std::vector<std::string> overrides, bool quasistatic = true) {
+  overrides.insert(overrides.begin(), {"output.vtk=false", "output.plots=false"});
+  if (quasistatic) overrides.insert(overrides.begin(), "solver.kind=\"quasistatic\"");
   return load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml", overrides);
 }
 
 /// Runs the pair test; returns its summary row.
-std::map<std::string, double> run_pair(const std::vector<std::string>& overrides, const std::string& name) {
+std::map<std::string, double> run_pair(const std::vector<std::string>& overrides, const std::string& name,
+                                       bool quasistatic = true) {
   const std::string out = out_dir(name);
-  EXPECT_EQ(run_job(pair_scene(overrides), out), 0);
+  EXPECT_EQ(run_job(pair_scene(overrides, quasistatic), out), 0);
   const Table summary = read_csv(out + "/pair_summary.csv");
   EXPECT_EQ(summary.size(), 1u);
   return summary.empty() ? std::map<std::string, double>{} : summary[0];
@@ -182,12 +185,7 @@ TEST(ValidationArch, NewtonAndKinsolGiveTheSameLimitLoad) {
 // fast explicit pull): the same strength within 10 %.
 TEST(ValidationPair, QuasistaticAndExplicitStrengthAgreeFrictionless) {
   const auto qs = run_pair({"contact.friction=0.0"}, "pair_qs_vs_ex_qs");
-  const std::string out = out_dir("pair_qs_vs_ex_ex");
-  ASSERT_EQ(run_job(load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml",
-                                    {"output.vtk=false", "output.plots=false", "contact.friction=0.0"}),
-                    out),
-            0);
-  const auto ex = read_csv(out + "/pair_summary.csv").at(0);
+  const auto ex = run_pair({"contact.friction=0.0"}, "pair_qs_vs_ex_ex", false);
   std::printf("pair strength, theta 90, mu 0: quasi-static %.6g N (%.3g s), explicit %.6g N (%.3g s)\n",
               qs.at("strength_N"), qs.at("wall_time_s"), ex.at("strength_N"), ex.at("wall_time_s"));
   EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);
@@ -227,16 +225,11 @@ TEST(ValidationPair, SnapsEndOnTheSameBranchAtEveryIncrementTheta40Frictionless)
 // overestimates the frictional strength by ~5 % (26.69 N at 0.01 m/s, mass x 10).
 TEST(ValidationPair, StrongFrictionRunsThroughThePeakAndReleasesB) {
   const auto qs = run_pair({"contact.friction=1.0"}, "pair_mu1_qs");
-  const std::string out = out_dir("pair_mu1_ex");
-  ASSERT_EQ(run_job(load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml",
-                                    {"output.vtk=false", "output.plots=false", "contact.friction=1.0"}),
-                    out),
-            0);
-  const auto ex = read_csv(out + "/pair_summary.csv").at(0);
+  const auto ex = run_pair({"contact.friction=1.0"}, "pair_mu1_ex", false);
   std::printf("pair strength, theta 90, mu 1: quasi-static %.6g N at u/l %.4g (%.3g s), explicit %.6g N\n",
               qs.at("strength_N"), qs.at("u_at_peak_over_l"), qs.at("wall_time_s"), ex.at("strength_N"));
   EXPECT_EQ(qs.at("released"), 1.0);
-  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);  // measured 26.26 / 27.08 N
+  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);  // measured 25.73 / 27.08 N
 }
 
 // ---- full study (ctest label: long) --------------------------------------------------------
@@ -262,12 +255,8 @@ TEST(LongPairStudy, ExplicitConvergesTowardQuasistatic) {
       }
     }
     for (const auto& [v, ms] : std::vector<std::pair<const char*, const char*>>{{"0.05", "100.0"}, {"0.02", "30.0"}, {"0.01", "10.0"}}) {
-      const std::string out = out_dir(std::string("long_ex_") + mu + v);
-      run_job(load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml",
-                              {"output.vtk=false", "output.plots=false", m, std::string("pair_test.pull_speed=") + v,
-                               std::string("solver.mass_scale=") + ms}),
-              out);
-      const auto s = read_csv(out + "/pair_summary.csv").at(0);
+      const auto s = run_pair({m, std::string("pair_test.pull_speed=") + v, std::string("solver.mass_scale=") + ms},
+                              std::string("long_ex_") + mu + v, false);
       csv << mu << ",explicit," << v << "," << ms << "," << s.at("strength_N") << "," << s.at("u_at_peak_over_l")
           << "," << s.at("wall_time_s") << "\n";
     }
