@@ -255,8 +255,10 @@ TEST(LongPairStudy, ExplicitConvergesTowardQuasistatic) {
       }
     }
     for (const auto& [v, ms] : std::vector<std::pair<const char*, const char*>>{{"0.05", "100.0"}, {"0.02", "30.0"}, {"0.01", "10.0"}}) {
-      const auto s = run_pair({m, std::string("pair_test.pull_speed=") + v, std::string("solver.mass_scale=") + ms},
-                              std::string("long_ex_") + mu + v, false);
+      const std::string out = out_dir(std::string("long_ex_") + mu + v);
+      run_job(pair_scene({m, std::string("pair_test.pull_speed=") + v, std::string("solver.mass_scale=") + ms}, false),
+              out);
+      const auto s = read_csv(out + "/pair_summary.csv").at(0);
       csv << mu << ",explicit," << v << "," << ms << "," << s.at("strength_N") << "," << s.at("u_at_peak_over_l")
           << "," << s.at("wall_time_s") << "\n";
     }
