@@ -345,6 +345,14 @@ std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const 
   return text;
 }
 
+double QuasiStaticSolver::free_motion(const std::vector<Vec3>& from) const {
+  const Spheres& s = system_.spheres;
+  double m = 0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (!prescribed_[i]) m = std::max(m, (s.x[i] - from[i]).norm());
+  return m;
+}
+
 double QuasiStaticSolver::jump_bound(double du) const {
   // A force at the residual tolerance moves a free body by up to tolerance F / k_p in one
   // proximal step: motion within that is no jump.
@@ -376,17 +384,11 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   };
   const bool contact = model_.has_term("contact_normal");
   const bool friction = model_.has_term("friction");
-  const bool at_floor = du <= options_.min_increment * (1 + 1e-9);
+  const bool at_floor = at_increment_floor(du);
   const double bound = jump_bound(du);
   const bool jump_fails = !at_floor || !accept_jump;
-  auto motion_from_start = [&]() {  // largest displacement of a free sphere [m]
-    double m = 0;
-    for (std::size_t i = 0; i < s.size(); ++i)
-      if (!prescribed_[i]) m = std::max(m, (s.x[i] - x0[i]).norm());
-    return m;
-  };
   auto jump_fail = [&]() {
-    const double motion = motion_from_start();
+    const double motion = free_motion(x0);
     Attempt a = fail("jump past a limit point (a free sphere moved " + num(motion / scales_.length) +
                      " length scales): locating it");
     a.jump = true;
@@ -496,7 +498,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     }
     rec.friction_iterations = fi;
     rec.friction_settled = settled;
-    if (!settled && du > options_.min_increment * (1 + 1e-9))
+    if (!settled && !at_floor)
       return fail("the friction lag did not settle in " + std::to_string(options_.friction_iterations) +
                   " solves (solver.friction_iterations)");
     if (contact && neighbours_.needs_rebuild(s)) {
@@ -555,7 +557,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   if (last.stability == Stability::Unstable && !marginal && !at_floor)
     return fail("the equilibrium reached is unstable (" + last.diagnosis + ")");
 
-  const double motion = motion_from_start();
+  const double motion = free_motion(x0);
   const double e_end = model_.energy(s, neighbours_.pairs(), history_);
   update_reactions();
   double work = 0;
@@ -677,9 +679,7 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
     // relaxation never ends (mu = 1: 3000 steps at 4.5e-3 N). The motion bound stays at
     // twice the capped length, and the length at kStiffGrowth times the cap (the retries that
     // halve it must come back under the cap).
-    double step_motion = 0;
-    for (std::size_t i = 0; i < s.size(); ++i) step_motion = std::max(step_motion, (s.x[i] - x_step[i]).norm());
-    const bool stiff = friction && step_motion < 0.1 * step_length;
+    const bool stiff = friction && free_motion(x_step) < 0.1 * step_length;
     if (tries == 0) step_length = std::min(2 * step_length, stiff ? kStiffGrowth * cap : cap);
     // Balanced at the step's own anchors: the motion has stopped. The commit may still leave a
     // net force of up to smoothing/4 of a sliding contact's cap (its spring shortened to the
@@ -735,7 +735,7 @@ const IncrementRecord& QuasiStaticSolver::advance() {
     IncrementRecord trial;
     Attempt a = try_increment(du, trial, false);
     ++rec.attempts;
-    if ((a.jump || !a.ok) && du <= options_.min_increment * (1 + 1e-9)) {
+    if ((a.jump || !a.ok) && at_increment_floor(du)) {
       // A limit point located to the floor (the minimiser jumped, or found no equilibrium
       // near): relax along the snap, then converge its end.
       const Spheres& s = system_.spheres;
@@ -760,11 +760,10 @@ const IncrementRecord& QuasiStaticSolver::advance() {
                              num(load_) + " m failed at the smallest increment " + num(du) +
                              " m (solver.min_increment): " + why + "; relaxed as a snap: " + e.what());
       }
-      double work = 0, motion = 0;
+      double work = 0;
       for (std::size_t k = 0; k < groups_.size(); ++k)
         work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
-      for (std::size_t i = 0; i < s.size(); ++i)
-        if (!prescribed_[i]) motion = std::max(motion, (s.x[i] - x_start[i]).norm());
+      const double motion = free_motion(x_start);
       trial.energy = model_.energy(s, neighbours_.pairs(), history_);
       trial.energy_released = work - (trial.energy - e_start);
       trial.max_motion = motion;
@@ -796,7 +795,7 @@ const IncrementRecord& QuasiStaticSolver::advance() {
     }
     if (a.jump) jump_load_ = load_ + du;
     last_failure_ = a.why;
-    if (du <= options_.min_increment * (1 + 1e-9))
+    if (at_increment_floor(du))
       throw InvariantError("quasi-static increment " + std::to_string(last_.index + 1) + " from load " + num(load_) +
                            " m failed at the smallest increment " + num(du) + " m (solver.min_increment): " + a.why);
     du_ = std::max(a.slide > 0 ? std::min(0.5, 0.9 * slide_limit / a.slide) * du : 0.5 * du, options_.min_increment);

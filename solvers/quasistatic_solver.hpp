@@ -254,6 +254,10 @@ class QuasiStaticSolver {
     double slide = 0;  ///< > 0: refused for a contact that slid this far [m]
     std::string why;
   };
+  /// Largest displacement of a free sphere from `from` (one position per sphere) [m].
+  double free_motion(const std::vector<Vec3>& from) const;
+  /// Whether an increment du is at the floor, min_increment (to rounding).
+  bool at_increment_floor(double du) const { return du <= options_.min_increment * (1 + 1e-9); }
   /// The jump test's bound for an increment du [m]: a free sphere moving more than this from
   /// the increment start has jumped (step 4 above).
   double jump_bound(double du) const;
