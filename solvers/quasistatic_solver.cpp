@@ -434,11 +434,15 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   if (contact && neighbours_.needs_rebuild(s)) {
     neighbours_.build(system_);
     history_.rebind(neighbours_.pairs());
-    model_.lag_normal_forces(s, neighbours_.pairs(), history_);
     ++rec.rebuilds;
   }
-  // The lag of the first solve: F_n of the increment start (the committed history), except
-  // for pairs new to the list, which start from 0 and are lagged by the fixed point.
+  // The lag of the first solve: F_n of the predicted state (the driven groups moved, the free
+  // spheres on the secant), so that a contact closing in the increment starts with the normal
+  // force the prescribed motion gives it. From F_n = 0 the first solve is frictionless there: a
+  // body held only by friction within the cone (theta 120, mu 0.3: B's first contacts 12 deg off
+  // the pull axis, inside the 16.7 deg cone) slides out of it in that solve, and the fixed point
+  // stays on the root F_n = 0 (0.001 N against the explicit path's 2.5 N).
+  if (contact) model_.lag_normal_forces(s, neighbours_.pairs(), history_);
   SolveResult last;
   for (int pass = 0;; ++pass) {
     int fi = 0;
