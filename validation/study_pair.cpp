@@ -31,11 +31,11 @@ std::vector<ExplicitSetting> explicit_settings(bool quick) {
           {0.02, 30, 0.5},  {0.01, 10, 0.5},   {0.005, 10, 0.5}};
 }
 
-/// The last one is the finest: the reference. With friction the finest is 1e-3 / 1e-6 (at
+/// The last one is the finest: the reference. With friction the finest is 5e-4 / 1e-6 (at
 /// 1e-8 Newton creeps on the frictional slide).
 std::vector<QuasistaticSetting> quasistatic_settings(bool quick, double mu) {
   if (quick) return {{5e-3, 1e-6}, {1e-3, 1e-8}};
-  if (mu > 0) return {{5e-3, 1e-6}, {2e-3, 1e-5}, {2e-3, 1e-6}, {1e-3, 1e-6}};
+  if (mu > 0) return {{5e-3, 1e-6}, {2e-3, 1e-5}, {2e-3, 1e-6}, {1e-3, 1e-6}, {5e-4, 1e-6}};
   return {{1e-2, 1e-6}, {5e-3, 1e-4}, {5e-3, 1e-6}, {2e-3, 1e-6}, {1e-3, 1e-6}, {5e-4, 1e-8}};
 }
 
