@@ -411,38 +411,36 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
 
   for (const DrivenGroup& g : groups_)
     for (int i : g.spheres) s.x[i] += du * g.rate;
+  // The predicted state: the free spheres on the last smooth increment's secant (first-order
+  // continuation; where there is none, where they were).
+  Spheres predicted = s;
   double secant_motion = 0;  // largest sphere motion of the prediction [m]
-  for (std::size_t i = 0; i < secant_x_.size(); ++i)
-    if (!prescribed_[i]) secant_motion = std::max(secant_motion, du * secant_x_[i].norm());
-  if (options_.predictor && !secant_x_.empty() && du > 0 && secant_motion < 0.1 * bound) {
-    // Predictor: the free spheres go on along the last smooth increment's secant (first-order
-    // continuation), kept when it lowers the incremental energy. Only the start of the
-    // minimisation changes, not the equilibrium sought (the motion is measured from x0).
-    const double e_plain = model_.energy(s, neighbours_.pairs(), history_);
-    const std::vector<Vec3> x_plain = s.x;
-    const std::vector<Quat> q_plain = s.q;
+  if (!secant_x_.empty() && du > 0)
     for (std::size_t i = 0; i < s.size(); ++i)
       if (!prescribed_[i]) {
-        s.x[i] += du * secant_x_[i];
-        s.q[i] = (exp_map(du * secant_w_[i]) * s.q[i]).normalized();
+        secant_motion = std::max(secant_motion, du * secant_x_[i].norm());
+        predicted.x[i] += du * secant_x_[i];
+        predicted.q[i] = (exp_map(du * secant_w_[i]) * predicted.q[i]).normalized();
       }
-    if (!(model_.energy(s, neighbours_.pairs(), history_) < e_plain)) {
-      s.x = x_plain;
-      s.q = q_plain;
-    }
+  if (options_.predictor && secant_motion > 0 && secant_motion < 0.1 * bound &&
+      model_.energy(predicted, neighbours_.pairs(), history_) < model_.energy(s, neighbours_.pairs(), history_)) {
+    // The minimisation starts there when that lowers the incremental energy. Only the start
+    // changes, not the equilibrium sought (the motion is measured from x0).
+    s.x = predicted.x;
+    s.q = predicted.q;
   }
   if (contact && neighbours_.needs_rebuild(s)) {
     neighbours_.build(system_);
     history_.rebind(neighbours_.pairs());
     ++rec.rebuilds;
   }
-  // The lag of the first solve: F_n of the predicted state (the driven groups moved, the free
-  // spheres on the secant), so that a contact closing in the increment starts with the normal
-  // force the prescribed motion gives it. From F_n = 0 the first solve is frictionless there: a
-  // body held only by friction within the cone (theta 120, mu 0.3: B's first contacts 12 deg off
-  // the pull axis, inside the 16.7 deg cone) slides out of it in that solve, and the fixed point
-  // stays on the root F_n = 0 (0.001 N against the explicit path's 2.5 N).
-  if (contact) model_.lag_normal_forces(s, neighbours_.pairs(), history_);
+  // The lag of the first solve: F_n of the predicted state, whichever start the minimisation
+  // takes, so that a contact closing in the increment starts with the normal force the
+  // continued motion gives it. From F_n = 0 the first solve is frictionless there: a body held
+  // only by friction within the cone (theta 120, mu 0.3: B's first contacts 12 deg off the pull
+  // axis, inside the 16.7 deg cone) slides out of it in that solve, and the fixed point stays
+  // on the root F_n = 0 (0.001 N against the explicit path's 2.5 N).
+  if (contact) model_.lag_normal_forces(predicted, neighbours_.pairs(), history_);
   SolveResult last;
   for (int pass = 0;; ++pass) {
     int fi = 0;

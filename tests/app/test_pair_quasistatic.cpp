@@ -235,16 +235,23 @@ TEST(ValidationPair, StrongFrictionRunsThroughThePeakAndReleasesB) {
 // At theta = 120 (an open U) B's first contacts lie 12 deg off the pull axis, inside the
 // friction cone (16.7 deg at mu = 0.3): friction holds B and the U is caught. With the friction
 // lag of a newly closing contact started from F_n = 0 the first solve there was frictionless,
-// B slid out of the cone and the run gave 0.001 N.
+// B slid out of the cone and the run gave 0.001 N. The lag is taken on the secant whether or
+// not the minimisation starts there (solver.predictor).
 TEST(ValidationPair, FrictionCatchesTheOpenU) {
   const std::vector<std::string> open_u = {"shapes.staple.theta=120.0", "pair_test.max_extension=0.04"};
   std::vector<std::string> fine = open_u;
   fine.insert(fine.end(), {"solver.increment=5e-4", "solver.max_increment=5e-4"});
+  std::vector<std::string> plain_start = fine;
+  plain_start.push_back("solver.predictor=false");
   const auto qs = run_pair(fine, "pair_theta120_qs");
+  const auto qs_plain = run_pair(plain_start, "pair_theta120_qs_plain");
   const auto ex = run_pair(open_u, "pair_theta120_ex", false);
-  std::printf("pair strength, theta 120, mu 0.3: quasi-static %.6g N at u/l %.4g, explicit %.6g N at u/l %.4g\n",
-              qs.at("strength_N"), qs.at("u_at_peak_over_l"), ex.at("strength_N"), ex.at("u_at_peak_over_l"));
-  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);  // measured 2.556 / 2.547 N
+  std::printf("pair strength, theta 120, mu 0.3: quasi-static %.6g N at u/l %.4g (%.6g N without the predictor), "
+              "explicit %.6g N at u/l %.4g\n",
+              qs.at("strength_N"), qs.at("u_at_peak_over_l"), qs_plain.at("strength_N"), ex.at("strength_N"),
+              ex.at("u_at_peak_over_l"));
+  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);        // measured 2.556 / 2.547 N
+  EXPECT_NEAR(qs_plain.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);  // measured 2.555 N
 }
 
 // ---- full study (ctest label: long) --------------------------------------------------------
