@@ -12,23 +12,19 @@ namespace {
 /// Contact-point arms and trial spring of the quasi-static law on scalar T.
 template <class T>
 struct QsKinematics {
-  T r;                               // |A d|
-  Vec3T<T> n, v, xi, rho_a, rho_b;  // v = xi_0 + du, xi = P(n) v
+  Vec3T<T> xi, rho_a, rho_b;  // xi = P(n_s) (xi_0 + du)
 };
 
 template <class T>
 QsKinematics<T> qs_kinematics(const FrictionIncrement& f, const Vec3T<T>& xa, const QuatT<T>& qa,
                               const Vec3T<T>& xb, const QuatT<T>& qb) {
-  using std::sqrt;
   QsKinematics<T> k;
-  const Vec3T<T> d = f.normal_projector.cast<T>() * (xb - xa);  // A d
-  k.r = sqrt(d.squaredNorm());
-  k.n = d / k.r;
   k.rho_a = qa.rotate(f.anchor.c_a.cast<T>());
   k.rho_b = qb.rotate(f.anchor.c_b.cast<T>());
   const Vec3T<T> du = (xb + k.rho_b - f.anchor.pb_start.cast<T>()) - (xa + k.rho_a - f.anchor.pa_start.cast<T>());
-  k.v = f.xi0.cast<T>() + du;
-  k.xi = k.v - k.n * k.n.dot(k.v);
+  const Vec3T<T> v = f.xi0.cast<T>() + du;
+  const Vec3T<T> ns = f.anchor.n_start.cast<T>();
+  k.xi = v - ns * ns.dot(v);
   return k;
 }
 
@@ -54,17 +50,24 @@ Vec3T<T> huber_force(const FrictionIncrement& f, const Vec3T<T>& xi) {
   return (huber_magnitude(f.law, f.Fn, s) / s) * xi;
 }
 
-/// Gradient of psi(xi(state)): with f = d psi/d xi (f . n = 0),
-/// d psi = f . dv - (n . v)/|A d| (A f) . (dx_b - dx_a), dv = dp_b - dp_a, dp = dx + dtheta x rho.
+/// Gradient of psi(xi(state)): with f = d psi/d xi (in the start plane, f . n_s = 0),
+/// d psi = f . (dp_b - dp_a), dp = dx + dtheta x rho.
 template <class T>
 Eigen::Matrix<T, 12, 1> qs_gradient(const FrictionIncrement& f, const Vec3T<T>& xa, const QuatT<T>& qa,
                                     const Vec3T<T>& xb, const QuatT<T>& qb) {
   const QsKinematics<T> k = qs_kinematics(f, xa, qa, xb, qb);
   const Vec3T<T> force = huber_force(f, k.xi);
-  const Vec3T<T> gxb = force - (f.normal_projector.cast<T>() * force) * (k.n.dot(k.v) / k.r);
   Eigen::Matrix<T, 12, 1> g;
-  g << -gxb, -k.rho_a.cross(force), gxb, k.rho_b.cross(force);
+  g << -force, -k.rho_a.cross(force), force, k.rho_b.cross(force);
   return g;
+}
+
+/// v turned by the minimal rotation taking the unit vector `from` to `to` (v unchanged when they
+/// are opposite).
+Vec3 minimal_rotation(const Vec3& v, const Vec3& from, const Vec3& to) {
+  const Vec3 k = from.cross(to);
+  const double c = from.dot(to);
+  return c > -1 + 1e-12 ? Vec3(c * v + k.cross(v) + k * (k.dot(v) / (1 + c))) : v;
 }
 
 QsKinematics<double> qs_kinematics_d(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
@@ -76,10 +79,7 @@ QsKinematics<double> qs_kinematics_d(const FrictionIncrement& f, const Vec3& xa,
 
 Vec3 friction_update(const FrictionLaw& law, const Vec3& xi, const Vec3& n_old, const Vec3& n_new,
                      const Vec3& du_t, double Fn) {
-  const Vec3 k = n_old.cross(n_new);
-  const double c = n_old.dot(n_new);
-  Vec3 s = xi;
-  if (c > -1 + 1e-12) s = c * xi + k.cross(xi) + k * (k.dot(xi) / (1 + c));
+  Vec3 s = minimal_rotation(xi, n_old, n_new);
   s -= n_new * n_new.dot(s);
   s += du_t;
   const double cap = law.mu * Fn;
@@ -123,15 +123,18 @@ FrictionAnchor friction_anchor(const Vec3& xa, const Quat& qa, double ra, const 
   a.c_b = qb.conjugate() * rho_b;
   a.pa_start = xa + rho_a;
   a.pb_start = xb + rho_b;
+  a.n_start = n;
   return a;
 }
 
-FrictionAnchor friction_anchor_at(const Vec3& p, const Vec3& xa, const Quat& qa, const Vec3& xb, const Quat& qb) {
+FrictionAnchor friction_anchor_at(const Vec3& p, const Vec3& n, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                                  const Quat& qb) {
   FrictionAnchor a;
   a.c_a = qa.conjugate() * (p - xa);
   a.c_b = qb.conjugate() * (p - xb);
   a.pa_start = p;
   a.pb_start = p;
+  a.n_start = n;
   return a;
 }
 
@@ -147,9 +150,12 @@ bool friction_qs_slipping(const FrictionIncrement& f, const Vec3& xa, const Quat
 
 Vec3 friction_qs_committed(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
                            const Quat& qb) {
-  const Vec3 xi = friction_qs_spring(f, xa, qa, xb, qb);
-  const double s = xi.norm(), elastic = huber_magnitude(f.law, f.Fn, s) / f.law.k_t;
-  return s > elastic ? Vec3(xi * (elastic / s)) : xi;
+  const Vec3 spring = friction_qs_spring(f, xa, qa, xb, qb);
+  const double s = spring.norm(), elastic = huber_magnitude(f.law, f.Fn, s) / f.law.k_t;
+  const Vec3 xi = s > elastic ? Vec3(spring * (elastic / s)) : spring;
+  // Carried into the current tangent plane by the minimal rotation n_s -> n (length kept).
+  const Vec3 d = f.normal_projector * (xb - xa);
+  return minimal_rotation(xi, f.anchor.n_start, d / d.norm());
 }
 
 double friction_qs_energy(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
@@ -199,7 +205,7 @@ FrictionIncrement friction_boundary_increment(const FrictionLaw& law, const Boun
   f.Fn = Fn;
   f.normal_projector = start.projector;
   const Vec3 p = xs - (r - 0.5 * std::max(start.delta, 0.0)) * start.n;
-  f.anchor = friction_anchor_at(p, start.origin, Quat::Identity(), xs, qs);
+  f.anchor = friction_anchor_at(p, start.n, start.origin, Quat::Identity(), xs, qs);
   return f;
 }
 

@@ -14,8 +14,9 @@
 //     P(n) = I - n n^T, and shortened to |xi| = mu F_n / k_t when k_t |xi| > mu F_n.
 // (b) Quasi-static law (Huber incremental potential, F_n lagged): with body-frame anchors of
 //     the contact points fixed at the increment start, c_a = R_a,s^T rho_a,s (likewise b),
-//     p_a = x_a + R_a c_a, du = (p_b - p_b,s) - (p_a - p_a,s), and the committed spring xi_0,
-//     xi = P(n) (xi_0 + du)      (xi_0 carried into the current tangent plane),
+//     p_a = x_a + R_a c_a, du = (p_b - p_b,s) - (p_a - p_a,s), and the committed spring xi_0
+//     (tangent to the start's normal n_s),
+//     xi = P(n_s) (xi_0 + du)    (in the start's tangent plane: xi_0 + du_t),
 //     xi_c = mu F_n / k_t,
 //     psi(xi) = 1/2 k_t |xi|^2 if |xi| <= xi_c, else mu F_n (|xi| - xi_c/2)   [J];
 //     d psi/d xi = k_t xi (stick) or mu F_n xi/|xi| (slip) is the return-mapped force, and the
@@ -30,13 +31,21 @@
 //     both ways (shortened to xi_c + h instead, a sliding contact would start with no stiffness
 //     along the slide either way, and a sliding body be floppy); its force then starts up to
 //     h/4 k_t below the last one. At eps = 0 the kink of the bare potential lets a contact at
-//     the cap flip stick/slip from one lag to the next.
-//     General normal: n = A d / |A d|, d = x_b - x_a, with a symmetric projector A fixed over
-//     the increment (FrictionIncrement::normal_projector): A = I for two spheres; for a
-//     sphere (b) on a boundary (a, see below) A = m m^T (plane of normal m through x_a) or
-//     A = P_h = I - e_z e_z^T (vertical axis through x_a); for the plane n = m needs the
-//     centre on the free side, (x_b - x_a).m > 0. Then dn = (I - n n^T) A dd / |A d|
-//     and, f = d psi/d xi being tangent, d psi = f . dv - (n . v)/|A d| (A f) . (dx_b - dx_a).
+//     the cap flip stick/slip from one lag to the next. The committed spring is then turned
+//     into the current tangent plane by the minimal rotation n_s -> n (length kept, as in (a)),
+//     n = A d / |A d|, d = x_b - x_a, with a symmetric projector A fixed over the increment
+//     (FrictionIncrement::normal_projector): A = I for two spheres; for a sphere (b) on a
+//     boundary (a, see below) A = m m^T (plane of normal m through x_a) or A = P_h =
+//     I - e_z e_z^T (vertical axis through x_a); for the plane n = m needs the centre on the
+//     free side, (x_b - x_a).m > 0.
+//     With f = d psi/d xi (in the start plane), d psi = f . (dp_b - dp_a), dp = dx + dtheta x rho:
+//     the force is the spring's, applied at the contact points, with nothing from the normal.
+//     Taken in the current plane instead, xi = P(n)(xi_0 + du), the turning projection adds
+//     -(n . v)/|A d| (A f) to the force on the centres, v = xi_0 + du, where n . v ~ -d delta
+//     is the overlap's growth over the increment: the force was k_t xi (1 + d delta / |d|)
+//     while the spring committed was xi (+2.5 % per increment of 0.002 l at the open U,
+//     theta 120, which stuck 8 % past its limit); the start plane tilts f off the current one
+//     by the normal's turn over the increment instead, O(d theta).
 //
 // Boundaries (walls, rods; DESIGN 3.3). The boundary is body a, a rigid body translating at
 // its prescribed velocity without rotating: reference point x_a (moving with it, e.g. the
@@ -85,6 +94,7 @@ Vec12 friction_loads(const FrictionLaw& law, const Vec3& xi, const Vec3& xa, dou
 struct FrictionAnchor {
   Vec3 c_a = Vec3::Zero(), c_b = Vec3::Zero();
   Vec3 pa_start = Vec3::Zero(), pb_start = Vec3::Zero();
+  Vec3 n_start = Vec3::UnitZ();  ///< unit normal of the start's tangent plane, n_s
 };
 
 /// Anchors from the increment-start poses: rho_a,s = r'_a n_s with r' = r - max(delta_s, 0)/2.
@@ -92,7 +102,8 @@ FrictionAnchor friction_anchor(const Vec3& xa, const Quat& qa, double ra, const 
                                double rb);
 /// Anchors at a given contact point p [m] of the increment start: c_a = R_a,s^T (p - x_a,s),
 /// c_b = R_b,s^T (p - x_b,s), p_a,s = p_b,s = p.
-FrictionAnchor friction_anchor_at(const Vec3& p, const Vec3& xa, const Quat& qa, const Vec3& xb, const Quat& qb);
+FrictionAnchor friction_anchor_at(const Vec3& p, const Vec3& n, const Vec3& xa, const Quat& qa, const Vec3& xb,
+                                  const Quat& qb);
 
 /// Everything the incremental friction potential of one contact holds fixed in an increment.
 struct FrictionIncrement {
@@ -103,14 +114,14 @@ struct FrictionIncrement {
   Mat3 normal_projector = Mat3::Identity();  ///< A of n = A d / |A d| (I for two spheres)
 };
 
-/// Trial spring xi = P(n)(xi_0 + du) [m].
+/// Trial spring xi = P(n_s)(xi_0 + du) [m], in the start's tangent plane.
 Vec3 friction_qs_spring(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
                         const Quat& qb);
 /// True when |xi| > xi_c = mu F_n / k_t (sliding branch of the potential).
 bool friction_qs_slipping(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
                           const Quat& qb);
 /// Spring to commit at the end of the increment [m]: xi shortened to its elastic part
-/// |d psi/d xi| / k_t (to xi_c when slipping).
+/// |d psi/d xi| / k_t (to xi_c when slipping), turned into the current tangent plane.
 Vec3 friction_qs_committed(const FrictionIncrement& f, const Vec3& xa, const Quat& qa, const Vec3& xb,
                            const Quat& qb);
 /// Huber potential psi(xi) [J].

@@ -229,16 +229,20 @@ TEST(ValidationPair, StrongFrictionRunsThroughThePeakAndReleasesB) {
   std::printf("pair strength, theta 90, mu 1: quasi-static %.6g N at u/l %.4g (%.3g s), explicit %.6g N\n",
               qs.at("strength_N"), qs.at("u_at_peak_over_l"), qs.at("wall_time_s"), ex.at("strength_N"));
   EXPECT_EQ(qs.at("released"), 1.0);
-  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);  // measured 25.73 / 27.08 N
+  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);  // measured 26.73 / 27.08 N
 }
 
 // At theta = 120 (an open U) B's first contacts lie 12 deg off the pull axis, inside the
 // friction cone (16.7 deg at mu = 0.3): friction holds B and the U is caught. With the friction
 // lag of a newly closing contact started from F_n = 0 the first solve there was frictionless,
 // B slid out of the cone and the run gave 0.001 N. The lag is taken on the secant whether or
-// not the minimisation starts there (solver.predictor).
+// not the minimisation starts there (solver.predictor). At the default increment the spring
+// is taken in the start's tangent plane: taken in the current one, the turning projection
+// added the overlap's growth over the increment, +2.5 % per increment, to the friction force,
+// and the U held 8 % too long (2.762 N).
 TEST(ValidationPair, FrictionCatchesTheOpenU) {
   const std::vector<std::string> open_u = {"shapes.staple.theta=120.0", "pair_test.max_extension=0.04"};
+  const auto qs_default = run_pair(open_u, "pair_theta120_qs_default");
   std::vector<std::string> fine = open_u;
   fine.insert(fine.end(), {"solver.increment=5e-4", "solver.max_increment=5e-4"});
   std::vector<std::string> plain_start = fine;
@@ -250,8 +254,10 @@ TEST(ValidationPair, FrictionCatchesTheOpenU) {
               "explicit %.6g N at u/l %.4g\n",
               qs.at("strength_N"), qs.at("u_at_peak_over_l"), qs_plain.at("strength_N"), ex.at("strength_N"),
               ex.at("u_at_peak_over_l"));
-  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);        // measured 2.556 / 2.547 N
-  EXPECT_NEAR(qs_plain.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);  // measured 2.555 N
+  std::printf("  at the default increment: %.6g N\n", qs_default.at("strength_N"));
+  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);          // measured 2.537 / 2.547 N
+  EXPECT_NEAR(qs_plain.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);    // measured 2.537 N
+  EXPECT_NEAR(qs_default.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);  // measured 2.565 N
 }
 
 // ---- full study (ctest label: long) --------------------------------------------------------
