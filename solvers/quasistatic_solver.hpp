@@ -11,10 +11,11 @@
 //  1. the driven spheres move by rate d lambda (the free ones start where they were, or on the
 //     last smooth increment's secant, solver.predictor: the proximal steps below move them only
 //     as far as they are pushed); the neighbour list is rebuilt if needed;
-//  2. friction-lag fixed point: solve with the lagged normal forces F_n of the history
-//     (at first those of the predicted state, so that a contact closing in the increment
-//     starts with the normal force the prescribed motion gives it), re-lag F_n from the solution (Anderson-accelerated over the
-//     last 4 lags), re-solve, until mu max |F_n,new - F_n,old| <= friction_tolerance *
+//  2. friction-lag fixed point: solve with the lagged normal forces F_n of the history (at
+//     first those of the predicted state, the free spheres on the secant whichever start the
+//     minimisation takes, so that a contact closing in the increment has its friction from the
+//     first solve), re-lag F_n from the solution (Anderson-accelerated over the last 4 lags),
+//     re-solve, until mu max |F_n,new - F_n,old| <= friction_tolerance *
 //     force_scale, walls and rods included (at most friction_iterations solves; without
 //     friction: one);
 //  3. if a sphere moved more than skin/2 since the neighbour list was built, rebuild it,
