@@ -58,6 +58,12 @@ NewtonOptions newton_options(const QuasiStaticOptions& o) {
   return n;
 }
 
+/// Clears the problem's motion bound (ModelProblem::set_motion_bound) when it leaves scope.
+struct MotionBoundScope {
+  ModelProblem& problem;
+  ~MotionBoundScope() { problem.clear_motion_bound(); }
+};
+
 constexpr double kStiffGrowth = 256;  ///< largest relaxation step length with friction, over snap_step
 
 NewtonOptions descent_options(const QuasiStaticOptions& o) {
@@ -400,10 +406,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   // jump, not a marginal state (only a slide at the Coulomb cap is flat enough to be one). With
   // friction, a Newton path along a slide at the cap can leave the bound and come back to an
   // equilibrium near the start: no bound (its jumps are found at the end).
-  struct BoundGuard {
-    ModelProblem& p;
-    ~BoundGuard() { p.clear_motion_bound(); }
-  } guard{problem_};
+  const MotionBoundScope bound_scope{problem_};
   if (jump_fails && !friction) problem_.set_motion_bound(x0, bound);
   const double e_start = model_.energy(s, neighbours_.pairs(), history_);
   std::vector<Vec3> r_start;
@@ -657,9 +660,11 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
     for (;; ++tries) {
       proximal_.set_stiffness(force / step_length);
       proximal_.set_anchor();
-      problem_.set_motion_bound(x_step, 2 * std::min(step_length, cap));
-      r = newton_.solve(proximal_);
-      problem_.clear_motion_bound();
+      {
+        const MotionBoundScope bound_scope{problem_};
+        problem_.set_motion_bound(x_step, 2 * std::min(step_length, cap));
+        r = newton_.solve(proximal_);
+      }
       ++rec.solves;
       rec.iterations += r.iterations;
       rec.linear_solves += r.linear_solves;

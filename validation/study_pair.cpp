@@ -88,7 +88,6 @@ double inertial_number(const PairRun& run, double staple_mass, double diameter) 
   return run.summary.at("pull_speed_m_s") * std::sqrt(staple_mass / (run.strength * diameter));
 }
 
-
 /// The cheapest run of a path within `level` of the reference (the reference itself excluded).
 std::string cheapest(const std::vector<const PairRun*>& runs, const PairRun& ref, double level) {
   double best = HUGE_VAL;
