@@ -62,6 +62,7 @@ struct Session {
   Eigen::Index n;
   Eigen::VectorXd fscale;
   std::vector<Eigen::Index> rotation_blocks;
+  std::vector<bool> rotation_mask;
   Eigen::VectorXd u_eigen, g;
   Eigen::SparseMatrix<double> H, J;
   std::vector<sunindextype> pattern_ptr, pattern_idx;  // pattern given to KLU last
@@ -113,6 +114,22 @@ int residual_fn(N_Vector uv, N_Vector fv, void* data) {
   }
 }
 
+/// H_ii += r |H_ii| (r times the mean |H_jj| over the dofs of the same kind, translation or
+/// rotation, where H_ii = 0).
+void regularize_diagonal(Eigen::SparseMatrix<double>& H, const std::vector<bool>& rotation, double r) {
+  double mean[2] = {0, 0};
+  int count[2] = {0, 0};
+  for (Eigen::Index i = 0; i < H.rows(); ++i) {
+    mean[rotation[static_cast<size_t>(i)]] += std::abs(H.coeff(i, i));
+    ++count[rotation[static_cast<size_t>(i)]];
+  }
+  for (int k = 0; k < 2; ++k) mean[k] = count[k] && mean[k] > 0 ? mean[k] / count[k] : 1.0;
+  for (Eigen::Index i = 0; i < H.rows(); ++i) {
+    double& h = H.coeffRef(i, i);
+    h += r * (h != 0 ? std::abs(h) : mean[rotation[static_cast<size_t>(i)]]);
+  }
+}
+
 int jacobian_fn(N_Vector uv, N_Vector fu, SUNMatrix Jm, void* data, N_Vector, N_Vector) {
   Session& s = *static_cast<Session*>(data);
   try {
@@ -125,6 +142,7 @@ int jacobian_fn(N_Vector uv, N_Vector fu, SUNMatrix Jm, void* data, N_Vector, N_
       s.problem.hessian(s.H);
     ++s.jacobian_evaluations;
     if (s.H.rows() != s.n || s.H.cols() != s.n) throw InvariantError("problem Hessian has the wrong size");
+    if (s.options.jacobian_regularization > 0) regularize_diagonal(s.H, s.rotation_mask, s.options.jacobian_regularization);
     if (!s.rotation_blocks.empty()) {
       // J = (H + C) B with C = -1/2 [g_theta]x and B = J_l(theta) on rotation triplets.
       std::vector<Eigen::Triplet<double>> c, b;
@@ -202,6 +220,8 @@ void KinsolOptions::validate() const {
     bad_option("max_newton_step", max_newton_step, "finite and > 0");
   if (!(stability_shift >= 0.0) || !std::isfinite(stability_shift))
     bad_option("stability_shift", stability_shift, "finite and >= 0");
+  if (!(jacobian_regularization >= 0.0) || !std::isfinite(jacobian_regularization))
+    bad_option("jacobian_regularization", jacobian_regularization, "finite and >= 0");
 }
 
 KinsolSolver::KinsolSolver(const KinsolOptions& options) : options_((options.validate(), options)) {}
@@ -216,6 +236,7 @@ SolveResult KinsolSolver::solve(MinimizationProblem& problem) {
   Session s(problem, o);
   s.fscale = problem.dof_force_scales();
   s.rotation_blocks = problem.rotation_blocks();
+  s.rotation_mask = problem.rotation_mask();
   const Eigen::VectorXd lscale = problem.dof_length_scales();
   const Eigen::Index n = s.n;
   SolveResult res;

@@ -10,7 +10,8 @@
 // Residual: F(u) = problem.gradient() at state(u) (left gradient for rotations).
 // Jacobian consistent with that residual:
 //     J(u) = (H + C) B,
-//   H = exact_hessian() at state(u) (or hessian() with use_exact_hessian = false),
+//   H = exact_hessian() at state(u) (or hessian() with use_exact_hessian = false), plus
+//       jacobian_regularization diag(|H_ii|),
 //   C = block diagonal, -1/2 [g_theta]x on each rotation triplet (g_left changes under a left
 //       perturbation as dg = (H - 1/2 [g]x) dtheta), zero elsewhere,
 //   B = block diagonal, the left Jacobian of SO(3) J_l(theta) on each rotation triplet (the
@@ -45,6 +46,12 @@ struct KinsolOptions {
   bool use_exact_hessian = true;   ///< Jacobian from exact_hessian() (else hessian())
   bool check_stability = true;
   double stability_shift = 1e-10;  ///< tolerance of the stability check; >= 0
+  /// r >= 0: the Jacobian's H gets r diag(|H_ii|) added (r times the mean |H_jj| of the dofs of
+  /// the same kind where H_ii = 0). KINSOL uses the Jacobian as is, and the rigid modes of a
+  /// free body with no contact yet make it singular; a small r (1e-8) removes the singularity
+  /// without changing the residual, hence the solution. Only KINSOL's steps see it: the
+  /// problem's Hessians, and the stability check on them, are untouched.
+  double jacobian_regularization = 0;
   /// Throws InputError naming the offending option and its value.
   void validate() const;
 };

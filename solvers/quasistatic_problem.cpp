@@ -42,27 +42,9 @@ Eigen::VectorXd ModelProblem::full_gradient() const { return model_.gradient(sys
 
 void ModelProblem::gradient(Vector& g) { g = mask_.restrict(full_gradient()); }
 
-void ModelProblem::regularize(SparseMatrix& H) const {
-  if (!(regularization_ > 0)) return;
-  // Mean |H_ii| per kind (translation, rotation) for the dofs whose own diagonal is zero.
-  double mean[2] = {0, 0};
-  int count[2] = {0, 0};
-  const std::vector<bool> rot = rotation_mask();
-  for (Index i = 0; i < H.rows(); ++i) {
-    mean[rot[i]] += std::abs(H.coeff(i, i));
-    ++count[rot[i]];
-  }
-  for (int k = 0; k < 2; ++k) mean[k] = count[k] && mean[k] > 0 ? mean[k] / count[k] : 1.0;
-  for (Index i = 0; i < H.rows(); ++i) {
-    double& h = H.coeffRef(i, i);
-    h += regularization_ * (h != 0 ? std::abs(h) : mean[rot[i]]);
-  }
-}
-
 void ModelProblem::exact_hessian(SparseMatrix& H) {
   model_.hessian(system_.spheres, pairs_, history_, full_);
   mask_.restrict(full_, H);
-  regularize(H);
 }
 
 void ModelProblem::hessian(SparseMatrix& H) {
@@ -89,7 +71,6 @@ void ModelProblem::hessian(SparseMatrix& H) {
     }
   }
   mask_.restrict(full_, H);
-  regularize(H);
 }
 
 void ModelProblem::apply_step(const Vector& du) { apply_increment(system_.spheres, mask_.expand(du)); }

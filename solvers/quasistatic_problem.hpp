@@ -17,12 +17,6 @@
 //   contact frame are O(|xi|/r) smaller. Bonds are left exact (their indefiniteness under
 //   compression is physical buckling). Whatever indefiniteness is left, the Newton
 //   minimiser's shift-and-retry handles.
-// - jacobian_regularization (default 0): when > 0, both Hessians get
-//   jacobian_regularization * diag(|H_ii|, mean over dofs of the same kind when 0) added.
-//   KINSOL uses the Jacobian as is, and the rigid modes of a free particle with no contact
-//   yet (a floppy mode) make it singular; a small value (1e-8) removes the singularity
-//   without changing the residual, hence the solution. The Newton minimiser regularises
-//   on its own and needs none.
 //
 // Scales: force_scale and length_scale are given by the caller (see default_scales()).
 // describe_dof(): "particle B sphere 12 (#67) x" or "... rotation y".
@@ -64,7 +58,6 @@ class ModelProblem : public MinimizationProblem {
   std::vector<Index> rotation_blocks() const override { return rotation_blocks_; }
   std::string describe_dof(Index i) const override;
 
-  void set_jacobian_regularization(double r) { regularization_ = r; }
   /// Region of the solution: every free sphere centre within `bound` [m] of `start` (one
   /// position per sphere, kept by the caller while the bound is set); left_region() is true
   /// outside it.
@@ -80,8 +73,6 @@ class ModelProblem : public MinimizationProblem {
   std::string sphere_name(int sphere) const;
 
  private:
-  void regularize(SparseMatrix& H) const;
-
   System& system_;
   Model& model_;
   const DofMask& mask_;
@@ -89,7 +80,6 @@ class ModelProblem : public MinimizationProblem {
   const ContactHistory& history_;
   ProblemScales scales_;
   std::vector<Index> rotation_blocks_;
-  double regularization_ = 0;
   std::vector<Vec3> saved_x_;
   std::vector<Quat> saved_q_;
   Eigen::SparseMatrix<double> full_;  // reused storage of the Model's Hessian

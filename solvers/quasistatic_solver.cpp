@@ -77,6 +77,7 @@ KinsolOptions kinsol_options(const QuasiStaticOptions& o) {
   k.rtol = o.tolerance;
   k.max_iterations = o.max_iterations;
   k.check_stability = false;
+  k.jacobian_regularization = o.kinsol_regularization;
   return k;
 }
 
@@ -108,7 +109,8 @@ void QuasiStaticOptions::validate() const {
   if (!(skin >= 0) || !std::isfinite(skin)) bad("skin", skin, "must be >= 0");
   if (!(max_step > 0)) bad("max_step", max_step, "must be > 0");
   if (!(jump_factor > 1) || !std::isfinite(jump_factor)) bad("jump_factor", jump_factor, "must be > 1");
-  if (!(kinsol_regularization >= 0)) bad("kinsol_regularization", kinsol_regularization, "must be >= 0");
+  if (!(kinsol_regularization >= 0) || !std::isfinite(kinsol_regularization))
+    bad("kinsol_regularization", kinsol_regularization, "must be finite and >= 0");
   if (!(proximal_stiffness >= 0) || !std::isfinite(proximal_stiffness))
     bad("proximal_stiffness", proximal_stiffness, "must be finite and >= 0");
   if (proximal_iterations < 1) bad("proximal_iterations", proximal_iterations, "must be >= 1");
@@ -192,8 +194,6 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
     for (int i : g.spheres) prescribed_[i] = 1;
   }
   model_.set_friction_smoothing(options_.friction_smoothing);
-  if (options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol)
-    problem_.set_jacobian_regularization(options_.kinsol_regularization);
   if (model_.has_term("contact_normal")) {
     neighbours_.build(system_);
     history_.rebind(neighbours_.pairs());

@@ -133,7 +133,7 @@ struct QuasiStaticOptions {
   double skin = 0;                 ///< neighbour skin [m]; 0 = a quarter of the smallest diameter
   double max_step = 0.05;          ///< Newton step cap, in length scales (rad); > 0
   double jump_factor = 20;         ///< jump test (see above); > 1
-  double kinsol_regularization = 1e-8;  ///< ModelProblem::set_jacobian_regularization for KINSOL
+  double kinsol_regularization = 1e-8;  ///< KinsolOptions::jacobian_regularization
   double proximal_stiffness = 1e-4;  ///< k_p of the proximal term, over force/length scale; >= 0 (0: none)
   int proximal_iterations = 8;       ///< proximal steps of one lag solve (k_p / 10 each); >= 1
   double snap_step = 0.05;           ///< relaxation step of a snap, in length scales; > 0

@@ -149,6 +149,43 @@ TEST(KinsolSolver, VonMisesTrussSaddleIsFlaggedUnstable) {
   EXPECT_LT(t.x[1], -h);
 }
 
+TEST(KinsolSolver, JacobianRegularizationRemovesAFloppyModeFromTheSteps) {
+  // E = 1/2 (x0 - 1)^2: x1 is a floppy mode and the Jacobian diag(1, 0) is singular.
+  QuadraticProblem p(2);
+  p.A = dense_to_sparse(Eigen::Matrix2d(Eigen::Vector2d(1.0, 0.0).asDiagonal()));
+  p.b << 1.0, 0.0;
+  KinsolOptions o;
+  o.rtol = 1e-12;
+  p.x << 0.0, 0.5;
+  EXPECT_FALSE(KinsolSolver(o).solve(p).converged);  // KLU refuses the singular Jacobian
+  o.jacobian_regularization = 1e-8;
+  p.x << 0.0, 0.5;
+  const SolveResult r = KinsolSolver(o).solve(p);
+  ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_NEAR(p.x[0], 1.0, 1e-10);
+  EXPECT_NEAR(p.x[1], 0.5, 1e-10);  // the floppy dof is left where it was
+}
+
+TEST(KinsolSolver, JacobianRegularizationLeavesTheStabilityVerdictAlone) {
+  // A saddle flatter than the regularisation: H = [[1, 1], [1, 1 - 1e-9]] has eigenvalues
+  // ~2 and ~-5e-10. H + 1e-8 diag(|H_ii|) is positive definite, so a stability check on the
+  // regularised Jacobian would call the root x = 0 stable; the check is on H itself.
+  QuadraticProblem p(2);
+  Eigen::Matrix2d H;
+  H << 1.0, 1.0, 1.0, 1.0 - 1e-9;
+  p.A = dense_to_sparse(H);
+  p.b.setZero();
+  for (double r : {0.0, 1e-8}) {
+    KinsolOptions o;
+    o.rtol = 1e-10;
+    o.jacobian_regularization = r;
+    p.x << 0.01, 0.01;
+    const SolveResult res = KinsolSolver(o).solve(p);
+    ASSERT_TRUE(res.converged) << "r = " << r << ": " << res.reason << ": " << res.diagnosis;
+    EXPECT_EQ(res.stability, Stability::Unstable) << "r = " << r;
+  }
+}
+
 TEST(KinsolSolver, FailureIsDiagnosedWithTheFlagName) {
   const Eigen::Matrix3d R_star = exp_so3(Eigen::Vector3d(0.9, -1.1, 0.6));
   RigidBodyProblem p = make_rigid_body(Eigen::Vector3d(0.3, -0.2, 0.5), R_star);
