@@ -177,6 +177,7 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
       model_(model),
       groups_((options.validate(), std::move(groups))),
       options_(options),
+      nonlinear_(options.nonlinear),
       scales_(scales),
       mask_(make_mask(system, groups_)),
       neighbours_(skin_of(system, options.skin)),
@@ -208,6 +209,12 @@ void QuasiStaticSolver::update_reactions() {
   gradient_ = problem_.full_gradient();
   forces_.assign(system_.spheres.size(), Vec3::Zero());
   for (std::size_t i = 0; i < forces_.size(); ++i) forces_[i] = -gradient_.segment<3>(kDofsPerSphere * i);
+}
+
+double QuasiStaticSolver::load_force() const {
+  double p = 0;
+  for (const DrivenGroup& g : groups_) p += reaction(g.name).dot(g.rate);
+  return p;
 }
 
 Vec3 QuasiStaticSolver::reaction(const std::string& name) const {
@@ -282,7 +289,7 @@ SolveResult QuasiStaticSolver::solve_once() {
     proximal_.set_stiffness(k_p * std::pow(0.1, k - 1));
     proximal_.set_anchor();
     SolveResult r;
-    if (options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol) {
+    if (nonlinear_ == QuasiStaticOptions::Nonlinear::Kinsol) {
       const double e_start = proximal_.energy();
       r = kinsol_.solve(proximal_);
       if (!r.converged || !(proximal_.energy() <= e_start + 1e-12 * std::abs(e_start))) {
@@ -367,7 +374,8 @@ double QuasiStaticSolver::jump_bound(double du) const {
   return options_.jump_factor * max_rate_ * du + noise;
 }
 
-QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, IncrementRecord& rec, bool accept_jump) {
+QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, IncrementRecord& rec, bool accept_jump,
+                                                            bool dry_run) {
   Spheres& s = system_.spheres;
   const std::vector<Vec3> x0 = s.x;
   const std::vector<Quat> q0 = s.q;
@@ -536,7 +544,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     rec.linear_solves += last.linear_solves;
     rec.shifts += last.shifts;
     if (last.left_region) return jump_fail();
-    if (last.converged && options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol) {
+    if (last.converged && nonlinear_ == QuasiStaticOptions::Nonlinear::Kinsol) {
       last = solve_once();
       ++rec.solves;
       rec.iterations += last.iterations;
@@ -579,6 +587,14 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     Attempt a = fail("a loaded contact slid " + num(slide / scales_.length) + " length scales (solver.max_slip = " +
                      num(options_.max_slip) + ")");
     a.slide = slide;
+    return a;
+  }
+  if (dry_run) {
+    std::vector<Vec3> reactions;
+    for (const DrivenGroup& g : groups_) reactions.push_back(reaction(g.name));
+    Attempt a = fail("");
+    a.ok = true;
+    a.reactions = std::move(reactions);
     return a;
   }
   rec.increment = du;
@@ -739,8 +755,25 @@ const IncrementRecord& QuasiStaticSolver::advance() {
   const double slide_limit = options_.max_slip * scales_.length;  // [m]
   while (true) {
     const double du = std::min({std::max(du_, options_.min_increment), options_.max_increment, increment_cap_});
+    Attempt other;  // cross-check: the other solver on the same increment from the same start
+    if (options_.cross_check) {
+      nonlinear_ = options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol ? QuasiStaticOptions::Nonlinear::Newton
+                                                                               : QuasiStaticOptions::Nonlinear::Kinsol;
+      IncrementRecord ignored;
+      other = try_increment(du, ignored, false, true);
+      nonlinear_ = options_.nonlinear;
+    }
     IncrementRecord trial;
     Attempt a = try_increment(du, trial, false);
+    if (options_.cross_check && a.ok && !trial.snap) {
+      if (other.ok) {
+        trial.cross_checked = true;
+        trial.cross_check_force = 0;
+        for (std::size_t k = 0; k < groups_.size(); ++k) trial.cross_check_force += other.reactions[k].dot(groups_[k].rate);
+      } else {
+        trial.cross_check_missed = true;
+      }
+    }
     ++rec.attempts;
     if ((a.jump || !a.ok) && at_increment_floor(du)) {
       // A limit point located to the floor (the minimiser jumped, or found no equilibrium

@@ -126,6 +126,12 @@ struct QuasiStaticOptions {
   /// the jump bound (a response that smooth; in a floppy phase or next to a limit point the
   /// secant overshoots) and lowers the incremental energy. Changes the start only.
   bool predictor = true;
+  /// Cross-check: before each attempt, the other nonlinear solver (KINSOL for newton, the
+  /// Newton minimiser for kinsol) solves the same increment from the same start, with the same
+  /// friction lag and snap handling, and the state is rolled back; where both reach an
+  /// equilibrium without a jump, the other's force conjugate to the load is recorded
+  /// (IncrementRecord::cross_check_force). The path taken is the primary solver's.
+  bool cross_check = false;
   /// Largest tangential displacement of a loaded contact in one increment, in length scales
   /// (above the floor; the next increment is sized to it): the friction potential takes each
   /// contact's path in an increment as a straight segment. > 0.
@@ -206,6 +212,13 @@ struct IncrementRecord {
   double max_motion = 0;        ///< largest displacement of a free sphere in the increment [m]
   double max_slide = 0;         ///< largest tangential displacement of a loaded contact [m]
   double wall_seconds = 0;      ///< of all attempts
+  /// cross_check only: whether the other solver was compared on this increment (both reached
+  /// the increment's equilibrium without a jump; not on a snap), and where it was not, whether it
+  /// missed (it found no equilibrium, or jumped, where the primary solver converged).
+  bool cross_checked = false;
+  bool cross_check_missed = false;
+  /// The other solver's load_force() at its equilibrium [N] (compare with the primary's).
+  double cross_check_force = 0;
 };
 
 /// Stick/slip state of a contact.
@@ -233,12 +246,16 @@ class QuasiStaticSolver {
   long increments() const { return last_.index; }
   long total_iterations() const { return total_iterations_; }
   /// KINSOL only: proximal steps on which KINSOL stalled and the Newton minimiser took the step
-  /// (KINSOL then converged from its result), over the whole run.
+  /// (KINSOL then converged from its result), over the whole run (with cross_check, those of
+  /// the cross-check's KINSOL solves too).
   long kinsol_fallbacks() const { return kinsol_fallbacks_; }
 
   /// Reaction on a group at the last equilibrium [N]: the force the prescription applies,
   /// sum of the gradient over the group's translations.
   Vec3 reaction(const std::string& group) const;
+  /// Force conjugate to the load parameter at the last equilibrium, P = sum_g R_g . rate_g
+  /// (dW = P d lambda; for the pair test the pair force) [N].
+  double load_force() const;
   /// Per sphere: minus the gradient (the net model force) at the last equilibrium [N].
   const std::vector<Vec3>& forces() const { return forces_; }
   const NeighbourList& neighbours() const { return neighbours_; }
@@ -255,6 +272,7 @@ class QuasiStaticSolver {
     bool jump = false;
     double slide = 0;  ///< > 0: refused for a contact that slid this far [m]
     std::string why;
+    std::vector<Vec3> reactions;  ///< dry run: of each group at the equilibrium reached [N]
   };
   /// Largest displacement of a free sphere from `from` (one position per sphere) [m].
   double free_motion(const std::vector<Vec3>& from) const;
@@ -264,7 +282,9 @@ class QuasiStaticSolver {
   /// the increment start has jumped (step 4 above).
   double jump_bound(double du) const;
   /// `accept_jump`: a jump at the floor is accepted as a snap (else returned as a failure).
-  Attempt try_increment(double du, IncrementRecord& rec, bool accept_jump);
+  /// `dry_run`: an equilibrium reached is not committed: its reactions are returned in the
+  /// attempt and the state is rolled back to the increment start.
+  Attempt try_increment(double du, IncrementRecord& rec, bool accept_jump, bool dry_run = false);
   /// Drives the groups by du and relaxes the state past the limit point along the overdamped
   /// frictional path, at fixed drive, to an equilibrium (see above); `end_when_stalled`: also
   /// ends when a step is balanced before its commit.
@@ -289,6 +309,7 @@ class QuasiStaticSolver {
   Model& model_;
   std::vector<DrivenGroup> groups_;
   QuasiStaticOptions options_;
+  QuasiStaticOptions::Nonlinear nonlinear_;  // of the solves now: options_.nonlinear but in a cross-check
   ProblemScales scales_;
   DofMask mask_;
   std::vector<char> prescribed_;

@@ -101,12 +101,22 @@ class QuasiStaticPairPath : public PairPath {
       : run_(run),
         s_(*run.quasistatic),
         l_(l),
-        table_(run.path("increments.csv"),
-               {"increment", "u_m", "u_over_l", "du_over_l", "force_N", "energy_J", "iterations", "linear_solves",
-                "shifts", "friction_iterations", "solves", "rebuilds", "attempts", "residual", "stable", "stick",
-                "slip", "snap", "friction_settled", "energy_released_J", "max_motion_m", "max_slide_m", "wall_time_s"}) {}
+        table_(run.path("increments.csv"), increment_columns(s_.options().cross_check)) {}
   double advance() override {
     const IncrementRecord& r = s_.advance();
+    const double force = s_.load_force();
+    if (r.cross_checked) {
+      ++cross_checked_;
+      const double gap = std::abs(r.cross_check_force - force);
+      cross_check_gap_ = std::max(cross_check_gap_, gap);
+      if (r.stability == Stability::Stable) cross_check_stable_gap_ = std::max(cross_check_stable_gap_, gap);
+    }
+    if (force > peak_force_) {  // the other solver's force at the peak increment
+      peak_force_ = force;
+      peak_cross_checked_ = r.cross_checked;
+      cross_check_strength_ = r.cross_checked ? r.cross_check_force : 0.0;
+    }
+    cross_check_misses_ += r.cross_check_missed;
     iterations_ += r.iterations;
     solves_ += r.solves;
     friction_ += r.friction_iterations;
@@ -133,11 +143,18 @@ class QuasiStaticPairPath : public PairPath {
     if (r.index > 0 && r.index != last_written_) {
       last_written_ = r.index;
       const double force = 0.5 * (s_.reaction("clamp_C").x() - s_.reaction("clamp_A").x());
-      table_.add_row({double(r.index), r.load, r.load / l_, r.increment / l_, force, r.energy, double(r.iterations),
-                      double(r.linear_solves), double(r.shifts), double(r.friction_iterations), double(r.solves),
-                      double(r.rebuilds), double(r.attempts), r.residual, r.stability == Stability::Stable ? 1.0 : 0.0,
-                      double(r.stick), double(r.slip), r.snap ? 1.0 : 0.0, r.friction_settled ? 1.0 : 0.0, r.energy_released, r.max_motion,
-                      r.max_slide, r.wall_seconds});
+      std::vector<double> row = {double(r.index), r.load, r.load / l_, r.increment / l_, force, r.energy,
+                                 double(r.iterations), double(r.linear_solves), double(r.shifts),
+                                 double(r.friction_iterations), double(r.solves), double(r.rebuilds), double(r.attempts),
+                                 r.residual, r.stability == Stability::Stable ? 1.0 : 0.0, double(r.stick), double(r.slip),
+                                 r.snap ? 1.0 : 0.0, r.friction_settled ? 1.0 : 0.0, r.energy_released, r.max_motion,
+                                 r.max_slide, r.wall_seconds};
+      if (s_.options().cross_check) {
+        // reached: 1 compared, 0 the other solver found no equilibrium there, -1 not compared (a snap)
+        row.push_back(r.cross_checked ? 1.0 : r.cross_check_missed ? 0.0 : -1.0);
+        row.push_back(r.cross_checked ? r.cross_check_force : 0.0);
+      }
+      table_.add_row(row);
       if (r.index % 50 == 0) table_.flush();
     }
     if (at_peak) write_contacts();
@@ -157,13 +174,21 @@ class QuasiStaticPairPath : public PairPath {
     return {double(r.index), r.energy, double(r.iterations), double(r.stick), double(r.slip)};
   }
   std::vector<std::string> summary_columns() const override {
-    return {"increments", "iterations", "iterations_per_increment", "solves", "limit_point_snaps",
-            "unsettled_friction_increments", "unstable_increments", "kinsol_fallbacks"};
+    std::vector<std::string> c = {"increments", "iterations", "iterations_per_increment", "solves", "limit_point_snaps",
+                                  "unsettled_friction_increments", "unstable_increments", "kinsol_fallbacks"};
+    if (s_.options().cross_check)
+      c.insert(c.end(), {"cross_checked_increments", "cross_check_misses", "cross_check_peak_compared",
+                         "cross_check_strength_N", "cross_check_max_gap_N", "cross_check_max_gap_stable_N"});
+    return c;
   }
   std::vector<double> summary_values() const override {
     const double n = std::max(1.0, double(s_.increments()));
-    return {double(s_.increments()), double(iterations_), iterations_ / n, double(solves_), double(snaps_),
-            double(unsettled_), double(unstable_), double(s_.kinsol_fallbacks())};
+    std::vector<double> v = {double(s_.increments()), double(iterations_), iterations_ / n, double(solves_),
+                             double(snaps_), double(unsettled_), double(unstable_), double(s_.kinsol_fallbacks())};
+    if (s_.options().cross_check)
+      v.insert(v.end(), {double(cross_checked_), double(cross_check_misses_), peak_cross_checked_ ? 1.0 : 0.0,
+                         cross_check_strength_, cross_check_gap_, cross_check_stable_gap_});
+    return v;
   }
   std::string start_text() const override {
     return std::string("quasi-static (") +
@@ -178,10 +203,30 @@ class QuasiStaticPairPath : public PairPath {
            (s_.options().nonlinear == QuasiStaticOptions::Nonlinear::Kinsol
                 ? " (" + std::to_string(s_.kinsol_fallbacks()) + " proximal steps where KINSOL stalled taken by the "
                   "Newton minimiser)"
+                : std::string()) +
+           (s_.options().cross_check
+                ? "; cross-check: " + std::string(other_solver_name()) + " on the same increments from the same starts " +
+                      (peak_cross_checked_ ? "gives " + fmt("%.8g", cross_check_strength_) + " N at the peak increment; "
+                                           : std::string("found no equilibrium at the peak increment; ")) +
+                      std::to_string(cross_checked_) +
+                      " compared, largest pair-force gap " + fmt("%.3g", cross_check_gap_) + " N (" +
+                      fmt("%.3g", cross_check_stable_gap_) + " N at stable equilibria), " +
+                      std::to_string(cross_check_misses_) + " where it found no equilibrium"
                 : std::string());
   }
 
  private:
+  static std::vector<std::string> increment_columns(bool cross_check) {
+    std::vector<std::string> c = {"increment", "u_m", "u_over_l", "du_over_l", "force_N", "energy_J", "iterations",
+                                  "linear_solves", "shifts", "friction_iterations", "solves", "rebuilds", "attempts",
+                                  "residual", "stable", "stick", "slip", "snap", "friction_settled",
+                                  "energy_released_J", "max_motion_m", "max_slide_m", "wall_time_s"};
+    if (cross_check) c.insert(c.end(), {"cross_check_reached", "cross_check_force_N"});
+    return c;
+  }
+  const char* other_solver_name() const {
+    return s_.options().nonlinear == QuasiStaticOptions::Nonlinear::Kinsol ? "newton" : "kinsol";
+  }
   /// The contacts of the peak state with their stick/slip state: contacts_at_peak.csv.
   void write_contacts() {
     const System& sys = run_.built.system;
@@ -204,6 +249,11 @@ class QuasiStaticPairPath : public PairPath {
   double l_;
   CsvTable table_;
   long iterations_ = 0, solves_ = 0, friction_ = 0, snaps_ = 0, unsettled_ = 0, unstable_ = 0;
+  long cross_checked_ = 0, cross_check_misses_ = 0;
+  double cross_check_gap_ = 0, cross_check_stable_gap_ = 0;  // largest |P_other - P|: all, stable equilibria [N]
+  double peak_force_ = -HUGE_VAL;     // largest load force so far [N]
+  bool peak_cross_checked_ = false;   // the other solver was compared at that increment
+  double cross_check_strength_ = 0;   // its force there [N] (0 when not compared)
   int last_written_ = 0;
 };
 

@@ -51,6 +51,7 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir)
     options.friction_tolerance = scene.solver.friction_tolerance;
     options.friction_smoothing = scene.solver.friction_smoothing;
     options.predictor = scene.solver.predictor;
+    options.cross_check = scene.solver.cross_check;
     options.max_slip = scene.solver.max_slip;
     options.skin = scene.solver.skin;
     const ProblemScales scales = default_scales(built.system, *model);

@@ -126,6 +126,7 @@ struct SolverSpec {
   double friction_tolerance = 1e-6;///< settled normal forces, over K_n d [-]
   double friction_smoothing = 0.01;///< band of the friction potential at the cap, over xi_c [-]
   bool predictor = true;           ///< secant predictor of the quasi-static increments
+  bool cross_check = false;        ///< the other nonlinear solver re-solves each increment
   double max_slip = 0.1;           ///< largest contact slide per quasi-static increment, over d [-]
   // both paths
   double time_step = 0;            ///< [s]; 0 = safety * stable estimate

@@ -925,6 +925,7 @@ SceneSpec to_spec(const toml::table& root, const std::string& source) {
     spec.solver.friction_tolerance = num(sv, "friction_tolerance");
     spec.solver.friction_smoothing = num(sv, "friction_smoothing");
     spec.solver.predictor = flag(sv, "predictor");
+    spec.solver.cross_check = flag(sv, "cross_check");
     spec.solver.max_slip = num(sv, "max_slip");
   }
   spec.solver.time_step = num(sv, "time_step");

@@ -296,6 +296,13 @@ std::vector<Key> make_keys() {
                    "continuation) where that moves no sphere by more than a tenth of the jump test's bound "
                    "and lowers the energy; false: from the last equilibrium. The equilibria sought are the same."),
            "kind", {"quasistatic"}),
+      when(of_type(Type::Bool, "solver", "cross_check", "false", "",
+                   "Verification: before each increment the other nonlinear solver (kinsol for newton, newton for "
+                   "kinsol) solves the same increment from the same start and is rolled back; its pair force (the "
+                   "force conjugate to the load) is written per increment (cross_check_force_N in increments.csv), "
+                   "the strength it gives and the largest gap in the summary. About doubles the run time; the path "
+                   "is the chosen solver's."),
+           "kind", {"quasistatic"}),
       bounded(flt("solver", "duration", "0.0", "s",
                   "Simulated time of a scene without a protocol (required > 0 there)."),
               closed(0)),

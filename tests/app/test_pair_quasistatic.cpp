@@ -204,6 +204,33 @@ TEST(ValidationPair, NewtonAndKinsolGiveTheSameStrengthFrictionless) {
   EXPECT_NEAR(kinsol.at("strength_N") / newton.at("strength_N"), 1.0, 1e-5);  // measured 2.3e-7
 }
 
+// solver.cross_check: KINSOL re-solves each Newton increment from its start, friction lag
+// included, and is rolled back. The Newton path must be the one taken without the check, and
+// KINSOL's equilibrium at the peak increment must give the same strength: at tolerance and
+// friction tolerance 1e-8 the pair force is resolved to a few 1e-6 N (measured: 2.598327915
+// against 2.598327377 N, 2.1e-7;
+// each solver on its own increments, 1.3e-3 apart at 1e-7: Newton jumps 1.6e-5 l before the
+// fold where KINSOL still converges).
+TEST(ValidationPair, CrossCheckGivesKinsolsStrengthOnNewtonsIncrements) {
+  const std::vector<std::string> sets = {"shapes.staple.theta=120.0", "pair_test.max_extension=0.03",
+                                         "solver.tolerance=1e-8", "solver.friction_tolerance=1e-8"};
+  std::vector<std::string> checked_sets = sets;
+  checked_sets.push_back("solver.cross_check=true");
+  const auto plain = run_pair(sets, "pair_cross_plain");
+  const auto checked = run_pair(checked_sets, "pair_cross_checked");
+  std::printf("pair strength, theta 120, mu 0.3: newton %.10g N, kinsol at its increment %.10g N; "
+              "%g of %g increments compared, largest gap %.3g N\n",
+              checked.at("strength_N"), checked.at("cross_check_strength_N"), checked.at("cross_checked_increments"),
+              checked.at("increments"), checked.at("cross_check_max_gap_N"));
+  EXPECT_EQ(checked.at("strength_N"), plain.at("strength_N"));  // the check leaves the path alone
+  EXPECT_EQ(checked.at("iterations"), plain.at("iterations"));
+  EXPECT_EQ(plain.count("cross_check_strength_N"), 0u);
+  ASSERT_EQ(checked.at("cross_check_peak_compared"), 1.0);
+  EXPECT_NEAR(checked.at("cross_check_strength_N") / checked.at("strength_N"), 1.0, 1e-6);
+  EXPECT_EQ(checked.at("cross_check_misses"), 0.0);
+  EXPECT_EQ(checked.at("cross_checked_increments"), checked.at("increments") - checked.at("limit_point_snaps"));
+}
+
 // At theta = 40 the frictionless pair snaps three times before its peak, and which branch
 // each snap ends on decides the strength. A snap relaxes along the overdamped path in short
 // steps; a step that ran off to a far minimum (under the negative curvature next to the limit
