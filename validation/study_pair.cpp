@@ -181,21 +181,59 @@ void study_error_against_time(StudyContext& c) {
       cheaper.push_back({percent(level), cheapest(ex, *ref, level), cheapest(qs, *ref, level)});
     rep.table({"within", "explicit: cheapest run", "quasi-static: cheapest run"}, cheaper);
     if (!c.quick) {
-      // The two nonlinear solvers of the quasi-static path at the default settings but the
-      // tolerance: a peak force is resolved to the residual tolerance times F (45 N here), at the
-      // default 1e-6 to 4.5e-5 N, 3.6e-6 of a 12.4 N strength; 1e-7 resolves 1e-6 of it.
+      // The two nonlinear solvers on the same increments: KINSOL re-solves each of Newton's from
+      // its start (solver.cross_check). Tolerance and friction tolerance 1e-8: the pair force of an
+      // equilibrium is resolved to about the residual summed over a body's spheres (a few 1e-6 N
+      // here, 45 N x 1e-8 each), and the lag to mu |dF_n| <= 1e-8 x 45 N.
+      const PairRun& checked = c.runner.run(study_sets(
+          k, {"solver.tolerance=1e-8", "solver.friction_tolerance=1e-8", "solver.cross_check=true"}, true));
+      if (!checked.converged()) {
+        rep.check(false, case_name(k) + ": newton and kinsol on the same increments: the run did not converge (" +
+                             run_cell(checked) + ")");
+      } else {
+        const bool peak_compared = checked.summary.at("cross_check_peak_compared") > 0;
+        const double kinsol = checked.summary.at("cross_check_strength_N");
+        const double gap = peak_compared ? relative_error(kinsol, checked.strength) : kNaN;
+        const double stable_gap = checked.summary.at("cross_check_max_gap_stable_N") / checked.strength;
+        const double any_gap = checked.summary.at("cross_check_max_gap_N") / checked.strength;
+        // The largest gap over the increments is information: where the state is barely held (a
+        // body loose before it is loaded, or after a snap) or marginally unstable (an equilibrium
+        // that is not unique) a residual-level force moves it far, and the pair force with it. So
+        // are the increments where KINSOL's lag does not settle to 1e-8 within 20 solves (a
+        // KINSOL run retries those smaller).
+        const std::string text = format(
+            ": newton and kinsol give the same strength to 1e-6 on the same increments (kinsol re-solves each of "
+            "newton's %d from its start, tolerance and friction tolerance 1e-8; the strength is kinsol's pair "
+            "force at newton's peak increment): newton %.8g N, kinsol %s, %s; largest pair-force gap of an "
+            "increment %.2g of the strength at a stable equilibrium, %.2g with the marginally unstable ones; %d "
+            "increments where kinsol found no equilibrium, %d proximal steps it left to the Newton minimiser",
+            static_cast<int>(checked.summary.at("cross_checked_increments")), checked.strength,
+            peak_compared ? format("%.8g N", kinsol).c_str() : "no equilibrium there",
+            peak_compared ? format("%.2g", gap).c_str() : "-", stable_gap, any_gap,
+            static_cast<int>(checked.summary.at("cross_check_misses")),
+            static_cast<int>(checked.summary.at("kinsol_fallbacks")));
+        if (peak_compared && std::max(checked.strength, kinsol) < kNoLatch)
+          rep.check(true, case_name(k) + format(": neither nonlinear solver holds the staples on the same increments "
+                                                "(newton %.3g N, kinsol %.3g N, both below %g N)",
+                                                checked.strength, kinsol, kNoLatch));
+        else
+          rep.check(peak_compared && gap <= 1e-6, case_name(k) + text);
+      }
+      // Each on its own increments (tolerance 1e-7): an increment one solver converges and the
+      // other retries smaller parts the two paths, and past a fold or a snap the strength is as
+      // sensitive to that as Newton is to its own tolerance (a second Newton run at 5e-8).
       const PairRun& newton = c.runner.run(study_sets(k, {"solver.tolerance=1e-7"}, true));
       const PairRun& kinsol =
           c.runner.run(study_sets(k, {"solver.tolerance=1e-7", "solver.nonlinear=kinsol"}, true));
-      const double gap = newton.converged() && kinsol.converged() ? relative_error(kinsol.strength, newton.strength) : kNaN;
-      if (std::isfinite(gap) && std::max(newton.strength, kinsol.strength) < kNoLatch)
-        rep.check(true, case_name(k) + ": neither nonlinear solver holds the staples (newton " + run_cell(newton) +
-                            ", kinsol " + run_cell(kinsol) + format(", both below %g N)", kNoLatch));
-      else
-        rep.check(std::isfinite(gap) && gap <= 1e-6,
-                case_name(k) + ": newton and kinsol (tolerance 1e-7) give the same strength to 1e-6: newton " +
-                    run_cell(newton) + ", kinsol " + run_cell(kinsol) + ", " +
-                    (std::isfinite(gap) ? format("%.2g", gap) : std::string("a run did not converge")));
+      const PairRun& tighter = c.runner.run(study_sets(k, {"solver.tolerance=5e-8"}, true));
+      const bool all = newton.converged() && kinsol.converged() && tighter.converged();
+      rep.paragraph(
+          "Each solver on its own increments (tolerance 1e-7): newton " + run_cell(newton) + ", kinsol " +
+          run_cell(kinsol) +
+          (all ? format(", %.2g apart; newton at tolerance 5e-8: %s, %.2g from newton at 1e-7.",
+                        relative_error(kinsol.strength, newton.strength), run_cell(tighter).c_str(),
+                        relative_error(tighter.strength, newton.strength))
+               : std::string(" (newton at 5e-8: ") + run_cell(tighter) + "; not all converged)."));
     }
     c.plot(case_file("error_time", k), {"wall_s", "explicit strength", "quasi-static strength", "explicit RMS F(u)",
                                         "quasi-static RMS F(u)"},
