@@ -768,7 +768,6 @@ const IncrementRecord& QuasiStaticSolver::advance() {
     if (options_.cross_check && a.ok && !trial.snap) {
       if (other.ok) {
         trial.cross_checked = true;
-        trial.cross_check_force = 0;
         for (std::size_t k = 0; k < groups_.size(); ++k) trial.cross_check_force += other.reactions[k].dot(groups_[k].rate);
       } else {
         trial.cross_check_missed = true;

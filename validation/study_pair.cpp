@@ -227,13 +227,18 @@ void study_error_against_time(StudyContext& c) {
           c.runner.run(study_sets(k, {"solver.tolerance=1e-7", "solver.nonlinear=kinsol"}, true));
       const PairRun& tighter = c.runner.run(study_sets(k, {"solver.tolerance=5e-8"}, true));
       const bool all = newton.converged() && kinsol.converged() && tighter.converged();
-      rep.paragraph(
-          "Each solver on its own increments (tolerance 1e-7): newton " + run_cell(newton) + ", kinsol " +
-          run_cell(kinsol) +
-          (all ? format(", %.2g apart; newton at tolerance 5e-8: %s, %.2g from newton at 1e-7.",
-                        relative_error(kinsol.strength, newton.strength), run_cell(tighter).c_str(),
-                        relative_error(tighter.strength, newton.strength))
-               : std::string(" (newton at 5e-8: ") + run_cell(tighter) + "; not all converged)."));
+      const bool held = std::max({newton.strength, kinsol.strength, tighter.strength}) >= kNoLatch;
+      const std::string own = "Each solver on its own increments (tolerance 1e-7): newton " + run_cell(newton) +
+                              ", kinsol " + run_cell(kinsol);
+      if (!all)
+        rep.paragraph(own + " (newton at 5e-8: " + run_cell(tighter) + "; not all converged).");
+      else if (!held)
+        rep.paragraph(own + format("; newton at tolerance 5e-8: %s (all below %g N: nothing is held).",
+                                   run_cell(tighter).c_str(), kNoLatch));
+      else
+        rep.paragraph(own + format(", %.2g apart; newton at tolerance 5e-8: %s, %.2g from newton at 1e-7.",
+                                   relative_error(kinsol.strength, newton.strength), run_cell(tighter).c_str(),
+                                   relative_error(tighter.strength, newton.strength)));
     }
     c.plot(case_file("error_time", k), {"wall_s", "explicit strength", "quasi-static strength", "explicit RMS F(u)",
                                         "quasi-static RMS F(u)"},
