@@ -59,6 +59,11 @@ class PairPath {
   virtual void flush() {}
 };
 
+/// The pulling force: half the difference of the clamps' reactions along x [N].
+double pull_force(const PairPath& path) {
+  return 0.5 * (path.reaction("clamp_C").x() - path.reaction("clamp_A").x());
+}
+
 class ExplicitPairPath : public PairPath {
  public:
   ExplicitPairPath(RunSetup& run, double l) : run_(run), s_(*run.solver) {
@@ -142,7 +147,7 @@ class QuasiStaticPairPath : public PairPath {
     const IncrementRecord& r = s_.last();
     if (r.index > 0 && r.index != last_written_) {
       last_written_ = r.index;
-      const double force = 0.5 * (s_.reaction("clamp_C").x() - s_.reaction("clamp_A").x());
+      const double force = pull_force(*this);
       std::vector<double> row = {double(r.index), r.load, r.load / l_, r.increment / l_, force, r.energy,
                                  double(r.iterations), double(r.linear_solves), double(r.shifts),
                                  double(r.friction_iterations), double(r.solves), double(r.rebuilds), double(r.attempts),
@@ -287,7 +292,7 @@ int run_pair_test(RunSetup& run) {
   bool released = false, engaged = false;  // engaged: B has carried a contact force
   Progress progress(run.log, "pair test", u_end);
   auto record = [&](double u) {
-    const double force = 0.5 * (path->reaction("clamp_C").x() - path->reaction("clamp_A").x());
+    const double force = pull_force(*path);
     const double fb = contact_force_on(sys, path->pairs(), path->history(), particle_B);
     if (!std::isfinite(force) || !std::isfinite(fb) || !std::isfinite(u))
       throw InvariantError("non-finite force or extension at u/l = " + fmt("%.4g", u / l));
