@@ -590,11 +590,10 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     return a;
   }
   if (dry_run) {
-    std::vector<Vec3> reactions;
-    for (const DrivenGroup& g : groups_) reactions.push_back(reaction(g.name));
+    const double force = load_force();
     Attempt a = fail("");
     a.ok = true;
-    a.reactions = std::move(reactions);
+    a.load_force = force;
     return a;
   }
   rec.increment = du;
@@ -768,7 +767,7 @@ const IncrementRecord& QuasiStaticSolver::advance() {
     if (options_.cross_check && a.ok && !trial.snap) {
       if (other.ok) {
         trial.cross_checked = true;
-        for (std::size_t k = 0; k < groups_.size(); ++k) trial.cross_check_force += other.reactions[k].dot(groups_[k].rate);
+        trial.cross_check_force = other.load_force;
       } else {
         trial.cross_check_missed = true;
       }

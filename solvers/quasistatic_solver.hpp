@@ -272,7 +272,7 @@ class QuasiStaticSolver {
     bool jump = false;
     double slide = 0;  ///< > 0: refused for a contact that slid this far [m]
     std::string why;
-    std::vector<Vec3> reactions;  ///< dry run: of each group at the equilibrium reached [N]
+    double load_force = 0;  ///< dry run: load_force() at the equilibrium reached [N]
   };
   /// Largest displacement of a free sphere from `from` (one position per sphere) [m].
   double free_motion(const std::vector<Vec3>& from) const;
@@ -282,7 +282,7 @@ class QuasiStaticSolver {
   /// the increment start has jumped (step 4 above).
   double jump_bound(double du) const;
   /// `accept_jump`: a jump at the floor is accepted as a snap (else returned as a failure).
-  /// `dry_run`: an equilibrium reached is not committed: its reactions are returned in the
+  /// `dry_run`: an equilibrium reached is not committed: its load_force() is returned in the
   /// attempt and the state is rolled back to the increment start.
   Attempt try_increment(double du, IncrementRecord& rec, bool accept_jump, bool dry_run = false);
   /// Drives the groups by du and relaxes the state past the limit point along the overdamped

@@ -208,9 +208,8 @@ TEST(ValidationPair, NewtonAndKinsolGiveTheSameStrengthFrictionless) {
 // included, and is rolled back. The Newton path must be the one taken without the check, and
 // KINSOL's equilibrium at the peak increment must give the same strength: at tolerance and
 // friction tolerance 1e-8 the pair force is resolved to a few 1e-6 N (measured: 2.598327915
-// against 2.598327377 N, 2.1e-7;
-// each solver on its own increments, 1.3e-3 apart at 1e-7: Newton jumps 1.6e-5 l before the
-// fold where KINSOL still converges).
+// against 2.598327377 N, 2.1e-7; each solver on its own increments, 1.3e-3 apart at 1e-7:
+// Newton jumps 1.6e-5 l before the fold where KINSOL still converges).
 TEST(ValidationPair, CrossCheckGivesKinsolsStrengthOnNewtonsIncrements) {
   const std::vector<std::string> sets = {"shapes.staple.theta=120.0", "pair_test.max_extension=0.03",
                                          "solver.tolerance=1e-8", "solver.friction_tolerance=1e-8"};
