@@ -31,9 +31,12 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_G
   list(APPEND TANGLE_WARNINGS -Wno-maybe-uninitialized)
 endif()
 
-# --- Core library: state, scene, builder, neighbour search, I/O (src/) ---
+# --- The ground (src/): state, scene, shapes, builder, neighbour search, I/O, analysis ---
+# Layers from the ground up, each including only those below it (docs/design.md §8.1;
+# tests/check_layers.cmake enforces it): src/, models/, solvers/, protocols/, validation/ and
+# bench/, cli/.
 file(GLOB TANGLE_CORE_SOURCES CONFIGURE_DEPENDS
-  src/core/*.cpp src/scene/*.cpp src/io/*.cpp src/analysis/*.cpp)
+  src/core/*.cpp src/io/*.cpp src/scene/*.cpp src/scene/shapes/*.cpp src/build/*.cpp src/analysis/*.cpp)
 add_library(tangle_core STATIC ${TANGLE_CORE_SOURCES})
 target_include_directories(tangle_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(tangle_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX Threads::Threads)
@@ -68,16 +71,16 @@ function(tangle_layer name)
   endif()
 endfunction()
 
-# Physical terms (models/), solution paths (solvers/), CLI jobs (src/app/), and the studies
-# (validation/) that run those jobs.
-tangle_layer(tangle_models SOURCES models/*.cpp DEPENDS tangle_core)
+# Physical terms (models/), solution paths (solvers/), protocols and runs (protocols/), and the
+# studies (validation/) that run them.
+tangle_layer(tangle_models SOURCES models/*.cpp models/normal_laws/*.cpp DEPENDS tangle_core)
 tangle_layer(tangle_solvers SOURCES solvers/*.cpp DEPENDS tangle_models CHOLMOD::CHOLMOD Ceres::ceres
   SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunlinsolklu SUNDIALS::sunmatrixsparse)
-tangle_layer(tangle_app SOURCES src/app/*.cpp DEPENDS tangle_solvers)
-tangle_layer(tangle_validation SOURCES validation/*.cpp DEPENDS tangle_app)
+tangle_layer(tangle_protocols SOURCES protocols/*.cpp DEPENDS tangle_solvers)
+tangle_layer(tangle_validation SOURCES validation/*.cpp DEPENDS tangle_protocols)
 
-# --- The command-line tool (the only user of CLI11) ---
-add_executable(tangle src/cli/main.cpp)
+# --- The command-line tool (cli/; main.cpp is the only user of CLI11) ---
+add_executable(tangle cli/main.cpp cli/sweep.cpp cli/versions.cpp)
 target_link_libraries(tangle PRIVATE tangle_validation CLI11::CLI11)
 target_compile_options(tangle PRIVATE ${TANGLE_WARNINGS})
 

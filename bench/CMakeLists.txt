@@ -3,15 +3,15 @@
 # Mechanical model: force evaluation and Hessian assembly on a 2000-staple packing.
 find_package(benchmark REQUIRED)
 add_executable(bench_model bench_model.cpp)
-target_link_libraries(bench_model PRIVATE tangle_models benchmark::benchmark)
+target_link_libraries(bench_model PRIVATE tangle_protocols benchmark::benchmark)
 target_compile_options(bench_model PRIVATE ${TANGLE_WARNINGS})
 
 # Explicit path: wall time per sphere-step on the 2000-staple packing.
 add_executable(bench_explicit bench_explicit.cpp)
-target_link_libraries(bench_explicit PRIVATE tangle_solvers benchmark::benchmark)
+target_link_libraries(bench_explicit PRIVATE tangle_protocols benchmark::benchmark)
 target_compile_options(bench_explicit PRIVATE ${TANGLE_WARNINGS})
 
 # Quasi-static path: the pair test run (theta = 90, mu = 0) and the parts of a Newton iteration.
 add_executable(bench_quasistatic bench_quasistatic.cpp)
-target_link_libraries(bench_quasistatic PRIVATE tangle_app benchmark::benchmark)
+target_link_libraries(bench_quasistatic PRIVATE tangle_protocols benchmark::benchmark)
 target_compile_options(bench_quasistatic PRIVATE ${TANGLE_WARNINGS})

@@ -8,6 +8,7 @@
 
 #include "bench/packing.hpp"
 #include "models/model.hpp"
+#include "models/model_spec.hpp"
 #include "solvers/explicit_solver.hpp"
 
 namespace tangle {
@@ -18,14 +19,14 @@ void BM_ExplicitStep(benchmark::State& state) {
   static const SceneSpec scene = bench::staple_packing_scene();
   static const BuiltScene initial = build_scene(scene);
   BuiltScene built = initial;
-  auto model = std::make_unique<Model>(built.system, scene);
+  auto model = std::make_unique<Model>(built.system, model_spec(scene));
   auto solver = std::make_unique<ExplicitSolver>(built.system, *model, std::vector<PrescribedGroup>{}, ExplicitOptions{});
   long steps = 0, contacts = 0;
   for (auto _ : state) {
     if (steps > 0 && steps % 200 == 0) {
       state.PauseTiming();
       built = initial;
-      model = std::make_unique<Model>(built.system, scene);
+      model = std::make_unique<Model>(built.system, model_spec(scene));
       solver = std::make_unique<ExplicitSolver>(built.system, *model, std::vector<PrescribedGroup>{}, ExplicitOptions{});
       state.ResumeTiming();
     }

@@ -10,6 +10,7 @@
 
 #include "bench/packing.hpp"
 #include "models/model.hpp"
+#include "models/model_spec.hpp"
 #include "src/core/neighbours.hpp"
 
 namespace tangle {
@@ -32,7 +33,7 @@ const Packing& packing() {
     NeighbourList neighbours(0.1 * pk->scene.shapes.at("staple").sphere_diameter);
     neighbours.build(pk->built.system);
     pk->pairs = neighbours.pairs();
-    pk->model = std::make_unique<Model>(pk->built.system, pk->scene);
+    pk->model = std::make_unique<Model>(pk->built.system, model_spec(pk->scene));
     pk->history.rebind(pk->pairs);
     pk->model->set_increment_start(pk->built.system.spheres);
     pk->model->lag_normal_forces(pk->built.system.spheres, pk->pairs, pk->history);
@@ -54,7 +55,7 @@ void counters(benchmark::State& state, const Packing& p) {
 void BM_AccumulateForces(benchmark::State& state) {
   omp_set_num_threads(int(state.range(0)));
   const Packing& p = packing();
-  Model model(p.built.system, p.scene);
+  Model model(p.built.system, model_spec(p.scene));
   ContactHistory h = p.history;
   std::vector<Vec3> f, t;
   for (auto _ : state) {

@@ -13,11 +13,12 @@
 #include "models/bond.hpp"
 #include "models/dofs.hpp"
 #include "models/model.hpp"
+#include "models/model_spec.hpp"
 #include "solvers/sparse_cholesky.hpp"
-#include "src/app/run.hpp"
-#include "src/core/builder.hpp"
+#include "protocols/run.hpp"
+#include "src/build/builder.hpp"
 #include "src/core/neighbours.hpp"
-#include "src/scene/scene_loader.hpp"
+#include "protocols/scene.hpp"
 
 namespace tangle {
 namespace {
@@ -42,7 +43,7 @@ struct Pair {
 const Pair& pair() {
   static const std::unique_ptr<Pair> p = [] {
     auto pr = std::make_unique<Pair>();
-    pr->model = std::make_unique<Model>(pr->built.system, pr->scene);
+    pr->model = std::make_unique<Model>(pr->built.system, model_spec(pr->scene));
     NeighbourList neighbours(0.25 * pr->scene.shapes.at("staple").sphere_diameter);
     neighbours.build(pr->built.system);
     pr->pairs = neighbours.pairs();

@@ -12,7 +12,7 @@
 // potential whose gradient is the return-mapped moment. M_y = inf (default): psi_p = psi_p,old
 // and the last term vanishes. Stencil dofs [x_i, theta_i, x_j, theta_j].
 #include "models/rotation.hpp"
-#include "src/core/bond_reference.hpp"
+#include "src/build/bond_reference.hpp"
 #include "src/core/state.hpp"
 
 namespace tangle {

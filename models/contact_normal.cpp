@@ -2,24 +2,32 @@
 
 #include <cmath>
 
+#include "src/core/errors.hpp"
+
 namespace tangle {
 
-double NormalLaw::energy(double delta, double d_eff) const {
-  if (delta <= 0) return 0;
-  if (kind == Kind::Hooke) return 0.5 * K_n * delta * delta;
-  return 0.4 * K_n * delta * delta * std::sqrt(delta / d_eff);
+NormalLawKind hertz_law();  // normal_laws/hertz.cpp
+NormalLawKind hooke_law();  // normal_laws/hooke.cpp
+
+const std::vector<NormalLawKind>& normal_laws() {
+  static const std::vector<NormalLawKind> table = {
+      hertz_law(),
+      hooke_law(),
+  };
+  return table;
 }
 
-double NormalLaw::force(double delta, double d_eff) const {
-  if (delta <= 0) return 0;
-  if (kind == Kind::Hooke) return K_n * delta;
-  return K_n * delta * std::sqrt(delta / d_eff);
+std::vector<std::string> normal_law_names() {
+  std::vector<std::string> names;
+  for (const NormalLawKind& k : normal_laws()) names.push_back(k.name);
+  return names;
 }
 
-double NormalLaw::stiffness(double delta, double d_eff) const {
-  if (delta <= 0) return 0;
-  if (kind == Kind::Hooke) return K_n;
-  return 1.5 * K_n * std::sqrt(delta / d_eff);
+NormalLaw normal_law(const std::string& name, double K_n) {
+  for (const NormalLawKind& k : normal_laws())
+    if (k.name == name) return {&k, K_n};
+  TANGLE_CHECK(false, "no normal contact law named '" + name + "'");
+  return {};
 }
 
 double sphere_overlap(const Vec3& xa, double ra, const Vec3& xb, double rb) {

@@ -1,32 +1,53 @@
 #pragma once
-// Normal contact between two spheres (DESIGN 3.2), and the normal law shared with walls/rods.
+// Normal contact between two spheres (docs/design.md §3.2), and the normal laws shared with the
+// boundaries.
 //
 // Convention. Overlap delta = r_a + r_b - |x_b - x_a| [m], effective diameter
 // d_eff = 2 d_a d_b / (d_a + d_b) [m] (= d for equal spheres, -> 2d for a sphere on a plane).
-//   Hertz: E = (2/5) K_n delta^(5/2) / sqrt(d_eff),  F_n = K_n delta^(3/2) / sqrt(d_eff)
-//   Hooke: E = 1/2 K_n delta^2,                       F_n = K_n delta
-// with K_n [N/m]; E = F_n = 0 for delta <= 0 (Hertz is C2 at first touch, Hooke C1).
-// Mapping to LAMMPS `pair granular`:
-//   hertz: F = k_n sqrt(R_eff) delta^(3/2) with R_eff = r_a r_b / (r_a + r_b) = d_eff / 4, so
-//          k_n = K_n / sqrt(R_eff d_eff) = 2 K_n / d_eff   [force/area units];
-//   hooke: F = k_n delta, so k_n = K_n.
-// (For a wall, LAMMPS `fix wall/gran` uses R_eff = r, i.e. d_eff = 2d, as here.)
+// A law gives the energy E(delta), the force F_n = dE/ddelta and the stiffness dF_n/ddelta
+// for delta > 0 (all zero for delta <= 0), and its normal damping coefficient (explicit path).
+// The laws are a table (normal_laws()): a new law is one file in models/normal_laws/ and one
+// row of the table in contact_normal.cpp.
+#include <string>
+#include <vector>
+
 #include "src/core/types.hpp"
 
 namespace tangle {
 
-/// Force-overlap law of a contact: Hertz or Hooke with stiffness K_n [N/m].
+/// One normal law: its name in the scene (contact.law) and its functions of the overlap, each
+/// for delta > 0 and stiffness K_n [N/m].
+struct NormalLawKind {
+  std::string name;
+  std::string formula;  ///< the force law in words, for the key reference
+  double (*energy)(double K_n, double delta, double d_eff) = nullptr;     ///< [J]
+  double (*force)(double K_n, double delta, double d_eff) = nullptr;      ///< [N]
+  double (*stiffness)(double K_n, double delta, double d_eff) = nullptr;  ///< [N/m]
+  /// Normal damping coefficient c_n [N s/m] for damping ratio beta and effective mass m_eff.
+  double (*damping)(double K_n, double beta, double delta, double d_eff, double m_eff) = nullptr;
+};
+
+/// The table of normal laws.
+const std::vector<NormalLawKind>& normal_laws();
+/// The names of the table's laws, in order.
+std::vector<std::string> normal_law_names();
+
+/// A normal law with its stiffness K_n [N/m].
 struct NormalLaw {
-  enum class Kind { Hertz, Hooke } kind = Kind::Hertz;
-  double K_n = 1e5;  ///< [N/m]
+  const NormalLawKind* kind = nullptr;
+  double K_n = 0;  ///< [N/m]
 
   /// Energy E(delta) [J]; 0 for delta <= 0.
-  double energy(double delta, double d_eff) const;
+  double energy(double delta, double d_eff) const { return delta <= 0 ? 0 : kind->energy(K_n, delta, d_eff); }
   /// Normal force F_n = dE/ddelta [N] (repulsive, >= 0); 0 for delta <= 0.
-  double force(double delta, double d_eff) const;
+  double force(double delta, double d_eff) const { return delta <= 0 ? 0 : kind->force(K_n, delta, d_eff); }
   /// Contact stiffness dF_n/ddelta [N/m]; 0 for delta <= 0.
-  double stiffness(double delta, double d_eff) const;
+  double stiffness(double delta, double d_eff) const { return delta <= 0 ? 0 : kind->stiffness(K_n, delta, d_eff); }
 };
+
+/// The law of that name with stiffness K_n; InvariantError for a name not in the table (the
+/// schema lets no other reach here).
+NormalLaw normal_law(const std::string& name, double K_n);
 
 /// Effective diameter 2 d_a d_b / (d_a + d_b) [m] of two spheres of radii r_a, r_b.
 inline double effective_diameter(double r_a, double r_b) { return 4 * r_a * r_b / (r_a + r_b); }
@@ -48,8 +69,4 @@ Mat12 contact_normal_hessian(const NormalLaw& law, const Vec3& xa, double ra, co
 /// H_ab = H_ba = -H_bb); zero when apart.
 Mat3 contact_normal_block(const NormalLaw& law, const Vec3& xa, double ra, const Vec3& xb, double rb);
 
-}  // namespace tangle
-
-namespace tangle {
-using Mat6 = Eigen::Matrix<double, 6, 6>;
 }  // namespace tangle

@@ -15,8 +15,7 @@ double damping_ratio_from_restitution(double e) {
 
 double normal_damping_coefficient(const NormalLaw& law, double beta, double delta, double d_eff, double m_eff) {
   if (delta <= 0 || beta == 0) return 0;
-  if (law.kind == NormalLaw::Kind::Hooke) return 2 * beta * std::sqrt(m_eff * law.K_n);
-  return 2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(m_eff * law.stiffness(delta, d_eff));
+  return law.kind->damping(law.K_n, beta, delta, d_eff, m_eff);
 }
 
 }  // namespace tangle

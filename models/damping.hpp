@@ -1,13 +1,9 @@
 #pragma once
-// Normal viscous contact damping (explicit path only; dissipative, not a potential).
-// Force on b: F_d = -c_n v_n n with v_n = (v_b - v_a).n the normal approach rate (on a: -F_d).
-// From the coefficient of restitution e, beta = -ln e / sqrt(pi^2 + ln^2 e) (beta = 1 at e = 0):
-//   Hooke (linear oscillator):  c_n = 2 beta sqrt(m_eff K_n)
-//   Hertz (Tsuji et al. 1992, LAMMPS `damping coeff_restitution` for non-Hooke laws):
-//           c_n = 2 sqrt(5/6) beta sqrt(m_eff S_n),  S_n = dF_n/ddelta = 3/2 K_n sqrt(delta/d_eff)
-// (LAMMPS writes the Hertz case as 2 sqrt(5/6) beta (R_eff delta)^(1/4) sqrt(3/2 k_n m_eff),
-// identical with k_n = K_n / sqrt(R_eff d_eff)). m_eff = m_a m_b / (m_a + m_b); for a wall or
-// rod m_eff = m.
+// Normal viscous contact damping (explicit path only; dissipative, not a potential;
+// docs/design.md §3.2). Force on b: F_d = -c_n v_n n with v_n = (v_b - v_a).n the normal
+// approach rate (on a: -F_d). The damping ratio follows from the coefficient of restitution e,
+// beta = -ln e / sqrt(pi^2 + ln^2 e) (beta = 1 at e = 0); the coefficient c_n(beta) is the
+// normal law's own (models/normal_laws/). m_eff = m_a m_b / (m_a + m_b); for a wall or rod m_eff = m.
 #include "models/contact_normal.hpp"
 
 namespace tangle {

@@ -187,7 +187,7 @@ std::string Model::sphere_name(int i) const {
          " (global sphere " + std::to_string(i) + ")";
 }
 
-Model::Model(const System& system, const SceneSpec& scene) : system_(&system) {
+Model::Model(const System& system, const ModelSpec& spec) : system_(&system) {
   const Spheres& sp = system.spheres;
   const int n = static_cast<int>(sp.size());
   for (int i = 0; i < n; ++i) {
@@ -217,7 +217,7 @@ Model::Model(const System& system, const SceneSpec& scene) : system_(&system) {
   plastic_.assign(system.bonds.size(), Vec3::Zero());
   bonds_ = !system.bonds.empty();
 
-  const ContactSpec& c = scene.contact;
+  const ModelSpec& c = spec;
   bool possible = system.particles.size() > 1;
   if (!possible && system.self_contact && c.self_contact) {
     std::vector<std::size_t> excluded(system.particles.size(), 0);
@@ -231,12 +231,11 @@ Model::Model(const System& system, const SceneSpec& scene) : system_(&system) {
     }
   }
   contact_ = possible;
-  const bool boundaries = !scene.walls.empty() || !scene.rods.empty();
+  const bool boundaries = !spec.walls.empty() || !spec.rods.empty();
   if (contact_ || boundaries) {
     if (!(std::isfinite(c.normal_stiffness) && c.normal_stiffness > 0))
       throw InputError("contact.normal_stiffness must be positive and finite");
-    law_.kind = c.law == ContactSpec::Law::Hooke ? NormalLaw::Kind::Hooke : NormalLaw::Kind::Hertz;
-    law_.K_n = c.normal_stiffness;
+    law_ = tangle::normal_law(c.law, c.normal_stiffness);
     damping_beta_ = damping_ratio_from_restitution(c.restitution);
   }
   if ((contact_ || boundaries) && c.friction > 0) {
@@ -246,7 +245,7 @@ Model::Model(const System& system, const SceneSpec& scene) : system_(&system) {
     friction_.mu = c.friction;
     friction_.k_t = c.tangential_ratio * c.normal_stiffness;
   }
-  for (const WallSpec& w : scene.walls) {
+  for (const WallSpec& w : spec.walls) {
     if (!(w.normal.allFinite() && w.normal.norm() > 0 && w.point.allFinite()))
       throw InputError("wall '" + w.name + "': needs a finite point and a non-zero normal");
     Wall wall;
@@ -255,7 +254,7 @@ Model::Model(const System& system, const SceneSpec& scene) : system_(&system) {
     wall.normal = w.normal.normalized();
     walls_.push_back(wall);
   }
-  for (const RodSpec& r : scene.rods) {
+  for (const RodSpec& r : spec.rods) {
     if (!(std::isfinite(r.radius) && r.radius > 0 && std::isfinite(r.x) && std::isfinite(r.y)))
       throw InputError("rod '" + r.name + "': needs a finite position and a positive radius");
     Rod rod;
@@ -265,10 +264,10 @@ Model::Model(const System& system, const SceneSpec& scene) : system_(&system) {
     rod.radius = r.radius;
     rods_.push_back(rod);
   }
-  if (scene.gravity) {
-    if (!scene.gravity->allFinite()) throw InputError("gravity must be finite");
+  if (spec.gravity) {
+    if (!spec.gravity->allFinite()) throw InputError("gravity must be finite");
     gravity_on_ = true;
-    gravity_ = *scene.gravity;
+    gravity_ = *spec.gravity;
   }
   if (bonds_) terms_.push_back("bond");
   if (contact_) terms_.push_back("contact_normal");

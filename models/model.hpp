@@ -34,7 +34,7 @@
 #include "models/rod.hpp"
 #include "models/wall.hpp"
 #include "src/core/state.hpp"
-#include "src/scene/scene.hpp"
+#include "models/model_spec.hpp"
 
 namespace tangle {
 
@@ -81,7 +81,7 @@ class Model {
  public:
   /// Checks the system (always on): positive finite radii and rest lengths, finite state and
   /// stiffnesses; throws InputError naming the particle and sphere (or bond).
-  Model(const System& system, const SceneSpec& scene);
+  Model(const System& system, const ModelSpec& spec);
 
   const std::vector<std::string>& term_names() const { return terms_; }
   bool has_term(const std::string& name) const;

@@ -8,6 +8,7 @@
 
 #include "models/rotation.hpp"
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 
 namespace tangle {
 namespace {
@@ -15,12 +16,6 @@ namespace {
 /// Below this many spheres the per-sphere loops run on one thread (a parallel region costs
 /// more than the work on a small system, and far more on a loaded machine).
 constexpr long kParallelSpheres = 4096;
-
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
 
 /// The option's skin, or a quarter of the smallest sphere diameter. Validates the options first.
 double neighbour_skin(const System& system, const ExplicitOptions& options) {
@@ -39,22 +34,31 @@ Vec3 PrescribedGroup::velocity_at(double t) const {
   return velocity * (x * x * (3 - 2 * x));
 }
 
-Vec3 PrescribedGroup::displacement_at(double t) const {
-  if (ramp_time <= 0) return velocity * t;
-  if (t >= ramp_time) return velocity * (t - 0.5 * ramp_time);  // the ramp covers half its time
+double ramp_integral(double t, double ramp_time) {
+  if (ramp_time <= 0) return t;
+  if (t >= ramp_time) return t - 0.5 * ramp_time;  // the ramp covers half its time
   const double x = std::max(0.0, t / ramp_time);
-  return velocity * (ramp_time * (x * x * x - 0.5 * x * x * x * x));
+  return ramp_time * (x * x * x - 0.5 * x * x * x * x);
 }
 
-void ExplicitOptions::validate() const {
-  if (!(time_step >= 0) || !std::isfinite(time_step))
-    throw InputError("key 'solver.time_step' = " + number(time_step) + ": must be >= 0 (0 = automatic) [s]");
-  if (!(safety > 0 && safety <= 1))
-    throw InputError("key 'solver.safety' = " + number(safety) + ": must be in (0, 1]");
-  if (!(local_damping >= 0 && local_damping < 1))
-    throw InputError("key 'solver.local_damping' = " + number(local_damping) + ": must be in [0, 1)");
-  if (!(skin >= 0) || !std::isfinite(skin))
-    throw InputError("key 'solver.skin' = " + number(skin) + ": must be >= 0 (0 = automatic) [m]");
+Vec3 PrescribedGroup::displacement_at(double t) const { return velocity * ramp_integral(t, ramp_time); }
+
+std::vector<OptionProblem> ExplicitOptions::problems() const {
+  std::vector<OptionProblem> p;
+  check_solver_option("time_step", time_step, p);
+  check_solver_option("safety", safety, p);
+  check_solver_option("local_damping", local_damping, p);
+  check_solver_option("skin", skin, p);
+  return p;
+}
+
+ExplicitOptions explicit_options(const ValueTable& solver) {
+  ExplicitOptions o;
+  o.time_step = solver.number("time_step");
+  o.safety = solver.number("safety");
+  o.local_damping = solver.number("local_damping");
+  o.skin = solver.number("skin");
+  return o;
 }
 
 double stable_time_step(const System& system, const Model& model, double contact_overlap) {
@@ -98,8 +102,8 @@ ExplicitSolver::ExplicitSolver(System& system, Model& model, std::vector<Prescri
   dt_stable_ = stable_time_step(system_, model_);
   if (options_.time_step > 0) {
     if (options_.time_step > dt_stable_)
-      throw InputError("key 'solver.time_step' = " + number(options_.time_step) +
-                       ": above the stable estimate " + number(dt_stable_) +
+      throw InputError("key 'solver.time_step' = " + number_text(options_.time_step) +
+                       ": above the stable estimate " + number_text(dt_stable_) +
                        " s of the stiffest bond or contact (reduce it, or scale the masses up)");
     dt_ = options_.time_step;
   } else {

@@ -9,18 +9,30 @@
 
 #include "models/model.hpp"
 #include "src/core/neighbours.hpp"
+#include "solvers/solver_keys.hpp"
 #include "src/core/state.hpp"
+#include "src/scene/values.hpp"
 
 namespace tangle {
 
+/// Settings of the explicit path; defaults and bounds are those of the [solver] keys.
 struct ExplicitOptions {
-  double time_step = 0;       ///< dt [s]; 0 = safety * stable estimate
-  double safety = 0.5;        ///< fraction of the stable estimate used when time_step = 0
-  double local_damping = 0;   ///< Cundall coefficient alpha in [0, 1): F -= alpha |F| sign(v)
-  double skin = 0;            ///< neighbour skin [m]; 0 = 0.25 of the smallest sphere diameter
-  /// Throws InputError naming the option (solver.time_step, ...) for a bad value.
-  void validate() const;
+  double time_step = solver_key("time_step").default_number();          ///< dt [s]; 0 = safety * stable estimate
+  double safety = solver_key("safety").default_number();                ///< fraction of the stable estimate
+  double local_damping = solver_key("local_damping").default_number();  ///< Cundall alpha: F -= alpha |F| sign(v)
+  double skin = solver_key("skin").default_number();                    ///< neighbour skin [m]; 0 = d_min / 4
+  /// The options outside their keys' bounds.
+  std::vector<OptionProblem> problems() const;
+  /// Throws InputError naming each option outside its key's bounds.
+  void validate() const { throw_option_problems(problems()); }
 };
+
+/// The explicit options of a scene's [solver] section.
+ExplicitOptions explicit_options(const ValueTable& solver);
+
+/// Displacement at time t [s] of a motion of unit velocity reached smoothly over ramp_time
+/// (velocity S(t / ramp_time), S(x) = 3x^2 - 2x^3; ramp_time 0: at once) [m per m/s].
+double ramp_integral(double t, double ramp_time);
 
 /// Spheres whose 6 dofs are prescribed: rigid translation at `velocity` (zero = clamp), no
 /// rotation. With a ramp, the velocity grows smoothly from 0 to `velocity` over `ramp_time`

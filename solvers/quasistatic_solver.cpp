@@ -27,10 +27,6 @@ std::string num(double v) {
   return buf;
 }
 
-[[noreturn]] void bad(const std::string& key, double value, const std::string& why) {
-  throw InputError("key 'solver." + key + "' = " + num(value) + ": " + why);
-}
-
 double skin_of(const System& system, double skin) {
   if (skin > 0) return skin;
   double d = HUGE_VAL;
@@ -91,32 +87,54 @@ void add_counts(SolveResult& total, const SolveResult& r) {
 
 }  // namespace
 
-void QuasiStaticOptions::validate() const {
-  if (!(increment > 0) || !std::isfinite(increment)) bad("increment", increment, "must be > 0");
-  if (!(min_increment > 0) || !(min_increment <= increment))
-    bad("min_increment", min_increment, "must be > 0 and at most solver.increment");
-  if (!(max_increment >= increment) || !std::isfinite(max_increment))
-    bad("max_increment", max_increment, "must be finite and at least solver.increment");
-  if (!(growth >= 1) || !std::isfinite(growth)) bad("increment_growth", growth, "must be >= 1");
-  if (easy_iterations < 1) bad("easy_iterations", easy_iterations, "must be >= 1");
-  if (!(tolerance > 0) || !std::isfinite(tolerance)) bad("tolerance", tolerance, "must be > 0");
-  if (max_iterations < 1) bad("max_iterations", max_iterations, "must be >= 1");
-  if (friction_iterations < 1) bad("friction_iterations", friction_iterations, "must be >= 1");
-  if (!(friction_tolerance > 0) || !std::isfinite(friction_tolerance))
-    bad("friction_tolerance", friction_tolerance, "must be > 0");
-  if (!(friction_smoothing >= 0 && friction_smoothing < 1))
-    bad("friction_smoothing", friction_smoothing, "must be in [0, 1)");
-  if (!(skin >= 0) || !std::isfinite(skin)) bad("skin", skin, "must be >= 0");
-  if (!(max_step > 0)) bad("max_step", max_step, "must be > 0");
-  if (!(jump_factor > 1) || !std::isfinite(jump_factor)) bad("jump_factor", jump_factor, "must be > 1");
-  if (!(kinsol_regularization >= 0) || !std::isfinite(kinsol_regularization))
-    bad("kinsol_regularization", kinsol_regularization, "must be finite and >= 0");
-  if (!(proximal_stiffness >= 0) || !std::isfinite(proximal_stiffness))
-    bad("proximal_stiffness", proximal_stiffness, "must be finite and >= 0");
-  if (proximal_iterations < 1) bad("proximal_iterations", proximal_iterations, "must be >= 1");
-  if (!(snap_step > 0) || !std::isfinite(snap_step)) bad("snap_step", snap_step, "must be finite and > 0");
-  if (snap_steps < 1) bad("snap_steps", snap_steps, "must be >= 1");
-  if (!(max_slip > 0) || !std::isfinite(max_slip)) bad("max_slip", max_slip, "must be > 0");
+std::vector<OptionProblem> QuasiStaticOptions::problems() const {
+  std::vector<OptionProblem> p;
+  for (const auto& [name, value] : std::vector<std::pair<const char*, double>>{
+           {"increment", increment}, {"min_increment", min_increment}, {"max_increment", max_increment},
+           {"tolerance", tolerance}, {"max_iterations", double(max_iterations)},
+           {"friction_iterations", double(friction_iterations)}, {"friction_tolerance", friction_tolerance},
+           {"friction_smoothing", friction_smoothing}, {"max_slip", max_slip}, {"skin", skin}})
+    check_solver_option(name, value, p);
+  if (!(min_increment <= increment))
+    p.push_back({"solver.min_increment", num(min_increment), "must not exceed solver.increment = " + num(increment), "-"});
+  if (!(max_increment >= increment))
+    p.push_back({"solver.max_increment", num(max_increment), "must not be below solver.increment = " + num(increment), "-"});
+  auto internal = [&](const char* name, double value, bool ok, const char* what) {
+    if (!ok) p.push_back({std::string("quasi-static option ") + name, num(value), what, ""});
+  };
+  internal("load_scale", load_scale, load_scale > 0 && std::isfinite(load_scale), "must be finite and > 0");
+  internal("growth", growth, growth >= 1 && std::isfinite(growth), "must be finite and >= 1");
+  internal("easy_iterations", easy_iterations, easy_iterations >= 1, "must be >= 1");
+  internal("max_step", max_step, max_step > 0, "must be > 0");
+  internal("jump_factor", jump_factor, jump_factor > 1 && std::isfinite(jump_factor), "must be finite and > 1");
+  internal("kinsol_regularization", kinsol_regularization,
+           kinsol_regularization >= 0 && std::isfinite(kinsol_regularization), "must be finite and >= 0");
+  internal("proximal_stiffness", proximal_stiffness, proximal_stiffness >= 0 && std::isfinite(proximal_stiffness),
+           "must be finite and >= 0");
+  internal("proximal_iterations", proximal_iterations, proximal_iterations >= 1, "must be >= 1");
+  internal("snap_step", snap_step, snap_step > 0 && std::isfinite(snap_step), "must be finite and > 0");
+  internal("snap_steps", snap_steps, snap_steps >= 1, "must be >= 1");
+  return p;
+}
+
+QuasiStaticOptions quasistatic_options(const ValueTable& solver, double load_scale) {
+  QuasiStaticOptions o;
+  o.nonlinear = solver.text("nonlinear") == "kinsol" ? QuasiStaticOptions::Nonlinear::Kinsol
+                                                      : QuasiStaticOptions::Nonlinear::Newton;
+  o.load_scale = load_scale;
+  o.increment = solver.number("increment");
+  o.min_increment = solver.number("min_increment");
+  o.max_increment = solver.number("max_increment");
+  o.tolerance = solver.number("tolerance");
+  o.max_iterations = static_cast<int>(solver.integer("max_iterations"));
+  o.friction_iterations = static_cast<int>(solver.integer("friction_iterations"));
+  o.friction_tolerance = solver.number("friction_tolerance");
+  o.friction_smoothing = solver.number("friction_smoothing");
+  o.predictor = solver.flag("predictor");
+  o.cross_check = solver.flag("cross_check");
+  o.max_slip = solver.number("max_slip");
+  o.skin = solver.number("skin");
+  return o;
 }
 
 ProximalProblem::ProximalProblem(MinimizationProblem& inner, double stiffness) : inner_(inner) {
@@ -186,7 +204,9 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
       newton_(newton_options(options)),
       descent_(descent_options(options)),
       kinsol_(kinsol_options(options)),
-      du_(options.increment) {
+      du_(options.increment * options.load_scale),
+      min_increment_(options.min_increment * options.load_scale),
+      max_increment_(options.max_increment * options.load_scale) {
   TANGLE_CHECK(scales.force > 0 && scales.length > 0, "problem scales must be positive");
   model_.check_state(system_.spheres);
   prescribed_.assign(system_.spheres.size(), 0);
@@ -747,13 +767,18 @@ bool QuasiStaticSolver::descend_negative_curvature() {
   return false;
 }
 
+std::string QuasiStaticSolver::floor_failure(double du, const std::string& why) const {
+  return "quasi-static increment " + std::to_string(last_.index + 1) + " from load " + num(load_ / options_.load_scale) +
+         " l failed at the smallest increment " + num(du / options_.load_scale) + " l (solver.min_increment): " + why;
+}
+
 const IncrementRecord& QuasiStaticSolver::advance() {
   const double t0 = now_seconds();
   IncrementRecord rec;
   rec.attempts = 0;
   const double slide_limit = options_.max_slip * scales_.length;  // [m]
   while (true) {
-    const double du = std::min({std::max(du_, options_.min_increment), options_.max_increment, increment_cap_});
+    const double du = std::min({std::max(du_, min_increment_), max_increment_, increment_cap_});
     Attempt other;  // cross-check: the other solver on the same increment from the same start
     if (options_.cross_check) {
       nonlinear_ = options_.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol ? QuasiStaticOptions::Nonlinear::Newton
@@ -794,9 +819,7 @@ const IncrementRecord& QuasiStaticSolver::advance() {
         }
         if (!a.ok) throw InvariantError("the end of the relaxation did not converge: " + a.why);
       } catch (const InvariantError& e) {
-        throw InvariantError("quasi-static increment " + std::to_string(last_.index + 1) + " from load " +
-                             num(load_) + " m failed at the smallest increment " + num(du) +
-                             " m (solver.min_increment): " + why + "; relaxed as a snap: " + e.what());
+        throw InvariantError(floor_failure(du, why) + "; relaxed as a snap: " + e.what());
       }
       double work = 0;
       for (std::size_t k = 0; k < groups_.size(); ++k)
@@ -823,20 +846,19 @@ const IncrementRecord& QuasiStaticSolver::advance() {
       rec.index = last_.index + 1;
       const bool easy = !rec.snap && rec.friction_iterations <= 3 &&
                         rec.iterations <= options_.easy_iterations * std::max(1, rec.solves);
-      if (easy) du_ = std::min(du * options_.growth, options_.max_increment);
+      if (easy) du_ = std::min(du * options_.growth, max_increment_);
       else du_ = du;
       // The next increment is sized to slide at most 0.9 max_slip (the slide scales with it).
-      if (rec.max_slide > 0) du_ = std::min(du_, std::max(du * 0.9 * slide_limit / rec.max_slide, options_.min_increment));
+      if (rec.max_slide > 0) du_ = std::min(du_, std::max(du * 0.9 * slide_limit / rec.max_slide, min_increment_));
       if (rec.snap || load_ >= jump_load_) jump_load_ = HUGE_VAL;
-      else if (std::isfinite(jump_load_)) du_ = std::min(du_, std::max(0.5 * (jump_load_ - load_), options_.min_increment));
+      else if (std::isfinite(jump_load_)) du_ = std::min(du_, std::max(0.5 * (jump_load_ - load_), min_increment_));
       break;
     }
     if (a.jump) jump_load_ = load_ + du;
     last_failure_ = a.why;
     if (at_increment_floor(du))
-      throw InvariantError("quasi-static increment " + std::to_string(last_.index + 1) + " from load " + num(load_) +
-                           " m failed at the smallest increment " + num(du) + " m (solver.min_increment): " + a.why);
-    du_ = std::max(a.slide > 0 ? std::min(0.5, 0.9 * slide_limit / a.slide) * du : 0.5 * du, options_.min_increment);
+      throw InvariantError(floor_failure(du, a.why));
+    du_ = std::max(a.slide > 0 ? std::min(0.5, 0.9 * slide_limit / a.slide) * du : 0.5 * du, min_increment_);
   }
   rec.wall_seconds = now_seconds() - t0;
   total_iterations_ += rec.iterations;

@@ -102,51 +102,62 @@
 #include "solvers/kinsol_solver.hpp"
 #include "solvers/newton_minimizer.hpp"
 #include "solvers/quasistatic_problem.hpp"
+#include "solvers/solver_keys.hpp"
 #include "src/core/neighbours.hpp"
+#include "src/scene/values.hpp"
 
 namespace tangle {
 
+/// Settings of the quasi-static path. Those that are [solver] keys take the keys' defaults and
+/// bounds; increments are in units of load_scale (the protocol's length l; 1 = metres). The
+/// rest are internal parameters of the algorithm (docs/design.md §6), checked as options.
 struct QuasiStaticOptions {
   enum class Nonlinear { Newton, Kinsol } nonlinear = Nonlinear::Newton;
-  double increment = 0;            ///< first increment of lambda [m]; > 0
-  double min_increment = 0;        ///< floor [m]; in (0, increment]
-  double max_increment = 0;        ///< ceiling [m]; >= increment
-  double growth = 1.5;             ///< growth factor after an easy increment; >= 1
-  int easy_iterations = 8;         ///< a solve within this many iterations is easy; >= 1
-  double tolerance = 1e-8;         ///< scaled residual tolerance of each solve; > 0
-  int max_iterations = 50;         ///< iterations of each solve; >= 1
-  int friction_iterations = 20;    ///< solves of the friction-lag fixed point; >= 1
-  double friction_tolerance = 1e-6;///< change of the lagged F_n, over force_scale; > 0
+  double load_scale = 1;  ///< length the increments are given in [m]; > 0
+  double increment = solver_key("increment").default_number();          ///< first increment [load_scale]
+  double min_increment = solver_key("min_increment").default_number();  ///< floor [load_scale]; <= increment
+  double max_increment = solver_key("max_increment").default_number();  ///< ceiling [load_scale]; >= increment
+  double tolerance = solver_key("tolerance").default_number();          ///< scaled residual tolerance of each solve
+  int max_iterations = static_cast<int>(solver_key("max_iterations").default_number());  ///< iterations of each solve
+  /// Solves of the friction-lag fixed point.
+  int friction_iterations = static_cast<int>(solver_key("friction_iterations").default_number());
+  double friction_tolerance = solver_key("friction_tolerance").default_number();  ///< change of the lagged F_n, over force_scale
   /// FrictionLaw::smoothing set on the model: a C2 band of this half-width (over xi_c) at the
-  /// Coulomb cap; in [0, 1). At the bare kink (0) a contact at the cap flips stick/slip from
-  /// one lag to the next and the lag cycles.
-  double friction_smoothing = 0.01;
+  /// Coulomb cap. At the bare kink (0) a contact at the cap flips stick/slip from one lag to the next.
+  double friction_smoothing = solver_key("friction_smoothing").default_number();
   /// Secant predictor: each increment's minimisation starts from the last smooth increment's
   /// secant, scaled to the increment, where that moves no free sphere by more than a tenth of
-  /// the jump bound (a response that smooth; in a floppy phase or next to a limit point the
-  /// secant overshoots) and lowers the incremental energy. Changes the start only.
-  bool predictor = true;
+  /// the jump bound and lowers the incremental energy. Changes the start only.
+  bool predictor = solver_key("predictor").default_flag();
   /// Cross-check: before each attempt, the other nonlinear solver (KINSOL for newton, the
   /// Newton minimiser for kinsol) solves the same increment from the same start, with the same
   /// friction lag and snap handling, and the state is rolled back; where both reach an
   /// equilibrium without a jump, the other's force conjugate to the load is recorded
   /// (IncrementRecord::cross_check_force). The path taken is the primary solver's.
-  bool cross_check = false;
+  bool cross_check = solver_key("cross_check").default_flag();
   /// Largest tangential displacement of a loaded contact in one increment, in length scales
   /// (above the floor; the next increment is sized to it): the friction potential takes each
-  /// contact's path in an increment as a straight segment. > 0.
-  double max_slip = 0.1;
-  double skin = 0;                 ///< neighbour skin [m]; 0 = a quarter of the smallest diameter
+  /// contact's path in an increment as a straight segment.
+  double max_slip = solver_key("max_slip").default_number();
+  double skin = solver_key("skin").default_number();  ///< neighbour skin [m]; 0 = a quarter of the smallest diameter
+  // Internal parameters of the algorithm.
+  double growth = 1.5;             ///< growth factor after an easy increment; >= 1
+  int easy_iterations = 8;         ///< a solve within this many iterations is easy; >= 1
   double max_step = 0.05;          ///< Newton step cap, in length scales (rad); > 0
   double jump_factor = 20;         ///< jump test (see above); > 1
-  double kinsol_regularization = 1e-8;  ///< KinsolOptions::jacobian_regularization
+  double kinsol_regularization = 1e-8;  ///< KinsolOptions::jacobian_regularization; >= 0
   double proximal_stiffness = 1e-4;  ///< k_p of the proximal term, over force/length scale; >= 0 (0: none)
   int proximal_iterations = 8;       ///< proximal steps of one lag solve (k_p / 10 each); >= 1
   double snap_step = 0.05;           ///< relaxation step of a snap, in length scales; > 0
   int snap_steps = 3000;             ///< relaxation steps of a snap; >= 1
-  /// Throws InputError naming the scene key (solver.increment, ...) and its value.
-  void validate() const;
+  /// The options outside their bounds: scene keys by their key, internal parameters by name.
+  std::vector<OptionProblem> problems() const;
+  /// Throws InputError naming each option outside its bounds.
+  void validate() const { throw_option_problems(problems()); }
 };
+
+/// The quasi-static options of a scene's [solver] section, increments in units of load_scale [m].
+QuasiStaticOptions quasistatic_options(const ValueTable& solver, double load_scale);
 
 /// The minimisation of one proximal step: E(u) + 1/2 k_p sum_i |x_i - x_i,ref|^2 [J] over the
 /// free dofs of `inner`, x_i the free sphere centres, x_ref their positions at the last
@@ -277,7 +288,7 @@ class QuasiStaticSolver {
   /// Largest displacement of a free sphere from `from` (one position per sphere) [m].
   double free_motion(const std::vector<Vec3>& from) const;
   /// Whether an increment du is at the floor, min_increment (to rounding).
-  bool at_increment_floor(double du) const { return du <= options_.min_increment * (1 + 1e-9); }
+  bool at_increment_floor(double du) const { return du <= min_increment_ * (1 + 1e-9); }
   /// The jump test's bound for an increment du [m]: a free sphere moving more than this from
   /// the increment start has jumped (step 4 above).
   double jump_bound(double du) const;
@@ -303,6 +314,8 @@ class QuasiStaticSolver {
   /// Stick/slip state of each pair at the current state, in the increment from the Model's start.
   std::vector<ContactState> states_now() const;
   std::string contact_diagnosis(const std::string& dofs) const;
+  /// The diagnosis of an increment du [m] that failed at the floor for `why`.
+  std::string floor_failure(double du, const std::string& why) const;
   void update_reactions();
 
   System& system_;
@@ -322,6 +335,7 @@ class QuasiStaticSolver {
   KinsolSolver kinsol_;
   SparseCholesky stability_cholesky_;
   double load_ = 0, du_ = 0;
+  double min_increment_ = 0, max_increment_ = 0;  // floor and ceiling of the increments [m]
   double jump_load_ = HUGE_VAL;  // lambda_j of the last jump not yet passed (bracket of a limit point)
   double max_rate_ = 0;
   double increment_cap_ = HUGE_VAL;

@@ -5,7 +5,7 @@ include(GoogleTest)
 
 file(GLOB TANGLE_CORE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp)
 add_executable(test_core ${TANGLE_CORE_TESTS})
-target_link_libraries(test_core PRIVATE tangle_core GTest::gtest_main)
+target_link_libraries(test_core PRIVATE tangle_protocols GTest::gtest_main)
 target_compile_definitions(test_core PRIVATE TANGLE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_options(test_core PRIVATE ${TANGLE_WARNINGS})
 gtest_discover_tests(test_core DISCOVERY_MODE PRE_TEST)
@@ -81,7 +81,7 @@ foreach(scene ${TANGLE_BROKEN_SCENES})
   tangle_cli_test(broken_${stem} EXIT 2 ARGS "check|${scene}" EXPECT_FROM ${scene})
 endforeach()
 
-# End-to-end runs of the scene protocols (src/app/).
+# End-to-end runs of the protocols (protocols/).
 file(GLOB TANGLE_APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(test_app ${TANGLE_APP_TESTS})
 target_link_libraries(test_app PRIVATE tangle_validation GTest::gtest_main)

@@ -7,9 +7,10 @@
 
 #include "models/dofs.hpp"
 #include "models/model.hpp"
+#include "models/model_spec.hpp"
 #include "solvers/explicit_solver.hpp"
-#include "src/core/bond_reference.hpp"
-#include "src/core/builder.hpp"
+#include "src/build/bond_reference.hpp"
+#include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
 #include "validation/arch_study.hpp"
 
@@ -64,14 +65,12 @@ CantileverRod cantilever_rod(double spacing_over_d) {
                      std::to_string(spacing_over_d) + " d) must be a whole number of bonds");
   SceneSpec scene;
   scene.source = "<cantilever>";
-  scene.contact.self_contact = false;
-  MaterialSpec steel;
-  steel.name = "steel";
+  MaterialSpec steel{"steel", 200e9, 0.3, 7850};
   scene.materials[steel.name] = steel;
   ShapeSpec rod;
   rod.name = "rod";
-  rod.kind = ShapeSpec::Kind::Rod;
-  rod.length = kRodLengthOverD * kRodDiameter;
+  rod.kind = "rod";
+  rod.values.set("length", kRodLengthOverD * kRodDiameter);
   rod.sphere_diameter = kRodDiameter;
   rod.spacing = spacing_over_d * kRodDiameter;
   rod.section.kind = SectionSpec::Kind::Circle;
@@ -87,8 +86,8 @@ CantileverRod cantilever_rod(double spacing_over_d) {
   CantileverRod c;
   c.built = build_scene(scene);
   c.section = beam_stiffness(rod.section, steel);
-  c.length = rod.length;
-  c.spacing = rod.length / static_cast<double>(c.built.system.bonds.size());
+  c.length = rod.values.number("length");
+  c.spacing = c.length / static_cast<double>(c.built.system.bonds.size());
   const Spheres& s = c.built.system.spheres;
   const Vec3 axis = (s.x.back() - s.x.front()).normalized();
   c.load_direction = axis.unitOrthogonal();
@@ -138,14 +137,13 @@ struct Collision {
 };
 
 /// Runs the collision of collision_restitution until the spheres are kSeparatedGap apart again.
-Collision head_on_collision(ContactSpec::Law law, double restitution) {
+Collision head_on_collision(const std::string& law, double restitution) {
   const auto start = Clock::now();
-  SceneSpec scene;
-  scene.source = "<collision>";
-  scene.contact.law = law;
-  scene.contact.restitution = restitution;
-  scene.contact.friction = 0;
-  scene.contact.normal_stiffness = law == ContactSpec::Law::Hertz ? kHertzStiffness : kHookeStiffness;
+  ModelSpec scene;
+  scene.law = law;
+  scene.restitution = restitution;
+  scene.friction = 0;
+  scene.normal_stiffness = law == "hertz" ? kHertzStiffness : kHookeStiffness;
   System system;
   for (const char* name : {"s0", "s1"}) add_single_sphere(system, name, kBallRadius, kBallMass, 1);
   system.spheres.x[1] = Vec3(2 * kBallRadius + kInitialGap, 0, 0);
@@ -207,9 +205,9 @@ RampOptions blocked_ramp(double tilt, double duration, int samples) {
 
 Vec6 clamped_tip_response(const System& rod, const Vec6& tip_load) {
   TANGLE_CHECK(rod.particles.size() == 1 && rod.spheres.size() >= 2, "a single particle of two spheres or more");
-  SceneSpec bonds_only;
-  bonds_only.contact.self_contact = false;
-  bonds_only.contact.friction = 0;
+  ModelSpec bonds_only;
+  bonds_only.self_contact = false;
+  bonds_only.friction = 0;
   const Model model(rod, bonds_only);
   const int tip = static_cast<int>(rod.spheres.size()) - 1;
   const Eigen::SparseMatrix<double> H = model.hessian(rod.spheres, {}, ContactHistory{});
@@ -253,9 +251,9 @@ BenchmarkResult cantilever_vs_bonded_rod(double spacing_over_d) {
 
 // ---- 2. head-on collision --------------------------------------------------------------------
 
-BenchmarkResult collision_restitution(ContactSpec::Law law, double restitution) {
+BenchmarkResult collision_restitution(const std::string& law, double restitution) {
   const Collision c = head_on_collision(law, restitution);
-  const bool hertz = law == ContactSpec::Law::Hertz;
+  const bool hertz = law == "hertz";
   std::ostringstream name;
   name << (hertz ? "Hertz" : "Hooke") << " pair collision, e = " << restitution;
   const double tolerance = restitution == 1 ? 1e-3 : hertz ? 0.005 : 0.015;
@@ -266,14 +264,14 @@ BenchmarkResult collision_restitution(ContactSpec::Law law, double restitution) 
 }
 
 BenchmarkResult hertz_peak_overlap() {
-  const Collision c = head_on_collision(ContactSpec::Law::Hertz, 1.0);
+  const Collision c = head_on_collision("hertz", 1.0);
   return compared("Hertz pair elastic collision, peak overlap", "peak overlap [m]", c.peak_overlap,
                   hertz_peak_overlap_reference(), 1e-4,
                   "energy balance 1/2 m_eff v^2 = (2/5) K_n delta_max^(5/2) / sqrt(d_eff)", c.wall_seconds);
 }
 
 BenchmarkResult hertz_contact_duration() {
-  const Collision c = head_on_collision(ContactSpec::Law::Hertz, 1.0);
+  const Collision c = head_on_collision("hertz", 1.0);
   const double integral = 0.4 * std::tgamma(0.4) * std::tgamma(0.5) / std::tgamma(0.9);  // (2/5) B(2/5, 1/2)
   return compared("Hertz pair elastic collision, contact duration", "contact duration [s]", c.contact_duration,
                   2 * integral * hertz_peak_overlap_reference() / (2 * kBallSpeed), 1e-4,
@@ -293,13 +291,12 @@ RampResult run_ramp(const RampOptions& o) {
   r.downhill = Vec3(std::cos(o.tilt), 0, -std::sin(o.tilt));
   const double k_t = o.tangential_ratio * o.normal_stiffness;
   r.cap_stretch = o.friction * o.mass * o.gravity * std::cos(o.tilt) / k_t;
-  SceneSpec scene;
-  scene.source = "<ramp>";
-  scene.contact.law = ContactSpec::Law::Hooke;
-  scene.contact.normal_stiffness = o.normal_stiffness;
-  scene.contact.tangential_ratio = o.tangential_ratio;
-  scene.contact.friction = o.friction;
-  scene.contact.restitution = 0.5;
+  ModelSpec scene;
+  scene.law = "hooke";
+  scene.normal_stiffness = o.normal_stiffness;
+  scene.tangential_ratio = o.tangential_ratio;
+  scene.friction = o.friction;
+  scene.restitution = 0.5;
   scene.gravity = Vec3(0, 0, -o.gravity);
   scene.walls.push_back({"ramp", Vec3::Zero(), r.normal});
   System system;
@@ -401,11 +398,11 @@ std::vector<BenchmarkResult> run_analytic_benchmarks(bool quick) {
   results.push_back(hertz_peak_overlap());
   results.push_back(hertz_contact_duration());
   if (quick) {
-    results.push_back(collision_restitution(ContactSpec::Law::Hertz, 0.5));
+    results.push_back(collision_restitution("hertz", 0.5));
   } else {
-    for (ContactSpec::Law law : {ContactSpec::Law::Hertz, ContactSpec::Law::Hooke})
+    for (const char* law : {"hertz", "hooke"})
       for (double e : {0.3, 0.5, 0.9}) results.push_back(collision_restitution(law, e));
-    results.push_back(collision_restitution(ContactSpec::Law::Hertz, 1.0));
+    results.push_back(collision_restitution("hertz", 1.0));
   }
   results.push_back(sticking_below_friction_angle(2).benchmark);
   results.push_back(sliding_above_friction_angle(2).benchmark);

@@ -74,7 +74,7 @@ BenchmarkResult cantilever_vs_bonded_rod(double spacing_over_d);
 /// 1e3 N/m (Hooke), time step 0.02 of the stable estimate: rebound over approach speed against
 /// the set restitution e in [0, 1]. Tolerance 1.5 % (Hooke) and 0.5 % (Hertz): the damping force
 /// sees half-step velocities, an O(omega dt) error; 0.1 % without damping (e = 1).
-BenchmarkResult collision_restitution(ContactSpec::Law law, double restitution);
+BenchmarkResult collision_restitution(const std::string& law, double restitution);
 
 /// The elastic Hertz collision of collision_restitution: peak overlap against the energy balance
 /// 1/2 m_eff v^2 = (2/5) K_n delta_max^(5/2) / sqrt(d_eff); tolerance 1e-4 (the Verlet error,

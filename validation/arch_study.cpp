@@ -6,8 +6,10 @@
 #include <sstream>
 
 #include "models/model.hpp"
-#include "src/core/builder.hpp"
+#include "src/build/builder.hpp"
 #include "src/io/csv.hpp"
+#include "models/model_spec.hpp"
+#include "protocols/scene.hpp"
 #include "src/scene/scene_loader.hpp"
 
 namespace tangle::validation {
@@ -35,9 +37,9 @@ ArchResult run_arch(const ArchOptions& o) {
        << "[[groups]]\nname = \"apex\"\nbox_min = [" << -0.25 * d << ", -1.0, -1.0]\nbox_max = [" << 0.25 * d
        << ", 1.0, 1.0]\n"
        << "[contact]\nself_contact = false\nfriction = 0.0\n";
-  const SceneSpec scene = load_scene_text(toml.str(), "<von Mises truss>");
+  const SceneSpec scene = parse_scene_text(toml.str(), "<von Mises truss>", scene_schema());
   BuiltScene built = build_scene(scene);
-  Model model(built.system, scene);
+  Model model(built.system, model_spec(scene));
   std::vector<DrivenGroup> groups = {{"left", built.groups.at("left"), Vec3::Zero()},
                                      {"right", built.groups.at("right"), Vec3::Zero()},
                                      {"apex", built.groups.at("apex"), Vec3(0, 0, -1)}};

@@ -10,13 +10,13 @@
 #include <sstream>
 #include <thread>
 
-#include "src/app/process.hpp"
-#include "src/core/builder.hpp"
+#include "src/io/process.hpp"
+#include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
 #include "src/io/atomic_file.hpp"
 #include "src/io/csv.hpp"
+#include "protocols/scene.hpp"
 #include "src/scene/default_scene.hpp"
-#include "src/scene/scene_loader.hpp"
 
 namespace tangle::validation {
 namespace {
@@ -110,7 +110,8 @@ PairRunner::Staple PairRunner::staple(const std::vector<std::string>& sets) {
   double mass = 0;
   for (std::size_t i = 0; i < built.system.spheres.size(); ++i)
     if (built.system.spheres.particle[i] == 1) mass += built.system.spheres.mass[i];
-  return {mass * scene.solver.mass_scale, scene.shapes.at(scene.pair_test->shape).sphere_diameter};
+  return {mass * scene.table("solver")->number("mass_scale"),
+          scene.shapes.at(scene.table("pair_test")->text("shape")).sphere_diameter};
 }
 
 PairRun& PairRunner::add(const std::string& key, const std::vector<std::string>& sets) {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "src/app/process.hpp"
+#include "src/io/process.hpp"
 #include "src/io/run_log.hpp"
 
 namespace tangle::validation {

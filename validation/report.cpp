@@ -1,28 +1,13 @@
 #include "validation/report.hpp"
 
 #include <cmath>
-#include <cstdarg>
-#include <cstdio>
 
 #include "src/core/errors.hpp"
 #include "src/io/atomic_file.hpp"
 
 namespace tangle::validation {
 
-std::string format(const char* pattern, ...) {
-  char buf[1024];
-  va_list args;
-  va_start(args, pattern);
-  std::vsnprintf(buf, sizeof buf, pattern, args);
-  va_end(args);
-  return buf;
-}
-
 std::string percent(double relative) { return std::isfinite(relative) ? format("%.3g %%", 100 * relative) : "-"; }
-
-std::string shortened(const std::string& text, std::size_t n) {
-  return text.size() <= n ? text : text.substr(0, n - 3) + "...";
-}
 
 std::string seconds(double s) { return format("%.3g", s); }
 

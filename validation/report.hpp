@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "src/core/text.hpp"
+
 namespace tangle::validation {
 
 class Report {
@@ -42,12 +44,8 @@ class Report {
   std::vector<Check> checks_;
 };
 
-/// printf-style formatting to a string.
-std::string format(const char* pattern, ...) __attribute__((format(printf, 1, 2)));
 /// A relative error as a percentage with 3 significant digits ("1.23 %"); "-" for NaN.
 std::string percent(double relative);
-/// The text cut to at most n characters, ending in "..." when cut (table cells).
-std::string shortened(const std::string& text, std::size_t n);
 /// Seconds with 3 significant digits ("12.3").
 std::string seconds(double s);
 

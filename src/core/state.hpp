@@ -1,6 +1,6 @@
 #pragma once
 // The mechanical state: spheres (structure of arrays), the particles they form and the
-// beam bonds that join consecutive spheres of a particle. Built by src/core/builder.hpp.
+// beam bonds that join consecutive spheres of a particle. Built by src/build/builder.hpp.
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -26,7 +26,7 @@ struct Spheres {
 };
 
 /// Beam bond between spheres i and j (consecutive along one backbone) and its stress-free
-/// reference, as in DESIGN 3.1. Stiffnesses: k_r = EA/r0, k_s = GA/r0, k_b = EI/r0, k_t = GJ/r0.
+/// reference (docs/design.md §3.1). Stiffnesses: k_r = EA/r0, k_s = GA/r0, k_b = EI/r0, k_t = GJ/r0.
 struct Bond {
   int i = -1, j = -1;
   double r0 = 0;     ///< reference length |X_j - X_i| [m]
@@ -48,13 +48,14 @@ struct Particle {
   std::string shape;  ///< shape name from the scene
   int first_sphere = 0, sphere_count = 0;
   int first_bond = 0, bond_count = 0;
+  std::vector<int> vertex_spheres;  ///< sphere on each backbone vertex, as an index within the particle
   Vec3 centre;        ///< placement position at build time [m]
   Quat orientation;   ///< placement orientation at build time
   std::vector<Vec3> backbone;  ///< backbone polyline vertices at build time, world frame [m]
 };
 
 /// Same-particle sphere pairs that never contact: those overlapping or touching in the
-/// stress-free shape (DESIGN 3.2). Sorted, unique, i < j.
+/// stress-free shape (docs/design.md §3.2). Sorted, unique, i < j.
 class ContactExclusions {
  public:
   void add(int i, int j);

@@ -10,6 +10,7 @@ using Quat = Eigen::Quaterniond;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Vec12 = Eigen::Matrix<double, 12, 1>;
 using Mat12 = Eigen::Matrix<double, 12, 12>;
+using Mat6 = Eigen::Matrix<double, 6, 6>;
 
 /// Skew matrix [a]x with [a]x b = a x b.
 inline Mat3 skew(const Vec3& a) {

@@ -1,20 +1,27 @@
 #pragma once
-// A validated scene: what the TOML file asked for, in SI units, defaults filled in.
-// Produced by load_scene() (src/scene/scene_loader.hpp), consumed by the builder and the run.
+// A validated scene: what the TOML file asked for, in SI units, every default filled in
+// (docs/design.md §8.3). The loader (scene_loader.hpp) fills the sections this layer owns
+// (scene, materials, shapes, particles, groups, output) into typed specs and keeps every
+// entry of every section as a ValueTable, from which the model, the solvers and the protocol
+// read the sections they own. Errors about a key found after loading name it with its place in
+// the file through SceneSpec::error().
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "src/core/errors.hpp"
 #include "src/core/types.hpp"
+#include "src/scene/values.hpp"
 
 namespace tangle {
 
 struct MaterialSpec {
   std::string name;
-  double young_modulus = 200e9;  ///< E [Pa]
-  double poisson_ratio = 0.3;    ///< nu [-]
-  double density = 7850;         ///< rho [kg/m^3]
+  double young_modulus = 0;  ///< E [Pa]
+  double poisson_ratio = 0;  ///< nu [-]
+  double density = 0;        ///< rho [kg/m^3]
   double shear_modulus() const { return young_modulus / (2 * (1 + poisson_ratio)); }
 };
 
@@ -22,44 +29,36 @@ struct MaterialSpec {
 /// thickness along e2 (in the shape's plane). Circle: diameter.
 struct SectionSpec {
   enum class Kind { Rectangle, Circle } kind = Kind::Rectangle;
-  double width = 0.48e-3;      ///< [m]
-  double thickness = 0.43e-3;  ///< [m]
-  double diameter = 0.45e-3;   ///< [m] (circle only)
+  double width = 0;      ///< [m] (rectangle)
+  double thickness = 0;  ///< [m] (rectangle)
+  double diameter = 0;   ///< [m] (circle)
   double area() const;         ///< A [m^2]
   double inertia_e1() const;   ///< I about e1 [m^4] (bending in the shape's plane)
   double inertia_e2() const;   ///< I about e2 [m^4] (bending out of the plane)
   double torsion_constant() const;  ///< J [m^4] (Saint-Venant for the rectangle)
   /// Plastic section modulus Z about e1 [m^3]: width*thickness^2/4 (rectangle), d^3/6 (circle).
-  double plastic_modulus() const {
-    return kind == Kind::Rectangle ? width * thickness * thickness / 4 : diameter * diameter * diameter / 6;
-  }
+  double plastic_modulus() const;
 };
 
+/// A particle shape: its kind (src/scene/shapes.hpp) with the kind's own values, and the
+/// discretisation and section every kind shares.
 struct ShapeSpec {
   std::string name;
-  enum class Kind { Staple, Rod, Polyline } kind = Kind::Staple;
-  // staple
-  double crown = 12.27e-3;   ///< crown length l [m]
-  double legs = 5.78e-3;     ///< leg length w [m]
-  double theta_deg = 90;     ///< crown-leg angle theta [deg]
-  // rod
-  double length = 10e-3;     ///< [m]
-  // polyline: vertices in the particle frame [m]
-  std::vector<Vec3> points;
-  // discretisation and section (all kinds)
-  double sphere_diameter = 0.45e-3;  ///< d [m]
-  double spacing = 0.45e-3;          ///< maximum sphere spacing s along the backbone [m]
+  std::string kind;               ///< a row of shape_kinds()
+  ValueTable values;              ///< the [shapes.NAME] entry (the kind's keys among them)
+  double sphere_diameter = 0;     ///< d [m]
+  double spacing = 0;             ///< largest sphere spacing s along the backbone [m]
   SectionSpec section;
-  std::string material;              ///< name of a MaterialSpec
-  double yield_stress = 0;           ///< sigma_y [Pa]; 0 = elastic bending (no plastic hinge)
+  std::string material;           ///< name of a MaterialSpec
+  double yield_stress = 0;        ///< sigma_y [Pa]; 0 = elastic bending (no plastic hinge)
 };
 
 struct PlacementSpec {
   std::string name;
   std::string shape;
-  Vec3 position = Vec3::Zero();          ///< particle-frame origin in the world [m]
-  Vec3 rotation_deg = Vec3::Zero();      ///< rotation vector (axis * angle) [deg]
-  std::size_t source_line = 0;           ///< line of the [[particles]] entry, for messages
+  Vec3 position = Vec3::Zero();      ///< particle-frame origin in the world [m]
+  Vec3 rotation_deg = Vec3::Zero();  ///< rotation vector (axis * angle) [deg]
+  std::string key;                   ///< the scene key that placed it ("particles[3]", "pair_test"), for messages
 };
 
 /// A named set of spheres and the boundary condition applied to it.
@@ -70,89 +69,76 @@ struct GroupSpec {
   enum class Motion { Clamp, Velocity } motion = Motion::Clamp;
   Vec3 velocity = Vec3::Zero();          ///< prescribed velocity of a moving group [m/s]
   double ramp_time = 0;                  ///< smooth start: the velocity is reached after this [s]
-  std::size_t source_line = 0;
-};
-
-struct ContactSpec {
-  enum class Law { Hertz, Hooke } law = Law::Hertz;
-  double normal_stiffness = 1e5;   ///< K_n [N/m]
-  double tangential_ratio = 2.0 / 7.0;  ///< k_t / K_n [-]
-  double friction = 0.3;           ///< mu [-]
-  double restitution = 0.5;        ///< e [-] (explicit path only)
-  bool self_contact = true;
-};
-
-struct WallSpec {
-  std::string name;
-  Vec3 point = Vec3::Zero();       ///< a point of the plane [m]
-  Vec3 normal = Vec3::UnitZ();     ///< unit normal into the free side
-};
-
-struct RodSpec {
-  std::string name;
-  double x = 0, y = 0;             ///< axis position [m] (vertical axis)
-  double radius = 0.5e-3;          ///< [m]
+  std::string key;                       ///< the scene key that made it ("groups[1].name", "pair_test"), for messages
 };
 
 struct OutputSpec {
-  std::string directory = "out";
+  std::string directory;
   bool vtk = true;
   bool plots = true;
-  int snapshots = 20;              ///< VTK snapshots over the run (first and last included)
+  int snapshots = 0;  ///< VTK snapshots over the run (first and last included)
 };
 
-/// The pair-strength protocol (DESIGN 4.1): places staples A, B, C of `shape` fully latched,
-/// clamps the far leg and far half crown of A and C, and pulls them apart along x.
-struct PairTestSpec {
-  std::string shape;
-  double gap_fraction = 0.01;      ///< g / d [-]
-  double pull_speed = 0.05;        ///< speed of each clamp [m/s] (explicit path)
-  double max_extension = 1.0;      ///< stop at u / l = this at the latest [-]
-  double release_extension = 0.02; ///< B is released after this u / l without contact past the peak [-]
-  double ramp_extension = 0.01;    ///< the pull speed is reached smoothly over this u / l [-]
-  double sample_extension = 1e-3;  ///< u / l between rows of the force series [-]
+/// Where a key of the scene was given: its place in the file (or on the command line) and
+/// its value as written.
+struct KeyPlace {
+  std::uint32_t line = 0, column = 0;
+  bool from_set = false;  ///< given by --set
+  std::string value;      ///< the value as TOML text
 };
 
-struct SolverSpec {
-  enum class Kind { Explicit, Quasistatic } kind = Kind::Explicit;
-  // quasi-static path (increments are fractions of the staple crown l)
-  enum class Nonlinear { Newton, Kinsol } nonlinear = Nonlinear::Newton;
-  double increment = 1e-3;         ///< first increment of u / l [-]
-  double min_increment = 1e-6;     ///< floor of u / l increments [-]
-  double max_increment = 2e-3;     ///< ceiling of u / l increments [-]
-  double tolerance = 1e-6;         ///< scaled residual tolerance [-]
-  int max_iterations = 50;         ///< iterations per solve
-  int friction_iterations = 20;    ///< solves of the friction-lag fixed point
-  double friction_tolerance = 1e-6;///< settled normal forces, over K_n d [-]
-  double friction_smoothing = 0.01;///< band of the friction potential at the cap, over xi_c [-]
-  bool predictor = true;           ///< secant predictor of the quasi-static increments
-  bool cross_check = false;        ///< the other nonlinear solver re-solves each increment
-  double max_slip = 0.1;           ///< largest contact slide per quasi-static increment, over d [-]
-  // both paths
-  double time_step = 0;            ///< [s]; 0 = safety * stable estimate
-  double safety = 0.5;             ///< fraction of the stable time step [-]
-  double mass_scale = 1;           ///< density scaling factor [-]
-  double local_damping = 0;        ///< Cundall coefficient [-]
-  double skin = 0;                 ///< neighbour skin [m]; 0 = d/4
-  double duration = 0;             ///< simulated time of a scene without a protocol [s]
-  double max_overlap = 0.5;        ///< a run stops when a contact overlap exceeds this fraction of d [-]
-};
+/// "SOURCE:LINE:COL: key 'KEY' = VALUE: what [unit]", or "--set: key ..." for a key given by
+/// --set: the one form of every message about a scene key.
+std::string key_problem_text(const std::string& source, const KeyPlace& place, const std::string& key,
+                             const std::string& what, const std::string& unit = "");
+
+/// "no shape named "stapel" (did you mean "staple"?), defined: a, b": a reference to an entry
+/// that does not exist, with the closest name and the names there are.
+std::string unknown_name_text(const std::string& what, const std::string& name, const std::vector<std::string>& defined);
 
 struct SceneSpec {
-  std::string source;              ///< file name, or "<default>" for the embedded scene
-  std::string name = "scene";
+  std::string source;  ///< file name, or "<default>" for the embedded scene
+  std::string name;
   std::map<std::string, MaterialSpec> materials;
   std::map<std::string, ShapeSpec> shapes;
   std::vector<PlacementSpec> particles;
   std::vector<GroupSpec> groups;
-  ContactSpec contact;
-  std::optional<Vec3> gravity;     ///< [m/s^2]; absent = no gravity term
-  std::vector<WallSpec> walls;
-  std::vector<RodSpec> rods;
   OutputSpec output;
-  std::optional<PairTestSpec> pair_test;
-  SolverSpec solver;
-  std::string resolved_toml;       ///< the scene with every default filled in, as TOML text
+  /// Every entry of every section present (defaults filled in), by section, in file order.
+  std::map<std::string, std::vector<ValueTable>> sections;
+  /// Places of the keys, entries ("particles[2]") and sections given in the file or by --set.
+  std::map<std::string, KeyPlace> places;
+  std::string resolved_toml;  ///< the scene with every default filled in, as TOML text
+
+  /// The entry of a [table] section, or nullptr when the scene has none.
+  const ValueTable* table(const std::string& section) const;
+  /// The entries of a section (empty when absent).
+  const std::vector<ValueTable>& entries(const std::string& section) const;
+  /// "FILE:LINE:COL: key 'KEY' = VALUE: what [unit]" (or "--set: key ..."), placed at the key,
+  /// else at the closest entry or section around it that has a place. `value` replaces the
+  /// value shown (for a key the scene did not write, e.g. a default).
+  InputError error(const std::string& key, const std::string& what, const std::string& unit = "",
+                   const std::string& value = "") const;
+};
+
+/// Several problems found about the keys of a scene, reported together in file order.
+class SceneProblems {
+ public:
+  /// A problem at a place, its message already formed (key_problem_text()).
+  void add(const KeyPlace& place, std::string text);
+  /// A problem with a key of a loaded scene (the message and place of SceneSpec::error()).
+  void add(const SceneSpec& scene, const std::string& key, const std::string& what, const std::string& unit = "",
+           const std::string& value = "");
+  bool empty() const { return problems_.empty(); }
+  /// Throws one InputError listing every problem (at most 25 lines, --set ones first), if any.
+  void throw_if_any() const;
+
+ private:
+  struct Problem {
+    KeyPlace place;
+    std::string text;
+  };
+  std::vector<Problem> problems_;
 };
 
 }  // namespace tangle

@@ -1,8 +1,7 @@
 // Scene loading: parse (toml++), apply --set overrides, validate against the schema, fill
-// defaults, check cross references and physical sense, then fill SceneSpec and its resolved TOML.
+// defaults, check the cross references of the scene layer's sections, then fill SceneSpec (its
+// typed sections, every entry as a ValueTable, the places of the keys) and its resolved TOML.
 #include "src/scene/scene_loader.hpp"
-
-#include "src/core/pair_layout.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -18,14 +17,17 @@
 #include <toml++/toml.h>
 
 #include "src/core/errors.hpp"
-#include "src/scene/schema.hpp"
+#include "src/core/text.hpp"
+#include "src/scene/shapes.hpp"
 
 namespace tangle {
 namespace {
 
+using schema::Derivation;
 using schema::Key;
 using schema::Layout;
 using schema::Presence;
+using schema::Schema;
 using schema::Section;
 using schema::Type;
 
@@ -79,12 +81,6 @@ std::string quoted(std::string_view s) {
   return out + "\"";
 }
 
-std::string bound_text(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
 bool is_bare_key(std::string_view s) {
   if (s.empty()) return false;
   for (char c : s)
@@ -121,12 +117,6 @@ std::string value_text(const toml::node& n) {
 
 // ---------------------------------------------------------------- diagnostics
 
-struct Issue {
-  bool from_set = false;
-  std::uint32_t line = 0, column = 0;
-  std::string text;
-};
-
 /// Collects problems; every one names where it is, the key, the value and what is wrong.
 class Diagnostics {
  public:
@@ -142,24 +132,21 @@ class Diagnostics {
       for (auto& v : *a) mark_override(&v);
   }
 
+  bool from_set(const toml::node* n) const { return n && overrides_.count(n); }
+
   /// A problem with `node` (or, when it has no place in the file, with `fallback`).
   void add_value(const toml::node* node, const toml::node* fallback, const std::string& key,
                  const std::string& value, const std::string& what, const std::string& unit = "") {
-    Issue is;
-    auto from_set = [&](const toml::node* n) { return n && overrides_.count(n); };
+    KeyPlace place;
     auto placed = [&](const toml::node* n) { return n && !overrides_.count(n) && n->source().begin.line > 0; };
-    const toml::node* at = nullptr;
     if (from_set(node) || (!placed(node) && from_set(fallback))) {
-      is.from_set = true;
-    } else {
-      at = placed(node) ? node : placed(fallback) ? fallback : nullptr;
-      is.line = at ? at->source().begin.line : 1;
-      is.column = at ? at->source().begin.column : 1;
+      place.from_set = true;
+    } else if (const toml::node* at = placed(node) ? node : placed(fallback) ? fallback : nullptr) {
+      place.line = at->source().begin.line;
+      place.column = at->source().begin.column;
     }
-    std::string where = is.from_set ? std::string("--set")
-                                    : source_ + ":" + std::to_string(is.line) + ":" + std::to_string(is.column);
-    is.text = where + ": key '" + key + "' = " + value + ": " + what + (unit.empty() ? "" : " [" + unit + "]");
-    issues_.push_back(std::move(is));
+    place.value = value;
+    problems_.add(place, key_problem_text(source_, place, key, what, unit));
   }
 
   void add(const toml::node* node, const toml::node* fallback, const std::string& key, const std::string& what,
@@ -167,24 +154,11 @@ class Diagnostics {
     add_value(node, fallback, key, node ? value_text(*node) : "(missing)", what, unit);
   }
 
-  bool empty() const { return issues_.empty(); }
-
-  void throw_if_any() {
-    if (issues_.empty()) return;
-    std::stable_sort(issues_.begin(), issues_.end(), [](const Issue& a, const Issue& b) {
-      if (a.from_set != b.from_set) return a.from_set;
-      return std::tie(a.line, a.column) < std::tie(b.line, b.column);
-    });
-    constexpr std::size_t kMax = 25;
-    std::string msg;
-    for (std::size_t i = 0; i < issues_.size() && i < kMax; ++i) msg += (i ? "\n" : "") + issues_[i].text;
-    if (issues_.size() > kMax) msg += "\n... and " + std::to_string(issues_.size() - kMax) + " more problems";
-    throw InputError(msg);
-  }
+  void throw_if_any() const { problems_.throw_if_any(); }
 
  private:
   std::string source_;
-  std::vector<Issue> issues_;
+  SceneProblems problems_;
   std::set<const toml::node*> overrides_;
 };
 
@@ -202,7 +176,8 @@ bool split_path(const std::string& path, std::vector<PathPart>& parts) {
       const std::size_t close = path.find(']', i);
       if (close == std::string::npos || close == i + 1) return false;
       const std::string digits = path.substr(i + 1, close - i - 1);
-      if (!std::all_of(digits.begin(), digits.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }))
+      if (digits.size() > 9 ||
+          !std::all_of(digits.begin(), digits.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }))
         return false;
       parts.push_back({"", std::stol(digits)});
       i = close + 1;
@@ -230,15 +205,15 @@ std::string trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-std::vector<std::string> section_names() {
+std::vector<std::string> section_names(const Schema& sch) {
   std::vector<std::string> out;
-  for (const Section& s : schema::sections()) out.push_back(s.name);
+  for (const Section& s : sch.sections()) out.push_back(s.name);
   return out;
 }
 
-std::vector<std::string> key_names(const std::string& section) {
+std::vector<std::string> key_names(const Schema& sch, const std::string& section) {
   std::vector<std::string> out;
-  for (const Key* k : schema::section_keys(section)) out.push_back(k->name);
+  for (const Key* k : sch.section_keys(section)) out.push_back(k->name);
   return out;
 }
 
@@ -252,7 +227,7 @@ std::string suggestion(const std::string& word, const std::vector<std::string>& 
 }
 
 /// Applies one `KEY=VALUE` override to the parsed scene.
-void apply_override(toml::table& root, const std::string& text, Diagnostics& diag) {
+void apply_override(const Schema& sch, toml::table& root, const std::string& text, Diagnostics& diag) {
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos)
     throw InputError("--set: '" + text + "' is not KEY=VALUE (e.g. --set contact.friction=0.5)");
@@ -262,8 +237,8 @@ void apply_override(toml::table& root, const std::string& text, Diagnostics& dia
   std::vector<PathPart> parts;
   if (!split_path(key, parts) || parts[0].name.empty())
     bad_override(key, shown, "not a key path (e.g. shapes.staple.theta or particles[0].position)");
-  const Section* section = schema::find_section(parts[0].name);
-  if (!section) bad_override(key, shown, "unknown section" + suggestion(parts[0].name, section_names(), ""));
+  const Section* section = sch.find_section(parts[0].name);
+  if (!section) bad_override(key, shown, "unknown section" + suggestion(parts[0].name, section_names(sch), ""));
 
   // Expected form: section.key, section.NAME.key or section[i].key.
   const std::size_t expect = section->layout == Layout::Table ? 2 : 3;
@@ -277,9 +252,9 @@ void apply_override(toml::table& root, const std::string& text, Diagnostics& dia
     bad_override(key, shown, "a key of [" + section->name + "] is set as " + form);
   }
   const std::string& leaf = parts.back().name;
-  if (!schema::find_key(section->name, leaf)) {
+  if (!sch.find_key(section->name, leaf)) {
     std::string prefix = key.substr(0, key.size() - leaf.size());
-    bad_override(key, shown, "unknown key" + suggestion(leaf, key_names(section->name), prefix));
+    bad_override(key, shown, "unknown key" + suggestion(leaf, key_names(sch, section->name), prefix));
   }
 
   // The value: a TOML value, or a bare word taken as a string.
@@ -353,27 +328,18 @@ Vec3 to_vec3(const toml::node& n) {
 double to_double(const toml::node& n) { return n.value<double>().value(); }
 
 const toml::node& default_node(const Key& k) {
-  static std::map<const Key*, toml::table> cache;
-  auto it = cache.find(&k);
-  if (it == cache.end()) it = cache.emplace(&k, toml::parse(std::string_view("v = " + k.default_toml))).first;
+  static std::map<std::string, toml::table> cache;  // by the default's text
+  auto it = cache.find(k.default_toml);
+  if (it == cache.end()) it = cache.emplace(k.default_toml, toml::parse(std::string_view("v = " + k.default_toml))).first;
   return *it->second.get("v");
 }
 
 /// Checks a number against the key's bounds; returns false and reports when outside.
 bool check_bounds(const Key& k, const toml::node& n, const toml::node* entry, const std::string& key,
                   Diagnostics& diag) {
-  const double v = to_double(n);
-  const bool lo = !k.min || (k.min->closed ? v >= k.min->value : v > k.min->value);
-  const bool hi = !k.max || (k.max->closed ? v <= k.max->value : v < k.max->value);
-  if (lo && hi) return true;
-  std::string what;
-  if (k.min && k.max)
-    what = "must be in " + k.bounds_text();
-  else if (k.min)
-    what = std::string("must be ") + (k.min->closed ? ">= " : "> ") + bound_text(k.min->value);
-  else
-    what = std::string("must be ") + (k.max->closed ? "<= " : "< ") + bound_text(k.max->value);
-  diag.add(&n, entry, key, what, k.unit);
+  const std::string problem = k.bound_problem(to_double(n));
+  if (problem.empty()) return true;
+  diag.add(&n, entry, key, problem, k.unit);
   return false;
 }
 
@@ -439,8 +405,8 @@ bool check_value(const Key& k, const toml::node& n, const toml::node* entry, con
 
 /// The value a key's `when` condition is decided on: given, else the default; nullopt when
 /// that value is itself invalid (already reported).
-std::optional<std::string> condition_value(const Key& k, const toml::table& entry) {
-  const Key* cond = schema::find_key(k.section, k.when_key);
+std::optional<std::string> condition_value(const Schema& sch, const Key& k, const toml::table& entry) {
+  const Key* cond = sch.find_key(k.section, k.when_key);
   if (!cond) return std::nullopt;
   if (const toml::node* n = entry.get(k.when_key)) {
     auto s = n->value<std::string>();
@@ -453,39 +419,40 @@ std::optional<std::string> condition_value(const Key& k, const toml::table& entr
 
 enum class Applies { Yes, No, Unknown };
 
-Applies applies(const Key& k, const toml::table& entry) {
+Applies applies(const Schema& sch, const Key& k, const toml::table& entry) {
   if (k.when_key.empty()) return Applies::Yes;
-  const auto v = condition_value(k, entry);
+  const auto v = condition_value(sch, k, entry);
   if (!v) return Applies::Unknown;
   return std::find(k.when_values.begin(), k.when_values.end(), *v) != k.when_values.end() ? Applies::Yes
                                                                                             : Applies::No;
 }
 
-void check_entry(const Section& section, const toml::table& entry, const std::string& prefix, Diagnostics& diag) {
+void check_entry(const Schema& sch, const Section& section, const toml::table& entry, const std::string& prefix,
+                 Diagnostics& diag) {
   for (auto&& [kk, node] : entry) {
     const std::string name(kk.str());
     const std::string key = prefix + key_text(name);
-    const Key* k = schema::find_key(section.name, name);
+    const Key* k = sch.find_key(section.name, name);
     if (!k) {
-      diag.add(&node, &entry, key, "unknown key" + suggestion(name, key_names(section.name), prefix));
+      diag.add(&node, &entry, key, "unknown key" + suggestion(name, key_names(sch, section.name), prefix));
       continue;
     }
     if (!check_value(*k, node, &entry, key, diag)) continue;
-    if (applies(*k, entry) == Applies::No) {
-      const auto v = condition_value(*k, entry);
+    if (applies(sch, *k, entry) == Applies::No) {
+      const auto v = condition_value(sch, *k, entry);
       std::string only;
       for (std::size_t i = 0; i < k->when_values.size(); ++i) only += (i ? " or " : "") + quoted(k->when_values[i]);
       diag.add(&node, &entry, key,
                "does not apply to " + k->when_key + " = " + quoted(*v) + " (only to " + k->when_key + " = " + only + ")");
     }
   }
-  for (const Key* k : schema::section_keys(section.name)) {
+  for (const Key* k : sch.section_keys(section.name)) {
     if (k->presence != Presence::Required || entry.get(k->name)) continue;
-    if (applies(*k, entry) != Applies::Yes) continue;
+    if (applies(sch, *k, entry) != Applies::Yes) continue;
     diag.add(nullptr, &entry, prefix + k->name,
              "required key is missing" + (k->when_key.empty() ? std::string()
                                                               : " (" + k->when_key + " = " +
-                                                                    quoted(*condition_value(*k, entry)) + ")"),
+                                                                    quoted(*condition_value(sch, *k, entry)) + ")"),
              k->unit);
   }
 }
@@ -496,18 +463,19 @@ struct Entry {
   toml::table* table;
   std::string prefix;  // "contact.", "materials.steel.", "particles[2]."
   std::string name;    // the NAME of a NamedTables entry
+  std::size_t index;   // position of an ArrayOfTables entry in its array
 };
 
-std::vector<Entry> validate_structure(toml::table& root, Diagnostics& diag) {
+std::vector<Entry> validate_structure(const Schema& sch, toml::table& root, Diagnostics& diag) {
   std::vector<Entry> entries;
   for (auto&& [kk, node] : root) {
     const std::string name(kk.str());
-    const Section* s = schema::find_section(name);
+    const Section* s = sch.find_section(name);
     if (!s) {
       const std::string what = node.is_table() || node.is_array_of_tables() ? "unknown section" : "unknown key";
       diag.add_value(&node, &root, key_text(name),
                      node.is_table() ? "(table)" : node.is_array_of_tables() ? "(array of tables)" : value_text(node),
-               what + suggestion(name, section_names(), ""));
+               what + suggestion(name, section_names(sch), ""));
       continue;
     }
     switch (s->layout) {
@@ -516,7 +484,7 @@ std::vector<Entry> validate_structure(toml::table& root, Diagnostics& diag) {
           diag.add(&node, &root, name, "must be a table [" + name + "]");
           continue;
         }
-        entries.push_back({s, node.as_table(), name + ".", ""});
+        entries.push_back({s, node.as_table(), name + ".", "", 0});
         break;
       case Layout::NamedTables:
         if (!node.is_table()) {
@@ -530,7 +498,7 @@ std::vector<Entry> validate_structure(toml::table& root, Diagnostics& diag) {
             diag.add(&en, node.as_table(), key, "must be a table [" + key + "]");
             continue;
           }
-          entries.push_back({s, en.as_table(), key + ".", ename});
+          entries.push_back({s, en.as_table(), key + ".", ename, 0});
         }
         break;
       case Layout::ArrayOfTables: {
@@ -540,45 +508,52 @@ std::vector<Entry> validate_structure(toml::table& root, Diagnostics& diag) {
           continue;
         }
         for (std::size_t i = 0; i < a->size(); ++i)
-          entries.push_back({s, a->get(i)->as_table(), name + "[" + std::to_string(i) + "].", ""});
+          entries.push_back({s, a->get(i)->as_table(), name + "[" + std::to_string(i) + "].", "", i});
         break;
       }
     }
   }
-  for (const Entry& e : entries) check_entry(*e.section, *e.table, e.prefix, diag);
+  for (const Entry& e : entries) check_entry(sch, *e.section, *e.table, e.prefix, diag);
   return entries;
 }
 
 // ---------------------------------------------------------------- defaults
 
-void fill_defaults(toml::table& root, std::vector<Entry>& entries) {
+/// The value of a Derived key that is absent, or nullopt when it cannot be derived (reported
+/// by the checks).
+std::optional<std::string> derived_text(const Key& k, const Entry& e, const toml::table& root) {
+  switch (k.derivation) {
+    case Derivation::CopyOf:
+      return std::nullopt;
+    case Derivation::IndexedName:
+      return k.derivation_arg + std::to_string(e.index);
+    case Derivation::OnlyEntryOf: {
+      const toml::table* t = root.get_as<toml::table>(k.derivation_arg);
+      if (!t || t->size() != 1) return std::nullopt;
+      return std::string(t->begin()->first.str());
+    }
+  }
+  return std::nullopt;
+}
+
+void fill_defaults(const Schema& sch, toml::table& root, std::vector<Entry>& entries) {
   // Sections that exist with their defaults alone.
-  for (const Section& s : schema::sections()) {
+  for (const Section& s : sch.sections()) {
     if (s.layout != Layout::Table || !s.defaults_when_absent || root.get(s.name)) continue;
     root.insert_or_assign(s.name, toml::table{});
-    entries.push_back({&s, root.get(s.name)->as_table(), s.name + ".", ""});
+    entries.push_back({&s, root.get(s.name)->as_table(), s.name + ".", "", 0});
   }
-  std::size_t materials = 0;
-  std::string only_material;
-  for (const Entry& e : entries)
-    if (e.section->name == "materials") ++materials, only_material = e.name;
-
-  std::map<std::string, std::size_t> index;  // position of the entry in its array section
   for (Entry& e : entries) {
     toml::table& t = *e.table;
-    const std::size_t i = e.section->layout == Layout::ArrayOfTables ? index[e.section->name]++ : 0;
-    for (const Key* k : schema::section_keys(e.section->name)) {
+    for (const Key* k : sch.section_keys(e.section->name)) {
       if (t.get(k->name)) continue;
-      if (applies(*k, t) != Applies::Yes) continue;
+      if (applies(sch, *k, t) != Applies::Yes) continue;
       if (k->presence == Presence::Default) {
         default_node(*k).visit([&](auto&& v) { t.insert_or_assign(k->name, v); });
+      } else if (k->presence == Presence::Derived && k->derivation == Derivation::CopyOf) {
+        if (const toml::node* other = t.get(k->derivation_arg)) other->visit([&](auto&& v) { t.insert_or_assign(k->name, v); });
       } else if (k->presence == Presence::Derived) {
-        const std::string& sec = e.section->name;
-        if (k->name == "name" && sec == "particles") t.insert_or_assign("name", "p" + std::to_string(i));
-        if (k->name == "name" && sec == "walls") t.insert_or_assign("name", "wall" + std::to_string(i));
-        if (k->name == "name" && sec == "rods") t.insert_or_assign("name", "rod" + std::to_string(i));
-        if (k->name == "material" && materials == 1) t.insert_or_assign("material", only_material);
-        if (k->name == "spacing") t.insert_or_assign("spacing", to_double(*t.get("sphere_diameter")));
+        if (const auto v = derived_text(*k, e, root)) t.insert_or_assign(k->name, *v);
       }
     }
   }
@@ -586,13 +561,13 @@ void fill_defaults(toml::table& root, std::vector<Entry>& entries) {
 
 /// Floats given as integers are stored as floats, so the resolved scene shows their type.
 /// (After the checks: a replaced node loses its place in the file.)
-void store_floats_as_floats(std::vector<Entry>& entries) {
+void store_floats_as_floats(const Schema& sch, std::vector<Entry>& entries) {
   auto to_float = [](toml::array& a) {
     for (std::size_t j = 0; j < a.size(); ++j)
       if (a.get(j)->is_integer()) a.replace(a.cbegin() + static_cast<std::ptrdiff_t>(j), to_double(*a.get(j)));
   };
   for (Entry& e : entries)
-    for (const Key* k : schema::section_keys(e.section->name)) {
+    for (const Key* k : sch.section_keys(e.section->name)) {
       toml::node* n = e.table->get(k->name);
       if (!n) continue;
       if (k->type == Type::Float && n->is_integer()) e.table->insert_or_assign(k->name, to_double(*n));
@@ -602,9 +577,10 @@ void store_floats_as_floats(std::vector<Entry>& entries) {
     }
 }
 
-// ---------------------------------------------------------------- scene checks
+// ---------------------------------------------------------------- checks of the scene layer's sections
 
 struct Checker {
+  const Schema& sch;
   Diagnostics& diag;
   const toml::table& root;
 
@@ -614,7 +590,7 @@ struct Checker {
       for (auto&& [k, v] : *t) out.emplace_back(std::string(k.str()), v.as_table());
     return out;
   }
-  std::vector<const toml::table*> listed(const char* section) const {
+  std::vector<const toml::table*> listed(const std::string& section) const {
     std::vector<const toml::table*> out;
     if (auto* a = root.get_as<toml::array>(section))
       for (auto& e : *a) out.push_back(e.as_table());
@@ -633,16 +609,11 @@ struct Checker {
     const toml::node* n = entry.get(field);
     if (!n) return;
     const std::string v = *n->value<std::string>();
-    if (std::find(names.begin(), names.end(), v) == names.end()) {
-      const std::string near = schema::closest(v, names);
-      diag.add(n, &entry, key, std::string("no ") + what + " named " + quoted(v) +
-                                   (near.empty() ? "" : " (did you mean " + quoted(near) + "?)") + ", defined: " +
-                                   names_list(names));
-    }
+    if (std::find(names.begin(), names.end(), v) == names.end()) diag.add(n, &entry, key, unknown_name_text(what, v, names));
   }
 
   /// Names of an array section: unique; returns them in order.
-  std::vector<std::string> unique_names(const char* section, const char* what) {
+  std::vector<std::string> unique_names(const std::string& section) {
     std::vector<std::string> names;
     std::map<std::string, std::size_t> first;
     const auto entries = listed(section);
@@ -650,10 +621,10 @@ struct Checker {
       const toml::node* n = entries[i]->get("name");
       if (!n) continue;
       const std::string v = *n->value<std::string>();
-      const std::string key = std::string(section) + "[" + std::to_string(i) + "].name";
+      const std::string key = section + "[" + std::to_string(i) + "].name";
       if (first.count(v)) {
-        diag.add(n, entries[i], key, std::string("duplicate ") + what + " name (also " + section + "[" +
-                                         std::to_string(first[v]) + "])");
+        const std::string what = section.substr(0, section.size() - 1);  // "particles" -> "particle"
+        diag.add(n, entries[i], key, "duplicate " + what + " name (also " + section + "[" + std::to_string(first[v]) + "])");
       } else {
         first[v] = i;
       }
@@ -662,11 +633,7 @@ struct Checker {
     return names;
   }
 
-  void run() {
-    std::vector<std::string> materials, shapes;
-    for (auto& [name, t] : named("materials")) materials.push_back(name);
-    for (auto& [name, t] : named("shapes")) shapes.push_back(name);
-
+  void check_shapes(const std::vector<std::string>& materials) {
     for (auto& [name, t] : named("shapes")) {
       const std::string p = "shapes." + key_text(name) + ".";
       if (!t->get("material")) {
@@ -680,51 +647,24 @@ struct Checker {
       const toml::node* s = t->get("spacing");
       if (to_double(*s) > d)
         diag.add(s, t, p + "spacing", "sphere spacing s must not exceed sphere_diameter d = " + float_text(d), "m");
-      if (const toml::node* pts = t->get("points")) {
-        const toml::array& a = *pts->as_array();
-        if (a.size() < 2) diag.add(pts, t, p + "points", "a polyline needs at least 2 points", "m");
-        for (std::size_t i = 1; i < a.size(); ++i)
-          if ((to_vec3(*a.get(i)) - to_vec3(*a.get(i - 1))).norm() == 0)
-            diag.add(a.get(i), pts, p + "points[" + std::to_string(i) + "]",
-                     "zero-length segment (point " + std::to_string(i) + " equals point " + std::to_string(i - 1) + ")",
-                     "m");
+      const ShapeKind* kind = find_shape_kind(*t->get("kind")->value<std::string>());
+      if (!kind || !kind->check) continue;
+      for (const auto& [key, what] : kind->check(values_of(sch, "shapes", *t, p))) {
+        const std::string field = key.substr(0, key.find('['));
+        const toml::node* at = t->get(field);
+        if (const toml::array* a = at ? at->as_array() : nullptr; a && key.size() > field.size()) {
+          const std::size_t index = std::stoul(key.substr(field.size() + 1));
+          if (index < a->size()) {
+            diag.add(a->get(index), at, p + key, what, sch.key("shapes", field).unit);
+            continue;
+          }
+        }
+        diag.add(at, t, p + key, what, sch.key("shapes", field).unit);
       }
     }
+  }
 
-    const auto particles = listed("particles");
-    const toml::table* pair = root.get_as<toml::table>("pair_test");
-    if (pair) {
-      if (!particles.empty())
-        diag.add(particles.front(), &root, "particles", "[pair_test] places its own particles: remove [[particles]]");
-      if (!listed("groups").empty())
-        diag.add(listed("groups").front(), &root, "groups", "[pair_test] makes its own groups: remove [[groups]]");
-      reference(*pair, "pair_test.shape", "shape", "shape", shapes);
-      const toml::node* s = pair->get("shape");
-      const toml::table* all_shapes = root.get_as<toml::table>("shapes");
-      const toml::table* shape = all_shapes ? all_shapes->get_as<toml::table>(*s->value<std::string>()) : nullptr;
-      if (shape && *shape->get("kind")->value<std::string>() != "staple")
-        diag.add(s, pair, "pair_test.shape", "the pair test needs a shape of kind \"staple\"");
-    } else {
-      if (particles.empty()) diag.add(nullptr, &root, "particles", "the scene places no [[particles]]");
-    }
-    if (const toml::table* sv = root.get_as<toml::table>("solver");
-        sv && sv->get("kind") && *sv->get("kind")->value<std::string>() == "quasistatic") {
-      if (!pair)
-        diag.add(sv->get("kind"), sv, "solver.kind",
-                 "the quasi-static path runs a protocol: the scene needs a [pair_test] section");
-      const double inc = to_double(*sv->get("increment"));
-      if (to_double(*sv->get("min_increment")) > inc)
-        diag.add(sv->get("min_increment"), sv, "solver.min_increment",
-                 "must not exceed solver.increment = " + float_text(inc), "-");
-      if (to_double(*sv->get("max_increment")) < inc)
-        diag.add(sv->get("max_increment"), sv, "solver.max_increment",
-                 "must not be below solver.increment = " + float_text(inc), "-");
-    }
-    const std::vector<std::string> particle_names = unique_names("particles", "particle");
-    for (std::size_t i = 0; i < particles.size(); ++i)
-      reference(*particles[i], "particles[" + std::to_string(i) + "].shape", "shape", "shape", shapes);
-
-    unique_names("groups", "group");
+  void check_groups(const std::vector<std::string>& particle_names) {
     const auto groups = listed("groups");
     for (std::size_t i = 0; i < groups.size(); ++i) {
       const toml::table& g = *groups[i];
@@ -733,8 +673,7 @@ struct Checker {
         for (auto& e : *list->as_array()) {
           const std::string v = *e.value<std::string>();
           if (std::find(particle_names.begin(), particle_names.end(), v) == particle_names.end())
-            diag.add(&e, list, p + "particles",
-                     "no particle named " + quoted(v) + ", defined: " + names_list(particle_names));
+            diag.add(&e, list, p + "particles", unknown_name_text("particle", v, particle_names));
         }
       const toml::node* lo = g.get("box_min");
       const toml::node* hi = g.get("box_max");
@@ -745,220 +684,158 @@ struct Checker {
         diag.add(hi, &g, p + "box_max", "every component must be >= box_min = " + value_text(*lo), "m");
       }
     }
-
-    unique_names("walls", "wall");
-    const auto walls = listed("walls");
-    for (std::size_t i = 0; i < walls.size(); ++i) {
-      const toml::node* n = walls[i]->get("normal");
-      if (n && to_vec3(*n).norm() == 0)
-        diag.add(n, walls[i], "walls[" + std::to_string(i) + "].normal", "the wall normal must not be zero", "-");
-    }
-    unique_names("rods", "rod");
   }
+
+  void run() {
+    std::vector<std::string> materials, shapes;
+    for (auto& [name, t] : named("materials")) materials.push_back(name);
+    for (auto& [name, t] : named("shapes")) shapes.push_back(name);
+    check_shapes(materials);
+    // Every array section with names has unique names.
+    std::map<std::string, std::vector<std::string>> names;
+    for (const Section& s : sch.sections())
+      if (s.layout == Layout::ArrayOfTables && sch.find_key(s.name, "name")) names[s.name] = unique_names(s.name);
+    const auto particles = listed("particles");
+    for (std::size_t i = 0; i < particles.size(); ++i)
+      reference(*particles[i], "particles[" + std::to_string(i) + "].shape", "shape", "shape", shapes);
+    check_groups(names["particles"]);
+  }
+
+  /// The entry's values (validated, defaults filled) as a ValueTable.
+  static ValueTable values_of(const Schema& sch, const std::string& section, const toml::table& t,
+                              const std::string& prefix);
 };
 
 // ---------------------------------------------------------------- SceneSpec
 
-std::string str(const toml::table& t, const char* k) { return *t.get(k)->value<std::string>(); }
-double num(const toml::table& t, const char* k) { return to_double(*t.get(k)); }
-Vec3 vec(const toml::table& t, const char* k) { return to_vec3(*t.get(k)); }
-bool flag(const toml::table& t, const char* k) { return *t.get(k)->value<bool>(); }
-
-/// The pair protocol's particles and groups: A, B, C fully latched (DESIGN 4.1); clamp_A
-/// (far leg and far half crown of A, x < x_A) moves to -x, clamp_C (x > x_C) to +x.
-void place_pair_test(SceneSpec& spec, std::size_t line) {
-  const PairTestSpec& p = *spec.pair_test;
-  const ShapeSpec& shape = spec.shapes.at(p.shape);
-  PairLayout layout;
-  try {
-    layout = fully_latched_layout(shape, p.gap_fraction);
-  } catch (const InputError& e) {
-    throw InputError(spec.source + ":" + std::to_string(line) + ": key 'pair_test.shape' = \"" + p.shape +
-                     "\": " + e.what());
+/// One validated value as the schema types it.
+SceneValue scene_value(const Key& k, const toml::node& n) {
+  switch (k.type) {
+    case Type::Float: return to_double(n);
+    case Type::Int: return *n.value<std::int64_t>();
+    case Type::Bool: return *n.value<bool>();
+    case Type::String:
+    case Type::Enum: return *n.value<std::string>();
+    case Type::Vec3: return to_vec3(n);
+    case Type::Vec3List: {
+      std::vector<Vec3> points;
+      for (auto& p : *n.as_array()) points.push_back(to_vec3(p));
+      return points;
+    }
+    case Type::StringList: {
+      std::vector<std::string> list;
+      for (auto& e : *n.as_array()) list.push_back(*e.value<std::string>());
+      return list;
+    }
   }
-  const Vec3 rotations[3] = {layout.rotation_A_deg, layout.rotation_B_deg, layout.rotation_C_deg};
-  const Vec3 centres[3] = {Vec3(layout.x_A, 0, 0), Vec3(layout.x_B, layout.y_B, layout.z_B), Vec3(layout.x_C, 0, 0)};
-  const char* names[3] = {"A", "B", "C"};
-  for (int k = 0; k < 3; ++k) {
-    PlacementSpec placement;
-    placement.name = names[k];
-    placement.shape = p.shape;
-    placement.position = centres[k];
-    placement.rotation_deg = rotations[k];
-    placement.source_line = line;
-    spec.particles.push_back(placement);
-  }
-  const double far = 10 * (shape.crown + shape.legs), tiny = 1e-3 * shape.sphere_diameter;
-  GroupSpec a, c;
-  a.name = "clamp_A";
-  a.particles = {"A"};
-  a.box_min = Vec3(layout.x_A - far, -far, -far);
-  a.box_max = Vec3(layout.x_A - tiny, far, far);
-  a.motion = GroupSpec::Motion::Velocity;
-  a.velocity = Vec3(-p.pull_speed, 0, 0);
-  c.name = "clamp_C";
-  c.particles = {"C"};
-  c.box_min = Vec3(layout.x_C + tiny, -far, -far);
-  c.box_max = Vec3(layout.x_C + far, far, far);
-  c.motion = GroupSpec::Motion::Velocity;
-  c.velocity = Vec3(p.pull_speed, 0, 0);
-  // Over the ramp each clamp moves v T / 2: the separation reaches ramp_extension * l.
-  a.ramp_time = c.ramp_time = p.ramp_extension * shape.crown / p.pull_speed;
-  a.source_line = c.source_line = line;
-  spec.groups.push_back(a);
-  spec.groups.push_back(c);
+  return 0.0;
 }
 
-SceneSpec to_spec(const toml::table& root, const std::string& source) {
+ValueTable Checker::values_of(const Schema& sch, const std::string& section, const toml::table& t,
+                              const std::string& prefix) {
+  ValueTable v(prefix, t.source().begin.line);
+  for (const Key* k : sch.section_keys(section))
+    if (const toml::node* n = t.get(k->name)) v.set(k->name, scene_value(*k, *n));
+  return v;
+}
+
+/// The places of every section, entry, key and list element of the scene as given.
+void record_places(const toml::node& n, const std::string& key, const Diagnostics& diag,
+                   std::map<std::string, KeyPlace>& places) {
+  KeyPlace p;
+  p.line = n.source().begin.line;
+  p.column = n.source().begin.column;
+  p.from_set = diag.from_set(&n);
+  p.value = n.is_table() ? "(table)" : n.is_array_of_tables() ? "(array of tables)" : value_text(n);
+  places.emplace(key, p);
+  if (const toml::table* t = n.as_table()) {
+    for (auto&& [k, v] : *t) record_places(v, key.empty() ? key_text(k.str()) : key + "." + key_text(k.str()), diag, places);
+  } else if (const toml::array* a = n.as_array()) {
+    for (std::size_t i = 0; i < a->size(); ++i) record_places(*a->get(i), key + "[" + std::to_string(i) + "]", diag, places);
+  }
+}
+
+ShapeSpec shape_spec(const std::string& name, const ValueTable& t) {
+  ShapeSpec s;
+  s.name = name;
+  s.kind = t.text("kind");
+  s.values = t;
+  s.sphere_diameter = t.number("sphere_diameter");
+  s.spacing = t.number("spacing");
+  if (t.text("section") == "circle") {
+    s.section.kind = SectionSpec::Kind::Circle;
+    s.section.diameter = t.number("wire_diameter");
+  } else {
+    s.section.kind = SectionSpec::Kind::Rectangle;
+    s.section.width = t.number("wire_width");
+    s.section.thickness = t.number("wire_thickness");
+  }
+  s.material = t.text("material");
+  s.yield_stress = t.number("yield_stress");
+  return s;
+}
+
+GroupSpec group_spec(const ValueTable& t) {
+  GroupSpec g;
+  g.name = t.text("name");
+  if (t.has("particles")) g.particles = t.strings("particles");
+  if (t.has("box_min")) g.box_min = t.vec("box_min");
+  if (t.has("box_max")) g.box_max = t.vec("box_max");
+  g.motion = t.text("motion") == "velocity" ? GroupSpec::Motion::Velocity : GroupSpec::Motion::Clamp;
+  if (g.motion == GroupSpec::Motion::Velocity) {
+    g.velocity = t.vec("velocity");
+    g.ramp_time = t.number("ramp_time");
+  }
+  g.key = t.key("name");
+  return g;
+}
+
+/// The typed sections of the scene layer, and every entry as a ValueTable.
+SceneSpec to_spec(const Schema& sch, const std::vector<Entry>& entries, const std::string& source) {
   SceneSpec spec;
   spec.source = source;
-  spec.name = str(*root.get_as<toml::table>("scene"), "name");
-  if (auto* mats = root.get_as<toml::table>("materials"))
-    for (auto&& [k, v] : *mats) {
-      const toml::table& t = *v.as_table();
-      MaterialSpec m;
-      m.name = std::string(k.str());
-      m.young_modulus = num(t, "young_modulus");
-      m.poisson_ratio = num(t, "poisson_ratio");
-      m.density = num(t, "density");
-      spec.materials[m.name] = m;
-    }
-  if (auto* shapes = root.get_as<toml::table>("shapes"))
-    for (auto&& [k, v] : *shapes) {
-      const toml::table& t = *v.as_table();
-      ShapeSpec s;
-      s.name = std::string(k.str());
-      const std::string kind = str(t, "kind");
-      s.kind = kind == "staple" ? ShapeSpec::Kind::Staple : kind == "rod" ? ShapeSpec::Kind::Rod : ShapeSpec::Kind::Polyline;
-      if (s.kind == ShapeSpec::Kind::Staple) {
-        s.crown = num(t, "crown");
-        s.legs = num(t, "legs");
-        s.theta_deg = num(t, "theta");
-      }
-      if (s.kind == ShapeSpec::Kind::Rod) s.length = num(t, "length");
-      if (s.kind == ShapeSpec::Kind::Polyline)
-        for (auto& p : *t.get_as<toml::array>("points")) s.points.push_back(to_vec3(p));
-      s.sphere_diameter = num(t, "sphere_diameter");
-      s.spacing = num(t, "spacing");
-      if (str(t, "section") == "circle") {
-        s.section.kind = SectionSpec::Kind::Circle;
-        s.section.diameter = num(t, "wire_diameter");
-      } else {
-        s.section.kind = SectionSpec::Kind::Rectangle;
-        s.section.width = num(t, "wire_width");
-        s.section.thickness = num(t, "wire_thickness");
-      }
-      s.material = str(t, "material");
-      s.yield_stress = num(t, "yield_stress");
-      spec.shapes[s.name] = s;
-    }
-  if (auto* a = root.get_as<toml::array>("particles"))
-    for (auto& e : *a) {
-      const toml::table& t = *e.as_table();
+  for (const Entry& e : entries) {
+    const std::string& section = e.section->name;
+    ValueTable t = Checker::values_of(sch, section, *e.table, e.prefix);
+    if (section == "materials") {
+      MaterialSpec& m = spec.materials[e.name];
+      m.name = e.name;
+      m.young_modulus = t.number("young_modulus");
+      m.poisson_ratio = t.number("poisson_ratio");
+      m.density = t.number("density");
+    } else if (section == "shapes") {
+      spec.shapes[e.name] = shape_spec(e.name, t);
+    } else if (section == "particles") {
       PlacementSpec p;
-      p.name = str(t, "name");
-      p.shape = str(t, "shape");
-      p.position = vec(t, "position");
-      p.rotation_deg = vec(t, "rotation");
-      p.source_line = t.source().begin.line;
+      p.name = t.text("name");
+      p.shape = t.text("shape");
+      p.position = t.vec("position");
+      p.rotation_deg = t.vec("rotation");
+      p.key = e.prefix.substr(0, e.prefix.size() - 1);
       spec.particles.push_back(p);
+    } else if (section == "groups") {
+      spec.groups.push_back(group_spec(t));
     }
-  if (auto* a = root.get_as<toml::array>("groups"))
-    for (auto& e : *a) {
-      const toml::table& t = *e.as_table();
-      GroupSpec g;
-      g.name = str(t, "name");
-      if (auto* list = t.get_as<toml::array>("particles"))
-        for (auto& n : *list) g.particles.push_back(*n.value<std::string>());
-      if (t.get("box_min")) g.box_min = vec(t, "box_min");
-      if (t.get("box_max")) g.box_max = vec(t, "box_max");
-      g.motion = str(t, "motion") == "velocity" ? GroupSpec::Motion::Velocity : GroupSpec::Motion::Clamp;
-      if (g.motion == GroupSpec::Motion::Velocity) {
-        g.velocity = vec(t, "velocity");
-        g.ramp_time = num(t, "ramp_time");
-      }
-      g.source_line = t.source().begin.line;
-      spec.groups.push_back(g);
-    }
-  const toml::table& c = *root.get_as<toml::table>("contact");
-  spec.contact.law = str(c, "law") == "hooke" ? ContactSpec::Law::Hooke : ContactSpec::Law::Hertz;
-  spec.contact.normal_stiffness = num(c, "normal_stiffness");
-  spec.contact.tangential_ratio = num(c, "tangential_ratio");
-  spec.contact.friction = num(c, "friction");
-  spec.contact.restitution = num(c, "restitution");
-  spec.contact.self_contact = flag(c, "self_contact");
-  if (auto* g = root.get_as<toml::table>("gravity")) spec.gravity = vec(*g, "acceleration");
-  if (auto* a = root.get_as<toml::array>("walls"))
-    for (auto& e : *a) {
-      const toml::table& t = *e.as_table();
-      WallSpec w;
-      w.name = str(t, "name");
-      w.point = vec(t, "point");
-      w.normal = vec(t, "normal");
-      spec.walls.push_back(w);
-    }
-  if (auto* a = root.get_as<toml::array>("rods"))
-    for (auto& e : *a) {
-      const toml::table& t = *e.as_table();
-      RodSpec r;
-      r.name = str(t, "name");
-      r.x = num(t, "x");
-      r.y = num(t, "y");
-      r.radius = num(t, "radius");
-      spec.rods.push_back(r);
-    }
-  const toml::table& o = *root.get_as<toml::table>("output");
-  spec.output.directory = str(o, "directory");
-  spec.output.vtk = flag(o, "vtk");
-  spec.output.plots = flag(o, "plots");
-  spec.output.snapshots = static_cast<int>(*o.get("snapshots")->value<std::int64_t>());
-  const toml::table& sv = *root.get_as<toml::table>("solver");
-  spec.solver.kind = str(sv, "kind") == "quasistatic" ? SolverSpec::Kind::Quasistatic : SolverSpec::Kind::Explicit;
-  if (spec.solver.kind == SolverSpec::Kind::Quasistatic) {
-    spec.solver.nonlinear = str(sv, "nonlinear") == "kinsol" ? SolverSpec::Nonlinear::Kinsol : SolverSpec::Nonlinear::Newton;
-    spec.solver.increment = num(sv, "increment");
-    spec.solver.min_increment = num(sv, "min_increment");
-    spec.solver.max_increment = num(sv, "max_increment");
-    spec.solver.tolerance = num(sv, "tolerance");
-    spec.solver.max_iterations = static_cast<int>(*sv.get("max_iterations")->value<std::int64_t>());
-    spec.solver.friction_iterations = static_cast<int>(*sv.get("friction_iterations")->value<std::int64_t>());
-    spec.solver.friction_tolerance = num(sv, "friction_tolerance");
-    spec.solver.friction_smoothing = num(sv, "friction_smoothing");
-    spec.solver.predictor = flag(sv, "predictor");
-    spec.solver.cross_check = flag(sv, "cross_check");
-    spec.solver.max_slip = num(sv, "max_slip");
+    spec.sections[section].push_back(std::move(t));
   }
-  spec.solver.time_step = num(sv, "time_step");
-  spec.solver.safety = num(sv, "safety");
-  spec.solver.mass_scale = num(sv, "mass_scale");
-  spec.solver.local_damping = num(sv, "local_damping");
-  spec.solver.skin = num(sv, "skin");
-  spec.solver.duration = num(sv, "duration");
-  spec.solver.max_overlap = num(sv, "max_overlap");
-  if (auto* t = root.get_as<toml::table>("pair_test")) {
-    PairTestSpec p;
-    p.shape = str(*t, "shape");
-    p.gap_fraction = num(*t, "gap");
-    p.pull_speed = num(*t, "pull_speed");
-    p.max_extension = num(*t, "max_extension");
-    p.release_extension = num(*t, "release_extension");
-    p.sample_extension = num(*t, "sample_extension");
-    p.ramp_extension = num(*t, "ramp_extension");
-    spec.pair_test = p;
-    place_pair_test(spec, t->source().begin.line);
-  }
+  spec.name = spec.table("scene")->text("name");
+  const ValueTable& o = *spec.table("output");
+  spec.output.directory = o.text("directory");
+  spec.output.vtk = o.flag("vtk");
+  spec.output.plots = o.flag("plots");
+  spec.output.snapshots = static_cast<int>(o.integer("snapshots"));
   return spec;
 }
 
 /// The resolved scene as TOML, sections and keys in schema order.
-std::string resolved_text(const toml::table& root, const std::string& source) {
+std::string resolved_text(const Schema& sch, const toml::table& root, const std::string& source) {
   std::ostringstream out;
   out << "# Resolved scene (every default filled in) from " << source << "\n";
   auto write_entry = [&](const Section& s, const toml::table& t) {
-    for (const Key* k : schema::section_keys(s.name))
+    for (const Key* k : sch.section_keys(s.name))
       if (const toml::node* n = t.get(k->name)) out << k->name << " = " << value_text(*n) << "\n";
   };
-  for (const Section& s : schema::sections()) {
+  for (const Section& s : sch.sections()) {
     const toml::node* node = root.get(s.name);
     if (!node) continue;
     switch (s.layout) {
@@ -985,8 +862,8 @@ std::string resolved_text(const toml::table& root, const std::string& source) {
 
 }  // namespace
 
-SceneSpec load_scene_text(const std::string& text, const std::string& source_name,
-                          const std::vector<std::string>& overrides) {
+SceneSpec parse_scene_text(const std::string& text, const std::string& source_name, const Schema& sch,
+                           const std::vector<std::string>& overrides) {
   toml::table root;
   try {
     root = toml::parse(std::string_view(text), std::string_view(source_name));
@@ -995,34 +872,29 @@ SceneSpec load_scene_text(const std::string& text, const std::string& source_nam
                      std::to_string(e.source().begin.column) + ": malformed TOML: " + std::string(e.description()));
   }
   Diagnostics diag(source_name);
-  for (const std::string& o : overrides) apply_override(root, o, diag);
+  for (const std::string& o : overrides) apply_override(sch, root, o, diag);
+  std::map<std::string, KeyPlace> places;
+  for (auto&& [k, v] : root) record_places(v, key_text(k.str()), diag, places);
 
-  std::vector<Entry> entries = validate_structure(root, diag);
+  std::vector<Entry> entries = validate_structure(sch, root, diag);
   diag.throw_if_any();
-  fill_defaults(root, entries);
-  Checker{diag, root}.run();
+  fill_defaults(sch, root, entries);
+  Checker{sch, diag, root}.run();
   diag.throw_if_any();
-  store_floats_as_floats(entries);
+  store_floats_as_floats(sch, entries);
 
-  // Wall normals are stored as unit vectors.
-  if (auto* walls = root.get_as<toml::array>("walls"))
-    for (auto& w : *walls) {
-      toml::table& t = *w.as_table();
-      const Vec3 n = to_vec3(*t.get("normal")).normalized();
-      t.insert_or_assign("normal", toml::array{n.x(), n.y(), n.z()});
-    }
-
-  SceneSpec spec = to_spec(root, source_name);
-  spec.resolved_toml = resolved_text(root, source_name);
+  SceneSpec spec = to_spec(sch, entries, source_name);
+  spec.places = std::move(places);
+  spec.resolved_toml = resolved_text(sch, root, source_name);
   return spec;
 }
 
-SceneSpec load_scene_file(const std::string& path, const std::vector<std::string>& overrides) {
+SceneSpec parse_scene_file(const std::string& path, const Schema& sch, const std::vector<std::string>& overrides) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot read the scene file");
   std::ostringstream text;
   text << in.rdbuf();
-  return load_scene_text(text.str(), path, overrides);
+  return parse_scene_text(text.str(), path, sch, overrides);
 }
 
 }  // namespace tangle

@@ -1,8 +1,10 @@
 #pragma once
-// The scene schema: every key a scene file may hold, with its type, default, unit, bounds
-// and one-line documentation. The one source of truth for scene keys: the loader validates
-// against it and fills defaults from it, and the key reference (docs/scene-keys.md,
-// `tangle keys`) is generated from it.
+// The scene schema: every key a scene file may hold, with its type, default, unit, bounds and
+// one-line documentation (docs/design.md §8.3). Each layer declares the keys it reads, once,
+// in its own file (the scene's own sections here, shape kinds in src/scene/shapes/, the model's
+// in models/, the solvers' in solvers/, each protocol's in its file); protocols/scene.cpp
+// composes them into the one Schema the loader validates against, fills defaults from and
+// generates the key reference (docs/scene-keys.md, `tangle keys`) from.
 #include <optional>
 #include <string>
 #include <vector>
@@ -36,8 +38,15 @@ struct Bound {
 enum class Presence {
   Required,  ///< must be given
   Default,   ///< default_toml is used when absent
-  Derived,   ///< absent: computed from other keys (see default_doc)
+  Derived,   ///< absent: computed from other keys (see derivation and default_doc)
   Optional,  ///< absent: nothing (see default_doc for what that means)
+};
+
+/// How a Derived key's value is computed when absent.
+enum class Derivation {
+  CopyOf,       ///< the value of another key of the same entry (derivation_arg)
+  IndexedName,  ///< derivation_arg followed by the entry's index: "p0", "p1", ...
+  OnlyEntryOf,  ///< the name of the only entry of the [section.NAME] tables derivation_arg
 };
 
 struct Key {
@@ -48,6 +57,8 @@ struct Key {
   Presence presence = Presence::Default;
   std::string default_toml;          ///< Presence::Default: the default as a TOML value
   std::string default_doc;           ///< Derived/Optional: what an absent key means
+  Derivation derivation = Derivation::CopyOf;  ///< Derived only
+  std::string derivation_arg;                  ///< Derived only
   std::string unit;                  ///< SI unit, "-" for dimensionless, "" for non-numbers
   std::optional<Bound> min, max;     ///< Float and Int only
   /// The key applies only when the entry's `when_key` has one of `when_values`
@@ -55,24 +66,69 @@ struct Key {
   std::string when_key;
   std::vector<std::string> when_values;
   std::string doc;
+  Layout section_layout = Layout::Table;  ///< set by Schema::add from the section
 
-  std::string pattern() const;  ///< "materials.*.young_modulus", "particles[].position", ...
-  std::string type_name() const;  ///< "float", "enum (hertz, hooke)", "vec3", ...
+  std::string pattern() const;      ///< "materials.*.young_modulus", "particles[].position", ...
+  std::string type_name() const;    ///< "float", "enum (hertz, hooke)", "vec3", ...
   std::string bounds_text() const;  ///< "(0, 180)", "[0, inf)", "" when unbounded
-  std::string default_text() const;  ///< what the key reference shows as the default
+  std::string default_text() const; ///< what the key reference shows as the default
+  /// The default as a number (Float or Int keys with Presence::Default).
+  double default_number() const;
+  /// The default as text (String or Enum keys with Presence::Default).
+  std::string default_string() const;
+  /// The default of a Bool key with Presence::Default.
+  bool default_flag() const;
+  /// What is wrong with a number given for this key ("must be > 0"), or "" when it is
+  /// within the bounds (finite and, for Int keys, integral).
+  std::string bound_problem(double value) const;
 };
 
-const std::vector<Section>& sections();
-const std::vector<Key>& keys();
+// ---- building keys (declarations read as one line per key) ----------------------------------
 
-const Section* find_section(const std::string& name);
-/// The key `name` of section `section`, or nullptr.
-const Key* find_key(const std::string& section, const std::string& name);
-/// The keys of one section, in schema order.
-std::vector<const Key*> section_keys(const std::string& section);
+Bound open(double v);
+Bound closed(double v);
+/// A float key; an empty default makes it required.
+Key flt(std::string section, std::string name, std::string default_toml, std::string unit, std::string doc);
+/// A key of another type; an empty default makes it required.
+Key of_type(Type type, std::string section, std::string name, std::string default_toml, std::string unit,
+            std::string doc);
+Key enm(std::string section, std::string name, std::vector<std::string> choices, std::string default_toml,
+        std::string doc);
+/// Derived: absent, the value of key `other` of the same entry.
+Key copy_of(Key k, std::string other);
+/// Derived: absent, `prefix` followed by the entry's index in its array section.
+Key named_by_index(Key k, std::string prefix);
+/// Derived: absent, the name of the only [section.NAME] table (an error when there are several).
+Key only_entry_of(Key k, std::string section);
+Key optional(Key k, std::string what);
+Key bounded(Key k, std::optional<Bound> min, std::optional<Bound> max = std::nullopt);
+Key when(Key k, std::string key, std::vector<std::string> values);
 
-/// The Markdown key reference (the text of docs/scene-keys.md).
-std::string key_reference_markdown();
+/// Sections and keys, each declared once.
+class Schema {
+ public:
+  /// Appends a section; an InvariantError when one of that name exists.
+  void add(Section section);
+  /// Appends a key; an InvariantError when its section is unknown or the key exists.
+  void add(Key key);
+  void add(const std::vector<Key>& keys);
+
+  const std::vector<Section>& sections() const { return sections_; }
+  const std::vector<Key>& keys() const { return keys_; }
+  const Section* find_section(const std::string& name) const;
+  /// The key `name` of section `section`, or nullptr.
+  const Key* find_key(const std::string& section, const std::string& name) const;
+  /// The key or an InvariantError (code asking for a key it declared).
+  const Key& key(const std::string& section, const std::string& name) const;
+  /// The keys of one section, in declaration order.
+  std::vector<const Key*> section_keys(const std::string& section) const;
+  /// The Markdown key reference (the text of docs/scene-keys.md).
+  std::string key_reference_markdown() const;
+
+ private:
+  std::vector<Section> sections_;
+  std::vector<Key> keys_;
+};
 
 /// The closest of `candidates` to `word` (edit distance), or "" when none is close.
 std::string closest(const std::string& word, const std::vector<std::string>& candidates);

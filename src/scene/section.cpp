@@ -32,4 +32,9 @@ double SectionSpec::torsion_constant() const {
   return a * b * b * b * (1.0 / 3.0 - 0.21 * r * (1 - std::pow(r, 4) / 12));
 }
 
+double SectionSpec::plastic_modulus() const {
+  if (kind == Kind::Circle) return diameter * diameter * diameter / 6;
+  return width * thickness * thickness / 4;
+}
+
 }  // namespace tangle

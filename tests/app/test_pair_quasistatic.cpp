@@ -9,9 +9,9 @@
 #include <map>
 #include <sstream>
 
-#include "src/app/run.hpp"
+#include "protocols/run.hpp"
 #include "src/core/errors.hpp"
-#include "src/scene/scene_loader.hpp"
+#include "protocols/scene.hpp"
 #include "tests/app/csv_table.hpp"
 #include "validation/arch_study.hpp"
 

@@ -6,8 +6,8 @@
 #include <map>
 #include <sstream>
 
-#include "src/app/run.hpp"
-#include "src/scene/scene_loader.hpp"
+#include "protocols/run.hpp"
+#include "protocols/scene.hpp"
 #include "tests/app/csv_table.hpp"
 
 namespace tangle {

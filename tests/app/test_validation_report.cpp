@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "src/app/process.hpp"
+#include "src/io/process.hpp"
 #include "validation/pair_runs.hpp"
 #include "validation/report.hpp"
 

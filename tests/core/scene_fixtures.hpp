@@ -11,12 +11,14 @@ namespace tangle::test {
 inline ShapeSpec paper_staple(double theta_deg, double spacing = 0.45e-3) {
   ShapeSpec shape;
   shape.name = "staple";
-  shape.kind = ShapeSpec::Kind::Staple;
-  shape.crown = 12.27e-3;
-  shape.legs = 5.78e-3;
-  shape.theta_deg = theta_deg;
+  shape.kind = "staple";
+  shape.values.set("crown", 12.27e-3);
+  shape.values.set("legs", 5.78e-3);
+  shape.values.set("theta", theta_deg);
   shape.sphere_diameter = 0.45e-3;
   shape.spacing = spacing;
+  shape.section.width = 0.48e-3;
+  shape.section.thickness = 0.43e-3;
   shape.material = "steel";
   return shape;
 }
@@ -24,9 +26,7 @@ inline ShapeSpec paper_staple(double theta_deg, double spacing = 0.45e-3) {
 inline SceneSpec scene_with_shape(const ShapeSpec& shape) {
   SceneSpec scene;
   scene.source = "<test>";
-  MaterialSpec steel;
-  steel.name = "steel";
-  scene.materials["steel"] = steel;
+  scene.materials["steel"] = MaterialSpec{"steel", 200e9, 0.3, 7850};
   scene.shapes[shape.name] = shape;
   return scene;
 }

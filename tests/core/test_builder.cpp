@@ -3,7 +3,7 @@
 #include <cmath>
 #include <set>
 
-#include "src/core/builder.hpp"
+#include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
 #include "tests/core/scene_fixtures.hpp"
 
@@ -110,14 +110,15 @@ TEST(Builder, EmptyGroupIsRejectedWithItsName) {
   g.name = "nothing_here";
   g.box_min = Vec3(1, 1, 1);
   g.box_max = Vec3(2, 2, 2);
-  g.source_line = 7;
+  g.key = "groups[0].name";
+  scene.places["groups[0]"] = KeyPlace{7, 1, false, "(table)"};
   scene.groups.push_back(g);
   try {
     build_scene(scene);
     FAIL() << "an empty group must be refused";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("nothing_here"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find(":7:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("<test>:7:1: key 'groups[0].name'"), std::string::npos) << e.what();
   }
 }
 

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "src/core/builder.hpp"
+#include "src/build/builder.hpp"
 #include "src/core/neighbours.hpp"
 #include "tests/core/scene_fixtures.hpp"
 
@@ -10,9 +10,9 @@ namespace {
 TEST(Neighbours, MatchesBruteForceOnRandomStaplePackings) {
   for (unsigned seed : {1u, 2u, 3u}) {
     for (bool self_contact : {true, false}) {
-      SceneSpec scene = test::random_staples(40, 0.012, 30 + 30.0 * seed, seed);
-      scene.contact.self_contact = self_contact;
-      const BuiltScene built = build_scene(scene);
+      const SceneSpec scene = test::random_staples(40, 0.012, 30 + 30.0 * seed, seed);
+      BuiltScene built = build_scene(scene);
+      built.system.self_contact = self_contact;
       const double skin = 0.1e-3;
       NeighbourList list(skin);
       list.build(built.system);
@@ -32,8 +32,8 @@ TEST(Neighbours, SelfContactPairsAreListedOnlyWhenAllowed) {
   // At theta = 10 deg the leg lies along the crown, about w sin(10) = 1.0 mm below it:
   // within a 0.6 mm skin of touching, so self-contact candidates exist.
   for (bool self_contact : {true, false}) {
-    scene.contact.self_contact = self_contact;
-    const BuiltScene built = build_scene(scene);
+    BuiltScene built = build_scene(scene);
+    built.system.self_contact = self_contact;
     NeighbourList list(0.6e-3);
     list.build(built.system);
     EXPECT_EQ(list.pairs(), brute_force_pairs(built.system, 0.6e-3));

@@ -10,7 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "src/core/builder.hpp"
+#include "models/model_spec.hpp"
+#include "protocols/run.hpp"
+#include "protocols/scene.hpp"
+#include "solvers/explicit_solver.hpp"
+#include "solvers/quasistatic_solver.hpp"
 #include "src/core/errors.hpp"
 #include "src/scene/default_scene.hpp"
 #include "src/scene/scene_loader.hpp"
@@ -58,73 +62,20 @@ std::string load_error(const std::string& text, const std::vector<std::string>& 
   return "";
 }
 
+/// Two loaded scenes hold the same values in every entry of every section.
 void expect_same(const SceneSpec& a, const SceneSpec& b) {
   EXPECT_EQ(a.name, b.name);
-  ASSERT_EQ(a.materials.size(), b.materials.size());
-  for (const auto& [name, m] : a.materials) {
-    const MaterialSpec& n = b.materials.at(name);
-    EXPECT_EQ(m.name, n.name);
-    EXPECT_EQ(m.young_modulus, n.young_modulus);
-    EXPECT_EQ(m.poisson_ratio, n.poisson_ratio);
-    EXPECT_EQ(m.density, n.density);
+  ASSERT_EQ(a.sections.size(), b.sections.size());
+  for (const auto& [section, entries] : a.sections) {
+    SCOPED_TRACE(section);
+    ASSERT_EQ(entries.size(), b.entries(section).size());
+    for (std::size_t i = 0; i < entries.size(); ++i) {
+      EXPECT_EQ(entries[i].prefix(), b.entries(section)[i].prefix());
+      EXPECT_TRUE(entries[i].values() == b.entries(section)[i].values()) << entries[i].prefix();
+    }
   }
-  ASSERT_EQ(a.shapes.size(), b.shapes.size());
-  for (const auto& [name, s] : a.shapes) {
-    const ShapeSpec& t = b.shapes.at(name);
-    EXPECT_EQ(s.kind, t.kind) << name;
-    EXPECT_EQ(s.crown, t.crown);
-    EXPECT_EQ(s.legs, t.legs);
-    EXPECT_EQ(s.theta_deg, t.theta_deg);
-    EXPECT_EQ(s.length, t.length);
-    EXPECT_EQ(s.points, t.points);
-    EXPECT_EQ(s.sphere_diameter, t.sphere_diameter);
-    EXPECT_EQ(s.spacing, t.spacing);
-    EXPECT_EQ(s.section.kind, t.section.kind);
-    EXPECT_EQ(s.section.width, t.section.width);
-    EXPECT_EQ(s.section.thickness, t.section.thickness);
-    EXPECT_EQ(s.section.diameter, t.section.diameter);
-    EXPECT_EQ(s.material, t.material);
-    EXPECT_EQ(s.yield_stress, t.yield_stress);
-  }
-  ASSERT_EQ(a.particles.size(), b.particles.size());
-  for (std::size_t i = 0; i < a.particles.size(); ++i) {
-    EXPECT_EQ(a.particles[i].name, b.particles[i].name);
-    EXPECT_EQ(a.particles[i].shape, b.particles[i].shape);
-    EXPECT_EQ(a.particles[i].position, b.particles[i].position);
-    EXPECT_EQ(a.particles[i].rotation_deg, b.particles[i].rotation_deg);
-  }
-  ASSERT_EQ(a.groups.size(), b.groups.size());
-  for (std::size_t i = 0; i < a.groups.size(); ++i) {
-    EXPECT_EQ(a.groups[i].name, b.groups[i].name);
-    EXPECT_EQ(a.groups[i].particles, b.groups[i].particles);
-    EXPECT_EQ(a.groups[i].box_min, b.groups[i].box_min);
-    EXPECT_EQ(a.groups[i].box_max, b.groups[i].box_max);
-    EXPECT_EQ(a.groups[i].motion, b.groups[i].motion);
-    EXPECT_EQ(a.groups[i].velocity, b.groups[i].velocity);
-  }
-  EXPECT_EQ(a.contact.law, b.contact.law);
-  EXPECT_EQ(a.contact.normal_stiffness, b.contact.normal_stiffness);
-  EXPECT_EQ(a.contact.tangential_ratio, b.contact.tangential_ratio);
-  EXPECT_EQ(a.contact.friction, b.contact.friction);
-  EXPECT_EQ(a.contact.restitution, b.contact.restitution);
-  EXPECT_EQ(a.contact.self_contact, b.contact.self_contact);
-  EXPECT_EQ(a.gravity, b.gravity);
-  ASSERT_EQ(a.walls.size(), b.walls.size());
-  for (std::size_t i = 0; i < a.walls.size(); ++i) {
-    EXPECT_EQ(a.walls[i].name, b.walls[i].name);
-    EXPECT_EQ(a.walls[i].point, b.walls[i].point);
-    EXPECT_LT((a.walls[i].normal - b.walls[i].normal).norm(), 1e-15);
-  }
-  ASSERT_EQ(a.rods.size(), b.rods.size());
-  for (std::size_t i = 0; i < a.rods.size(); ++i) {
-    EXPECT_EQ(a.rods[i].name, b.rods[i].name);
-    EXPECT_EQ(a.rods[i].x, b.rods[i].x);
-    EXPECT_EQ(a.rods[i].y, b.rods[i].y);
-    EXPECT_EQ(a.rods[i].radius, b.rods[i].radius);
-  }
-  EXPECT_EQ(a.output.directory, b.output.directory);
-  EXPECT_EQ(a.output.vtk, b.output.vtk);
-  EXPECT_EQ(a.output.plots, b.output.plots);
+  EXPECT_EQ(a.particles.size(), b.particles.size());
+  EXPECT_EQ(a.groups.size(), b.groups.size());
 }
 
 std::vector<fs::path> toml_files(const fs::path& dir) {
@@ -172,53 +123,85 @@ TEST(Section, Circle) {
 // ---------------------------------------------------------------- schema
 
 TEST(Schema, KeysAreUniqueAndDocumented) {
+  const schema::Schema& sch = scene_schema();
   std::set<std::string> seen;
-  for (const schema::Key& k : schema::keys()) {
+  for (const schema::Key& k : sch.keys()) {
     EXPECT_TRUE(seen.insert(k.pattern()).second) << k.pattern();
-    EXPECT_NE(schema::find_section(k.section), nullptr) << k.pattern();
+    EXPECT_NE(sch.find_section(k.section), nullptr) << k.pattern();
     EXPECT_FALSE(k.doc.empty()) << k.pattern();
-    if (k.presence == schema::Presence::Default) {
-      SCOPED_TRACE(k.pattern());
-      // The default itself passes validation: a scene giving it explicitly is unchanged.
-      EXPECT_FALSE(k.default_toml.empty());
-    }
     if (!k.when_key.empty()) {
-      EXPECT_NE(schema::find_key(k.section, k.when_key), nullptr) << k.pattern();
+      EXPECT_NE(sch.find_key(k.section, k.when_key), nullptr) << k.pattern();
     }
   }
 }
 
-TEST(Schema, DefaultsAgreeWithTheSceneTypes) {
-  // A scene that gives nothing optional gets the same values the C++ types default to.
-  const SceneSpec s = load_scene_text(kMinimal, "s.toml");
-  const ContactSpec c;
-  EXPECT_EQ(s.contact.law, c.law);
-  EXPECT_EQ(s.contact.normal_stiffness, c.normal_stiffness);
-  EXPECT_EQ(s.contact.tangential_ratio, c.tangential_ratio);
-  EXPECT_EQ(s.contact.friction, c.friction);
-  EXPECT_EQ(s.contact.restitution, c.restitution);
-  EXPECT_EQ(s.contact.self_contact, c.self_contact);
-  const OutputSpec o;
-  EXPECT_EQ(s.output.directory, o.directory);
-  EXPECT_EQ(s.output.vtk, o.vtk);
-  EXPECT_EQ(s.output.plots, o.plots);
-  const ShapeSpec d;
-  const ShapeSpec& t = s.shapes.at("staple");
-  EXPECT_EQ(t.crown, d.crown);
-  EXPECT_EQ(t.legs, d.legs);
-  EXPECT_EQ(t.theta_deg, d.theta_deg);
-  EXPECT_EQ(t.sphere_diameter, d.sphere_diameter);
-  EXPECT_EQ(t.spacing, d.spacing);
-  EXPECT_EQ(t.section.kind, d.section.kind);
-  EXPECT_EQ(t.section.width, d.section.width);
-  EXPECT_EQ(t.section.thickness, d.section.thickness);
-  EXPECT_EQ(t.yield_stress, d.yield_stress);
-  EXPECT_EQ(SceneSpec().name, s.name);
+TEST(Schema, EveryDefaultPassesItsOwnBounds) {
+  for (const schema::Key& k : scene_schema().keys()) {
+    if (k.presence != schema::Presence::Default) continue;
+    SCOPED_TRACE(k.pattern());
+    if (k.type == schema::Type::Float || k.type == schema::Type::Int) EXPECT_EQ(k.bound_problem(k.default_number()), "");
+    if (k.type == schema::Type::Enum)
+      EXPECT_NE(std::find(k.choices.begin(), k.choices.end(), k.default_string()), k.choices.end());
+  }
+}
+
+TEST(Schema, ADuplicateKeyIsRefused) {
+  schema::Schema sch;
+  sch.add({"contact", schema::Layout::Table, true, "doc"});
+  sch.add(schema::flt("contact", "friction", "0.3", "-", "doc"));
+  EXPECT_THROW(sch.add(schema::flt("contact", "friction", "0.5", "-", "again")), InvariantError);
+  EXPECT_THROW(sch.add(schema::flt("nowhere", "key", "1", "-", "doc")), InvariantError);
+  EXPECT_THROW(sch.add(schema::Section{"contact", schema::Layout::Table, true, "again"}), InvariantError);
+}
+
+TEST(Schema, OptionsTakeTheirDefaultsFromTheKeys) {
+  // A scene that gives nothing optional reads the same values the C++ settings default to.
+  // The scene's values alone (no protocol to step: parsed, not completed).
+  const SceneSpec s = parse_scene_text(kMinimal, "s.toml", scene_schema(), {"solver.kind=quasistatic"});
+  const ModelSpec read = model_spec(s), plain;
+  EXPECT_EQ(read.law, plain.law);
+  EXPECT_EQ(read.normal_stiffness, plain.normal_stiffness);
+  EXPECT_EQ(read.tangential_ratio, plain.tangential_ratio);
+  EXPECT_EQ(read.friction, plain.friction);
+  EXPECT_EQ(read.restitution, plain.restitution);
+  EXPECT_EQ(read.self_contact, plain.self_contact);
+  const ExplicitOptions e = explicit_options(*s.table("solver")), ep;
+  EXPECT_EQ(e.time_step, ep.time_step);
+  EXPECT_EQ(e.safety, ep.safety);
+  EXPECT_EQ(e.local_damping, ep.local_damping);
+  EXPECT_EQ(e.skin, ep.skin);
+  const QuasiStaticOptions q = quasistatic_options(*s.table("solver"), 1.0), qp;
+  EXPECT_EQ(q.increment, qp.increment);
+  EXPECT_EQ(q.min_increment, qp.min_increment);
+  EXPECT_EQ(q.max_increment, qp.max_increment);
+  EXPECT_EQ(q.tolerance, qp.tolerance);
+  EXPECT_EQ(q.max_iterations, qp.max_iterations);
+  EXPECT_EQ(q.friction_iterations, qp.friction_iterations);
+  EXPECT_EQ(q.friction_tolerance, qp.friction_tolerance);
+  EXPECT_EQ(q.friction_smoothing, qp.friction_smoothing);
+  EXPECT_EQ(q.predictor, qp.predictor);
+  EXPECT_EQ(q.cross_check, qp.cross_check);
+  EXPECT_EQ(q.max_slip, qp.max_slip);
+  EXPECT_TRUE(qp.problems().empty());
+  EXPECT_TRUE(ep.problems().empty());
+}
+
+TEST(Schema, OptionsNameTheirKeyWhenOutOfBounds) {
+  QuasiStaticOptions q;
+  q.tolerance = 2;
+  q.min_increment = 1;
+  const std::vector<OptionProblem> p = q.problems();
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0].text(), "key 'solver.tolerance' = 2: must be in (0, 1) [-]");
+  EXPECT_EQ(p[1].text(), "key 'solver.min_increment' = 1: must not exceed solver.increment = 0.001 [-]");
+  ExplicitOptions e;
+  e.safety = 0;
+  EXPECT_THROW(e.validate(), InputError);
 }
 
 TEST(Schema, KeyReferenceIsUpToDate) {
   const fs::path doc = kRoot / "docs" / "scene-keys.md";
-  const std::string generated = schema::key_reference_markdown();
+  const std::string generated = scene_schema().key_reference_markdown();
   if (read_file(doc) != generated) {
     std::ofstream("scene-keys.md.generated") << generated;
     FAIL() << doc << " is out of date: regenerate it with `tangle keys > docs/scene-keys.md` "
@@ -227,8 +210,8 @@ TEST(Schema, KeyReferenceIsUpToDate) {
 }
 
 TEST(Schema, KeyReferenceListsEveryKey) {
-  const std::string md = schema::key_reference_markdown();
-  for (const schema::Key& k : schema::keys()) EXPECT_NE(md.find("`" + k.pattern() + "`"), std::string::npos) << k.pattern();
+  const std::string md = scene_schema().key_reference_markdown();
+  for (const schema::Key& k : scene_schema().keys()) EXPECT_NE(md.find("`" + k.pattern() + "`"), std::string::npos) << k.pattern();
 }
 
 TEST(Schema, ClosestName) {
@@ -240,22 +223,23 @@ TEST(Schema, ClosestName) {
 // ---------------------------------------------------------------- defaults and resolution
 
 TEST(SceneLoader, DefaultsFilled) {
-  const SceneSpec s = load_scene_text(kMinimal, "s.toml");
+  const SceneSpec s = load_scene_text(std::string(kMinimal) + "[solver]\nduration = 1e-3\n", "s.toml");
   EXPECT_EQ(s.source, "s.toml");
   EXPECT_EQ(s.name, "scene");
   const ShapeSpec& staple = s.shapes.at("staple");
   EXPECT_EQ(staple.material, "steel");  // the only material
   EXPECT_EQ(staple.spacing, staple.sphere_diameter);
-  EXPECT_EQ(staple.theta_deg, 90.0);
+  EXPECT_EQ(staple.values.number("theta"), 90.0);
   ASSERT_EQ(s.particles.size(), 2u);
   EXPECT_EQ(s.particles[0].name, "p0");
   EXPECT_EQ(s.particles[1].name, "p1");
   EXPECT_EQ(s.particles[0].position, Vec3::Zero());
   EXPECT_EQ(s.particles[1].position, Vec3(0, 10e-3, 0));
-  EXPECT_EQ(s.particles[0].source_line, 10u);
-  EXPECT_EQ(s.particles[1].source_line, 13u);
-  EXPECT_FALSE(s.gravity.has_value());
-  EXPECT_TRUE(s.walls.empty());
+  EXPECT_EQ(s.particles[0].key, "particles[0]");
+  EXPECT_EQ(s.places.at("particles[0]").line, 10u);
+  EXPECT_EQ(s.places.at("particles[1]").line, 13u);
+  EXPECT_EQ(s.table("gravity"), nullptr);
+  EXPECT_TRUE(s.entries("walls").empty());
   // The resolved TOML shows every default.
   for (const char* line : {"crown = 0.01227", "spacing = 0.00045", "material = \"steel\"", "name = \"p1\"",
                            "[contact]", "restitution = 0.5", "tangential_ratio = 0.2857142857142857",
@@ -267,7 +251,7 @@ TEST(SceneLoader, DefaultsFilled) {
   EXPECT_EQ(s.resolved_toml.find("[gravity]"), std::string::npos);
 }
 
-TEST(SceneLoader, WallNormalIsNormalisedAndNamesGenerated) {
+TEST(SceneLoader, BoundaryNamesGeneratedAndReadByTheModel) {
   const SceneSpec s = load_scene_text(std::string(kMinimal) + R"(
 [[walls]]
 point = [0, 0, -0.01]
@@ -281,17 +265,20 @@ x = 0.01
 y = 0
 [gravity]
 acceleration = [0, 0, -9.81]
+[solver]
+duration = 1e-3
 )",
                                       "s.toml");
-  ASSERT_EQ(s.walls.size(), 2u);
-  EXPECT_EQ(s.walls[0].name, "wall0");
-  EXPECT_EQ(s.walls[0].normal, Vec3(0, 0, 1));
-  EXPECT_NEAR((s.walls[1].normal - Vec3(-0.6, 0.8, 0)).norm(), 0, 1e-15);
-  ASSERT_EQ(s.rods.size(), 1u);
-  EXPECT_EQ(s.rods[0].name, "rod0");
-  EXPECT_EQ(s.rods[0].radius, 0.5e-3);
-  ASSERT_TRUE(s.gravity.has_value());
-  EXPECT_EQ(*s.gravity, Vec3(0, 0, -9.81));
+  const ModelSpec m = model_spec(s);
+  ASSERT_EQ(m.walls.size(), 2u);
+  EXPECT_EQ(m.walls[0].name, "wall0");
+  EXPECT_EQ(m.walls[0].normal, Vec3(0, 0, 2));
+  EXPECT_EQ(m.walls[1].name, "side");
+  ASSERT_EQ(m.rods.size(), 1u);
+  EXPECT_EQ(m.rods[0].name, "rod0");
+  EXPECT_EQ(m.rods[0].radius, 0.5e-3);
+  ASSERT_TRUE(m.gravity.has_value());
+  EXPECT_EQ(*m.gravity, Vec3(0, 0, -9.81));
 }
 
 TEST(SceneLoader, GroupsAndShapesOfEveryKind) {
@@ -333,17 +320,19 @@ motion = "velocity"
 velocity = [0.01, 0, 0]
 [[groups]]
 name = "hold"
+[solver]
+duration = 1e-3
 )",
                                       "g.toml");
   const ShapeSpec& bar = s.shapes.at("bar");
-  EXPECT_EQ(bar.kind, ShapeSpec::Kind::Rod);
+  EXPECT_EQ(bar.kind, "rod");
   EXPECT_EQ(bar.material, "brass");
   EXPECT_EQ(bar.section.kind, SectionSpec::Kind::Circle);
   EXPECT_EQ(bar.section.diameter, 0.4e-3);
   const ShapeSpec& zed = s.shapes.at("zed");
-  EXPECT_EQ(zed.kind, ShapeSpec::Kind::Polyline);
-  ASSERT_EQ(zed.points.size(), 4u);
-  EXPECT_EQ(zed.points[2], Vec3(0, 2e-3, 0));
+  EXPECT_EQ(zed.kind, "polyline");
+  ASSERT_EQ(zed.values.points("points").size(), 4u);
+  EXPECT_EQ(zed.values.points("points")[2], Vec3(0, 2e-3, 0));
   EXPECT_EQ(zed.spacing, 0.3e-3);
   EXPECT_EQ(zed.yield_stress, 1.2e9);
   EXPECT_EQ(s.particles[0].rotation_deg, Vec3(0, 0, 90));
@@ -356,7 +345,7 @@ name = "hold"
   EXPECT_EQ(s.groups[1].motion, GroupSpec::Motion::Clamp);
   EXPECT_TRUE(s.groups[1].particles.empty());
   EXPECT_FALSE(s.groups[1].box_min.has_value());
-  EXPECT_EQ(s.groups[0].source_line, 30u);
+  EXPECT_EQ(s.places.at("groups[0]").line, 30u);
   expect_same(s, load_scene_text(s.resolved_toml, "resolved.toml"));
 }
 
@@ -365,15 +354,15 @@ TEST(SceneLoader, EmbeddedDefaultScene) {
   EXPECT_EQ(s.source, "<default>");
   EXPECT_EQ(s.particles.size(), 3u);
   const ShapeSpec& staple = s.shapes.at("staple");
-  EXPECT_EQ(staple.crown, 12.27e-3);
-  EXPECT_EQ(staple.legs, 5.78e-3);
-  EXPECT_EQ(staple.theta_deg, 90.0);
+  EXPECT_EQ(staple.values.number("crown"), 12.27e-3);
+  EXPECT_EQ(staple.values.number("legs"), 5.78e-3);
+  EXPECT_EQ(staple.values.number("theta"), 90.0);
   EXPECT_EQ(staple.sphere_diameter, 0.45e-3);
   EXPECT_EQ(staple.spacing, 0.45e-3);
   EXPECT_EQ(s.materials.at("steel").young_modulus, 200e9);
-  EXPECT_EQ(s.contact.law, ContactSpec::Law::Hertz);
-  EXPECT_EQ(s.contact.normal_stiffness, 1e5);
-  EXPECT_EQ(s.contact.friction, 0.3);
+  EXPECT_EQ(s.table("contact")->text("law"), "hertz");
+  EXPECT_EQ(s.table("contact")->number("normal_stiffness"), 1e5);
+  EXPECT_EQ(s.table("contact")->number("friction"), 0.3);
   // The embedded text is configs/pair_strength.toml.
   EXPECT_EQ(std::string(default_scene_text()), read_file(kRoot / "configs" / "pair_strength.toml"));
 }
@@ -389,7 +378,7 @@ TEST(SceneLoader, ResolvedTomlReloadsToTheSameScene) {
     expect_same(a, b);
     EXPECT_EQ(b.resolved_toml.substr(b.resolved_toml.find('\n')), a.resolved_toml.substr(a.resolved_toml.find('\n')));
   }
-  const SceneSpec a = load_scene_text(kMinimal, "s.toml", {"contact.friction=0", "shapes.staple.theta=45"});
+  const SceneSpec a = load_scene_text(kMinimal, "s.toml", {"contact.friction=0", "shapes.staple.theta=45", "solver.duration=1"});
   expect_same(a, load_scene_text(a.resolved_toml, "resolved.toml"));
 }
 
@@ -397,21 +386,25 @@ TEST(SceneLoader, ResolvedTomlReloadsToTheSameScene) {
 
 TEST(SceneLoader, OverridesApplied) {
   const SceneSpec s = load_scene_text(kMinimal, "s.toml",
-                                      {"shapes.staple.theta=60", "contact.friction=0", "contact.law=hooke",
+                                      {"solver.duration=1", "shapes.staple.theta=60", "contact.friction=0", "contact.law=hooke",
                                        "particles[1].position=[1e-3, 2e-3, 3e-3]", "gravity.acceleration=[0,0,-9.81]",
                                        "scene.name = \"my scene\"", "output.vtk=false", "particles[0].name=first"});
-  EXPECT_EQ(s.shapes.at("staple").theta_deg, 60.0);
-  EXPECT_EQ(s.contact.friction, 0.0);
-  EXPECT_EQ(s.contact.law, ContactSpec::Law::Hooke);
+  EXPECT_EQ(s.shapes.at("staple").values.number("theta"), 60.0);
+  EXPECT_EQ(s.table("contact")->number("friction"), 0.0);
+  EXPECT_EQ(s.table("contact")->text("law"), "hooke");
   EXPECT_EQ(s.particles[1].position, Vec3(1e-3, 2e-3, 3e-3));
-  ASSERT_TRUE(s.gravity.has_value());
-  EXPECT_EQ(s.gravity->z(), -9.81);
+  ASSERT_NE(s.table("gravity"), nullptr);
+  EXPECT_EQ(s.table("gravity")->vec("acceleration").z(), -9.81);
   EXPECT_EQ(s.name, "my scene");
   EXPECT_FALSE(s.output.vtk);
   EXPECT_EQ(s.particles[0].name, "first");
-  EXPECT_EQ(load_scene_text(kMinimal, "s.toml", {"contact.law=\"hooke\""}).contact.law, ContactSpec::Law::Hooke);
+  EXPECT_EQ(load_scene_text(kMinimal, "s.toml", {"solver.duration=1", "contact.law=\"hooke\""}).table("contact")->text("law"),
+            "hooke");
   // A later override wins.
-  EXPECT_EQ(load_scene_text(kMinimal, "s.toml", {"contact.friction=0.1", "contact.friction=0.2"}).contact.friction, 0.2);
+  EXPECT_EQ(load_scene_text(kMinimal, "s.toml", {"solver.duration=1", "contact.friction=0.1", "contact.friction=0.2"})
+                .table("contact")
+                ->number("friction"),
+            0.2);
 }
 
 TEST(SceneLoader, BadOverridesNameSetAndKey) {
@@ -511,9 +504,9 @@ TEST(SceneLoader, CrossChecks) {
   EXPECT_EQ(load_error(base + "[[particles]]\nname = \"p0\"\nshape = \"staple\"\n"),
             "s.toml:17:8: key 'particles[2].name' = \"p0\": duplicate particle name (also particles[0])");
   // Defaults follow the kind: a staple turned into a rod gets a rod's keys, not a staple's.
-  const SceneSpec rod = load_scene_text(base, "s.toml", {"shapes.staple.kind=rod"});
-  EXPECT_EQ(rod.shapes.at("staple").kind, ShapeSpec::Kind::Rod);
-  EXPECT_EQ(rod.shapes.at("staple").length, 10e-3);
+  const SceneSpec rod = load_scene_text(base, "s.toml", {"shapes.staple.kind=rod", "solver.duration=1"});
+  EXPECT_EQ(rod.shapes.at("staple").kind, "rod");
+  EXPECT_EQ(rod.shapes.at("staple").values.number("length"), 10e-3);
   EXPECT_EQ(rod.resolved_toml.find("theta"), std::string::npos);
 }
 
@@ -532,8 +525,8 @@ TEST(SceneLoader, MissingFile) {
   }
 }
 
-/// Every broken scene is refused (by the loader, or by the builder for what only building
-/// shows) with a message containing the text of its `# expect:` line.
+/// Every broken scene is refused (by the loader, the protocol, the builder or the model: the
+/// checks of `tangle check`) with a message containing the text of its `# expect:` line.
 TEST(SceneLoader, BrokenScenes) {
   const auto files = toml_files(fs::path(kData) / "scenes" / "broken");
   ASSERT_GE(files.size(), 15u);
@@ -553,7 +546,7 @@ TEST(SceneLoader, BrokenScenes) {
         if (a != "--set") sets.push_back(a);
     }
     try {
-      build_scene(load_scene_file(p.string(), sets));
+      check_job(load_scene_file(p.string(), sets));
       ADD_FAILURE() << "accepted";
     } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << "message: " << e.what();

@@ -1,6 +1,6 @@
 #pragma once
 // Hand-built systems for the model tests: bonded chains of spheres with correct reference
-// data (src/core/bond_reference.hpp make_bond), their exclusions, and scenes with only what a test needs.
+// data (src/build/bond_reference.hpp make_bond), their exclusions, and scenes with only what a test needs.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -8,7 +8,7 @@
 #include "models/bond.hpp"
 #include "src/core/neighbours.hpp"
 #include "src/core/state.hpp"
-#include "src/scene/scene.hpp"
+#include "models/model_spec.hpp"
 
 namespace tangle::test {
 
@@ -17,9 +17,7 @@ inline BeamStiffness circular_section(double D, double E = 200e9, double nu = 0.
   SectionSpec section;
   section.kind = SectionSpec::Kind::Circle;
   section.diameter = D;
-  MaterialSpec material;
-  material.young_modulus = E;
-  material.poisson_ratio = nu;
+  MaterialSpec material{"steel", E, nu, 7850};
   return beam_stiffness(section, material);
 }
 
@@ -28,9 +26,7 @@ inline BeamStiffness rectangular_section(double b, double h, double E = 200e9, d
   SectionSpec section;
   section.width = b;
   section.thickness = h;
-  MaterialSpec material;
-  material.young_modulus = E;
-  material.poisson_ratio = nu;
+  MaterialSpec material{"steel", E, nu, 7850};
   return beam_stiffness(section, material);
 }
 
@@ -82,10 +78,10 @@ inline std::vector<Vec3> straight(const Vec3& start, const Vec3& dir, int count,
   return p;
 }
 
-/// Scene with the given contact law, no gravity, walls or rods.
-inline SceneSpec bare_scene(double mu = 0.3) {
-  SceneSpec sc;
-  sc.contact.friction = mu;
+/// The default model with friction mu, no gravity, walls or rods.
+inline ModelSpec bare_scene(double mu = 0.3) {
+  ModelSpec sc;
+  sc.friction = mu;
   return sc;
 }
 

@@ -40,7 +40,7 @@ struct Trace {
 };
 
 TEST(FrictionLaws, ExplicitAndQuasiStaticAgreeOverSmallSteps) {
-  const NormalLaw normal{NormalLaw::Kind::Hertz, 1e5};
+  const NormalLaw normal = normal_law("hertz", 1e5);
   const FrictionLaw law{2.0 / 7.0 * 1e5, 0.3};
   const double fn0 = normal.force(0.05 * kD, kD), xc = law.mu * fn0 / law.k_t;
   const int steps = 3000;
@@ -219,7 +219,7 @@ void boundary_laws_agree(const char* what, Boundary (*at)(double, double), Pose 
                          BoundaryContact (*contact)(const Boundary&, const Vec3&, double), double d_eff,
                          double tol1, double tol10) {
   SCOPED_TRACE(what);
-  const NormalLaw normal{NormalLaw::Kind::Hertz, 1e5};
+  const NormalLaw normal = normal_law("hertz", 1e5);
   const FrictionLaw law{2.0 / 7.0 * 1e5, 0.3};
   const double xc = law.mu * normal.force(0.05 * kD, d_eff) / law.k_t;
   const int steps = 3000;

@@ -63,7 +63,7 @@ TEST(ModelTerms, OneParticleWithoutSelfContactHasNoContactTerm) {
 
 TEST(ModelTerms, BoundariesAndGravity) {
   const System sys = two_particles();
-  SceneSpec sc = bare_scene(0.3);
+  ModelSpec sc = bare_scene(0.3);
   sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
   sc.rods.push_back({"claw", 0.0, 0.0, 0.5e-3});
   sc.gravity = Vec3(0, 0, -9.81);
@@ -73,8 +73,8 @@ TEST(ModelTerms, BoundariesAndGravity) {
 
 /// Scene with everything: floor under A (A's spheres sink 2 % of d), a rod touching B's last
 /// sphere, gravity, friction.
-SceneSpec full_scene(const System& sys) {
-  SceneSpec sc = bare_scene(0.3);
+ModelSpec full_scene(const System& sys) {
+  ModelSpec sc = bare_scene(0.3);
   sc.walls.push_back({"floor", Vec3(0, 0, -kR + 0.02 * kD), Vec3::UnitZ()});
   const Vec3 tip = sys.spheres.x.back();
   sc.rods.push_back({"claw", tip.x() + kR + 0.5e-3 - 0.03 * kD, tip.y(), 0.5e-3});
@@ -281,18 +281,18 @@ TEST(ModelClosedForms, HertzPair) {
   const double delta = 0.03 * kD;
   const Vec3 n = Vec3(1, 2, 2) / 3;
   add_chain(sys, "b", {(kD - delta) * n}, kR, circular_section(kD));
-  for (auto law : {ContactSpec::Law::Hertz, ContactSpec::Law::Hooke}) {
-    SceneSpec sc = bare_scene(0);
-    sc.contact.law = law;
-    sc.contact.normal_stiffness = 1e5;
-    sc.contact.restitution = 1;
+  for (const std::string law : {"hertz", "hooke"}) {
+    ModelSpec sc = bare_scene(0);
+    sc.law = law;
+    sc.normal_stiffness = 1e5;
+    sc.restitution = 1;
     Model m(sys, sc);
     const PairList pairs = {{0, 1}};
     ContactHistory h;
     h.rebind(pairs);
     std::vector<Vec3> f, t;
     m.accumulate_forces(sys.spheres, pairs, h, 1e-7, f, t);
-    const bool hertz = law == ContactSpec::Law::Hertz;
+    const bool hertz = law == "hertz";
     const double F = hertz ? 1e5 * std::pow(delta, 1.5) / std::sqrt(kD) : 1e5 * delta;
     EXPECT_NEAR((f[1] - F * n).norm(), 0, 1e-12 * F);
     EXPECT_NEAR((f[0] + F * n).norm(), 0, 1e-12 * F);
@@ -311,8 +311,8 @@ TEST(ModelDamping, NormalDampingFromRestitution) {
   const double delta = 0.02 * kD;
   add_chain(sys, "b", {Vec3(0, 0, kD - delta)}, kR, circular_section(kD), Vec3::UnitZ(), {}, 1e-6);
   sys.spheres.v[1] = Vec3(0.3, 0, -0.1);  // approaching at 0.1 m/s (tangential part not damped)
-  SceneSpec sc = bare_scene(0);
-  sc.contact.restitution = 0.5;
+  ModelSpec sc = bare_scene(0);
+  sc.restitution = 0.5;
   Model m(sys, sc);
   ASSERT_TRUE(m.has_damping());
   const PairList pairs = {{0, 1}};
@@ -326,7 +326,7 @@ TEST(ModelDamping, NormalDampingFromRestitution) {
   const double Fel = 1e5 * std::pow(delta, 1.5) / std::sqrt(kD);
   EXPECT_NEAR(f[1].z(), Fel + c * 0.1, 1e-12 * Fel);
   EXPECT_NEAR(f[1].x(), 0, 1e-15);
-  EXPECT_NEAR(normal_damping_coefficient({NormalLaw::Kind::Hooke, 1e5}, beta, delta, kD, m_eff),
+  EXPECT_NEAR(normal_damping_coefficient(normal_law("hooke", 1e5), beta, delta, kD, m_eff),
               2 * beta * std::sqrt(m_eff * 1e5), 1e-15);
   EXPECT_DOUBLE_EQ(damping_ratio_from_restitution(1.0), 0.0);
   EXPECT_DOUBLE_EQ(damping_ratio_from_restitution(0.0), 1.0);
@@ -428,7 +428,7 @@ TEST(ContactHistoryTest, RebindCarriesHistoryOfSurvivingPairs) {
 TEST(ModelBoundaries, MovingAndRemovingAWall) {
   System sys;
   add_chain(sys, "ball", {Vec3(0, 0, kR)}, kR, circular_section(kD));
-  SceneSpec sc = bare_scene(0);
+  ModelSpec sc = bare_scene(0);
   sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
   Model m(sys, sc);
   ContactHistory h;
@@ -463,14 +463,14 @@ System one_sphere(const Vec3& x, double mass = 1e-6) {
 
 TEST(ModelTerms, FrictionOnBoundariesIsListedOnce) {
   const System sys = one_sphere(Vec3(0, 0, kR));
-  SceneSpec sc = bare_scene(0.3);
+  ModelSpec sc = bare_scene(0.3);
   sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
   EXPECT_EQ(names(Model(sys, sc)), (std::vector<std::string>{"friction", "wall"}));
   sc.rods.push_back({"claw", 0.0, 0.0, 0.5e-3});
   EXPECT_EQ(names(Model(sys, sc)), (std::vector<std::string>{"friction", "wall", "rod"}));
   sc.walls.clear();
   EXPECT_EQ(names(Model(sys, sc)), (std::vector<std::string>{"friction", "rod"}));
-  sc.contact.friction = 0;
+  sc.friction = 0;
   EXPECT_EQ(names(Model(sys, sc)), (std::vector<std::string>{"rod"}));
   EXPECT_EQ(names(Model(sys, bare_scene(0.3))), (std::vector<std::string>{}));  // nothing to touch
 }
@@ -480,7 +480,7 @@ TEST(ModelBoundaries, FrictionHistoryOnlyWithFrictionAndBoundaries) {
   std::vector<Vec3> f, t;
   ContactHistory h;
   for (double mu : {0.0, 0.3}) {
-    SceneSpec sc = bare_scene(mu);
+    ModelSpec sc = bare_scene(mu);
     sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
     Model m(sys, sc);
     m.accumulate_forces(sys.spheres, {}, h, 1e-7, f, t);
@@ -581,8 +581,8 @@ TEST(ModelHessian, BoundaryFrictionMatchesDifferencesOfTheGradientAndEnergy) {
 TEST(ModelBoundaries, ExplicitWallFrictionLoadsCapsAndResets) {
   const double delta = 0.02 * kD;
   System sys = one_sphere(Vec3(0, 0, kR - delta));
-  SceneSpec sc = bare_scene(0.3);
-  sc.contact.restitution = 1;
+  ModelSpec sc = bare_scene(0.3);
+  sc.restitution = 1;
   sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
   Model m(sys, sc);
   Spheres& s = sys.spheres;
@@ -618,7 +618,7 @@ TEST(ModelBoundaries, ExplicitWallFrictionLoadsCapsAndResets) {
 
 TEST(ModelBoundaries, AppendedWallKeepsTheFrictionHistoryOfTheOthers) {
   System sys = one_sphere(Vec3(0, 0, kR - 0.02 * kD));
-  SceneSpec sc = bare_scene(0.3);
+  ModelSpec sc = bare_scene(0.3);
   sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
   Model m(sys, sc);
   Spheres& s = sys.spheres;
@@ -646,7 +646,7 @@ TEST(ModelBoundaries, QuasiStaticRodFrictionCommitsTheReturnMappedSpring) {
   Rod c{"claw", 0.0, 0.0, 0.5e-3};
   const double delta = 0.03 * kD;
   System sys = one_sphere(Vec3(kR + c.radius - delta, 0, 1e-3));
-  SceneSpec sc = bare_scene(0.3);
+  ModelSpec sc = bare_scene(0.3);
   sc.rods.push_back({"claw", 0.0, 0.0, 0.5e-3});
   Model m(sys, sc);
   ContactHistory h;
@@ -685,7 +685,7 @@ TEST(ModelForces, BoundaryFrictionDeterministicForAGivenThreadCount) {
     zmin = std::min(zmin, x.z());
     zmax = std::max(zmax, x.z());
   }
-  SceneSpec sc = bare_scene(0.3);
+  ModelSpec sc = bare_scene(0.3);
   sc.walls.push_back({"cut", Vec3(0, 0, 0.5 * (zmin + zmax)), Vec3(0.1, 0.2, 1.0).normalized()});
   sc.rods.push_back({"claw", sys.spheres.x[0].x(), sys.spheres.x[0].y(), 1e-3});
   const PairList pairs = brute_force_pairs(sys, 0.05 * kD);
@@ -729,9 +729,9 @@ TEST(ModelQuasiStatic, SphereOnATiltedWallSticksBelowTheFrictionAngle) {
   const double mass = 1e-6, g = 9.81, mu = 0.3;
   for (double alpha : {std::atan(mu) - 2 * M_PI / 180, std::atan(mu) + 2 * M_PI / 180}) {
     const Vec3 m_n(std::sin(alpha), 0, std::cos(alpha)), downhill(std::cos(alpha), 0, -std::sin(alpha));
-    SceneSpec sc = bare_scene(mu);
-    sc.contact.law = ContactSpec::Law::Hooke;
-    sc.contact.normal_stiffness = 1e3;
+    ModelSpec sc = bare_scene(mu);
+    sc.law = "hooke";
+    sc.normal_stiffness = 1e3;
     sc.gravity = Vec3(0, 0, -g);
     sc.walls.push_back({"ramp", Vec3::Zero(), m_n});
     const double Fn = mass * g * std::cos(alpha);

@@ -148,8 +148,9 @@ Stencil contact_stencil(const std::string& name, const NormalLaw& law, double ga
 }
 
 TEST(ContactNormalDerivatives, Separated) {
-  for (auto kind : {NormalLaw::Kind::Hertz, NormalLaw::Kind::Hooke}) {
-    const Stencil st = contact_stencil("separated", {kind, 1e5}, 0.01 * kD, kD);
+  for (const NormalLawKind& kind : normal_laws()) {  // every law of the table
+    SCOPED_TRACE(kind.name);
+    const Stencil st = contact_stencil("separated", {&kind, 1e5}, 0.01 * kD, kD);
     HarnessOptions o;
     o.must_load = false;
     check_derivatives(st, o);
@@ -172,17 +173,17 @@ HarnessOptions touching_options() {
 
 TEST(ContactNormalDerivatives, Touching) {
   const double delta = 1e-6 * kD;
-  for (auto kind : {NormalLaw::Kind::Hertz, NormalLaw::Kind::Hooke})
-    check_derivatives(contact_stencil("touching", {kind, 1e5}, -delta, delta), touching_options());
+  for (const NormalLawKind& kind : normal_laws())
+    check_derivatives(contact_stencil("touching " + kind.name, {&kind, 1e5}, -delta, delta), touching_options());
 }
 
 TEST(ContactNormalDerivatives, Deep) {
-  for (auto kind : {NormalLaw::Kind::Hertz, NormalLaw::Kind::Hooke})
-    check_derivatives(contact_stencil("deep", {kind, 1e5}, -0.2 * kD, kD));
+  for (const NormalLawKind& kind : normal_laws())
+    check_derivatives(contact_stencil("deep " + kind.name, {&kind, 1e5}, -0.2 * kD, kD));
 }
 
 TEST(ContactNormalDerivatives, Objectivity) {
-  const Stencil a = contact_stencil("objectivity", {NormalLaw::Kind::Hertz, 1e5}, -0.05 * kD, kD);
+  const Stencil a = contact_stencil("objectivity", normal_law("hertz", 1e5), -0.05 * kD, kD);
   const Mat3 Q = rotation(Vec3(0.4, -2.0, 0.7));
   Stencil b = a;
   b.state = moved_state(a.state, Q, Vec3(0.3, 0.2, 0.1));
@@ -197,7 +198,7 @@ Stencil wall_stencil(const std::string& name, const Wall& w, double delta, doubl
   st.name = name;
   st.state = {{w.point + (r - delta) * w.normal + Vec3(1e-3, -2e-3, 3e-3).cross(w.normal)}, {Quat::Identity()}};
   st.length = L;
-  const NormalLaw law{NormalLaw::Kind::Hertz, 1e5};
+  const NormalLaw law = normal_law("hertz", 1e5);
   st.energy = [=](const StencilState& z) { return wall_energy(law, w, z.x[0], r); };
   st.gradient = [=](const StencilState& z) -> Eigen::VectorXd { return wall_gradient(law, w, z.x[0], r); };
   st.hessian = [=](const StencilState& z) -> Eigen::MatrixXd { return wall_hessian(law, w, z.x[0], r); };
@@ -241,7 +242,7 @@ Stencil rod_stencil(const std::string& name, const Rod& c, double delta, double 
   const Vec3 u = Vec3(0.6, -0.8, 0);
   st.state = {{Vec3(c.x, c.y, 0.004) + (r + c.radius - delta) * u}, {exp_map(Vec3(0.5, 0, 0))}};
   st.length = L;
-  const NormalLaw law{NormalLaw::Kind::Hertz, 1e5};
+  const NormalLaw law = normal_law("hertz", 1e5);
   st.energy = [=](const StencilState& z) { return rod_energy(law, c, z.x[0], r); };
   st.gradient = [=](const StencilState& z) -> Eigen::VectorXd { return rod_gradient(law, c, z.x[0], r); };
   st.hessian = [=](const StencilState& z) -> Eigen::MatrixXd { return rod_hessian(law, c, z.x[0], r); };

@@ -8,9 +8,10 @@
 #include "models/dofs.hpp"
 #include "models/model.hpp"
 #include "solvers/explicit_solver.hpp"
-#include "src/core/builder.hpp"
+#include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
-#include "src/scene/scene_loader.hpp"
+#include "models/model_spec.hpp"
+#include "protocols/scene.hpp"
 #include "tests/core/scene_fixtures.hpp"
 #include "tests/validation/expect_benchmark.hpp"
 #include "validation/analytic_benchmarks.hpp"
@@ -35,8 +36,9 @@ void place(SceneSpec& scene, const std::string& name, const std::string& shape, 
 // omega_max dt = 2 safety for dt = safety sqrt(m/k). The fluctuation scales as dt^2.
 double max_energy_deviation(double safety, double* drift) {
   SceneSpec scene = scene_with_shape(staple(60));
-  scene.contact.friction = 0;
-  scene.contact.restitution = 1;
+  ModelSpec conservative;
+  conservative.friction = 0;
+  conservative.restitution = 1;
   place(scene, "A", "staple", Vec3::Zero());
   BuiltScene built = build_scene(scene);
   std::mt19937 rng(5);
@@ -46,7 +48,7 @@ double max_energy_deviation(double safety, double* drift) {
     s.v[i] = Vec3(g(rng), g(rng), g(rng)) * 0.05;
     s.omega[i] = Vec3(g(rng), g(rng), g(rng)) * 50.0;
   }
-  Model model(built.system, scene);
+  Model model(built.system, conservative);
   ExplicitOptions options;
   options.safety = safety;
   ExplicitSolver solver(built.system, model, {}, options);
@@ -81,10 +83,10 @@ TEST(Explicit, EnergyIsConservedWithoutDamping) {
 // 0.5 % for Hertz, measured below 0.1 %; 0.1 % without damping).
 TEST(Explicit, CollisionReproducesRestitution) {
   for (double e : {0.3, 0.5, 0.9}) {
-    test::expect_within_tolerance(validation::collision_restitution(ContactSpec::Law::Hooke, e));
-    test::expect_within_tolerance(validation::collision_restitution(ContactSpec::Law::Hertz, e));
+    test::expect_within_tolerance(validation::collision_restitution("hooke", e));
+    test::expect_within_tolerance(validation::collision_restitution("hertz", e));
   }
-  test::expect_within_tolerance(validation::collision_restitution(ContactSpec::Law::Hertz, 1.0));
+  test::expect_within_tolerance(validation::collision_restitution("hertz", 1.0));
 }
 
 // A cantilever rod under a small tip load, with Cundall damping, comes to rest at the
@@ -92,18 +94,22 @@ TEST(Explicit, CollisionReproducesRestitution) {
 TEST(Explicit, LocalDampingSettlesToStaticDeflection) {
   ShapeSpec rod;
   rod.name = "rod";
-  rod.kind = ShapeSpec::Kind::Rod;
-  rod.length = 8e-3;
+  rod.kind = "rod";
+  rod.values.set("length", 8e-3);
+  rod.sphere_diameter = rod.spacing = 0.45e-3;
+  rod.section.width = 0.48e-3;
+  rod.section.thickness = 0.43e-3;
   rod.material = "steel";
   SceneSpec scene = scene_with_shape(rod);
   place(scene, "R", "rod", Vec3::Zero());
-  scene.contact.self_contact = false;
+  ModelSpec bonds_only;
+  bonds_only.self_contact = false;
   BuiltScene built = build_scene(scene);
   const int n = static_cast<int>(built.system.spheres.size());
   const int tip = n - 1;
   const Vec3 load(0, 0, -2e-3);  // 2 mN
 
-  Model model(built.system, scene);
+  Model model(built.system, bonds_only);
   EXPECT_FALSE(model.has_term("contact_normal"));
   DofMask mask(n);
   mask.fix_sphere(0);
@@ -132,7 +138,7 @@ TEST(Explicit, TimeStepAboveStableEstimateIsRefused) {
   SceneSpec scene = scene_with_shape(staple(90));
   place(scene, "A", "staple", Vec3::Zero());
   BuiltScene built = build_scene(scene);
-  Model model(built.system, scene);
+  Model model(built.system, ModelSpec{});
   const double dt = stable_time_step(built.system, model);
   EXPECT_GT(dt, 1e-8);
   EXPECT_LT(dt, 1e-6);
@@ -168,8 +174,8 @@ SceneSpec latched_pair(double theta) {
 TEST(Explicit, FreeMomentumChangesOnlyThroughTheClamps) {
   const SceneSpec scene = latched_pair(90);
   BuiltScene built = build_scene(scene);
-  scale_masses(built.system.spheres, scene.solver.mass_scale);
-  Model model(built.system, scene);
+  scale_masses(built.system.spheres, scene.table("solver")->number("mass_scale"));
+  Model model(built.system, model_spec(scene));
   std::vector<PrescribedGroup> groups;
   for (const GroupSpec& g : scene.groups) groups.push_back({g.name, built.groups.at(g.name), g.velocity, g.ramp_time});
   ExplicitSolver solver(built.system, model, groups, ExplicitOptions{});

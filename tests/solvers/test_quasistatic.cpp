@@ -10,8 +10,10 @@
 
 #include "models/model.hpp"
 #include "solvers/quasistatic_solver.hpp"
-#include "src/core/builder.hpp"
+#include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
+#include "models/model_spec.hpp"
+#include "protocols/scene.hpp"
 #include "src/scene/scene_loader.hpp"
 
 namespace tangle {
@@ -49,7 +51,7 @@ SceneSpec crossing_rods(double gap, double mu) {
     << "[[groups]]\nname = \"upper_ends2\"\nparticles = [\"upper\"]\nbox_min = [-1.0, " << e
     << ", -1.0]\nbox_max = [1.0, 1.0, 1.0]\n"
     << "[contact]\nfriction = " << mu << "\n";
-  return load_scene_text(t.str(), "<crossing rods>");
+  return parse_scene_text(t.str(), "<crossing rods>", scene_schema());
 }
 
 struct Rig {
@@ -57,7 +59,7 @@ struct Rig {
   BuiltScene built;
   std::unique_ptr<Model> model;
   Rig(double gap, double mu) : scene(crossing_rods(gap, mu)), built(build_scene(scene)) {
-    model = std::make_unique<Model>(built.system, scene);
+    model = std::make_unique<Model>(built.system, model_spec(scene));
   }
   std::vector<DrivenGroup> groups(const Vec3& upper_rate) const {
     std::vector<DrivenGroup> g;
@@ -242,7 +244,7 @@ SceneSpec rod_on_wall(double mu) {
     << ", -1.0, -1.0]\nbox_max = [1.0, 1.0, 1.0]\n"
     << "[[walls]]\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\n"
     << "[contact]\nfriction = " << mu << "\n";
-  return load_scene_text(t.str(), "<rod on a wall>");
+  return parse_scene_text(t.str(), "<rod on a wall>", scene_schema());
 }
 
 // The lag of the wall contacts is part of the fixed point: pressing the ends of the rod into
@@ -251,7 +253,7 @@ SceneSpec rod_on_wall(double mu) {
 TEST(QuasistaticSolver, WallFrictionLagIsIteratedToAFixedPoint) {
   const SceneSpec scene = rod_on_wall(0.3);
   BuiltScene built = build_scene(scene);
-  Model model(built.system, scene);
+  Model model(built.system, model_spec(scene));
   std::vector<DrivenGroup> g;
   for (const char* n : {"left", "right"}) g.push_back({n, built.groups.at(n), Vec3(0, 0, -1)});
   QuasiStaticSolver press(built.system, model, g, fixed_steps(0.005 * d), default_scales(built.system, model));
@@ -272,7 +274,7 @@ TEST(QuasistaticSolver, SecantPredictorFindsTheSameEquilibriaInFewerIterations) 
   auto press = [](bool predictor, long* iterations) {
     const SceneSpec scene = rod_on_wall(0.0);
     BuiltScene built = build_scene(scene);
-    Model model(built.system, scene);
+    Model model(built.system, model_spec(scene));
     std::vector<DrivenGroup> g;
     for (const char* n : {"left", "right"}) g.push_back({n, built.groups.at(n), Vec3(0, 0, -1)});
     QuasiStaticOptions o = fixed_steps(0.002 * d);

@@ -1,4 +1,4 @@
-#include "src/app/versions.hpp"
+#include "cli/versions.hpp"
 
 #include <cholmod.h>
 #include <ceres/version.h>

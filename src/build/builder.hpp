@@ -1,6 +1,6 @@
 #pragma once
 // Particle builder: turns the scene's shapes and placements into spheres, bonds and the
-// same-particle contact exclusions (DESIGN 2, 3.1, 3.2).
+// same-particle contact exclusions (docs/design.md §2, §3.1, §3.2).
 #include <map>
 #include <string>
 #include <vector>
@@ -10,9 +10,7 @@
 
 namespace tangle {
 
-/// Backbone polyline of a shape, in the particle frame [m]. Staple: tip, left elbow,
-/// right elbow, tip, with the crown from (-l/2,0,0) to (l/2,0,0) and legs along
-/// (cos theta, 0, -sin theta) and (-cos theta, 0, -sin theta).
+/// Backbone polyline of a shape, in the particle frame [m] (its kind's, src/scene/shapes.hpp).
 std::vector<Vec3> backbone_polyline(const ShapeSpec& shape);
 
 /// The built scene: the mechanical system plus the sphere indices of each named group.
@@ -21,8 +19,8 @@ struct BuiltScene {
   std::map<std::string, std::vector<int>> groups;
 };
 
-/// Builds every particle of the scene. Throws InputError (naming the group, file and line)
-/// for a group that selects no sphere, or a placement whose shape cannot be discretised.
+/// Builds every particle of the scene. Throws InputError naming the key (file and line) of a
+/// group that selects no sphere or a placement whose shape cannot be discretised.
 BuiltScene build_scene(const SceneSpec& scene);
 
 }  // namespace tangle

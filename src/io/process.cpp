@@ -1,4 +1,4 @@
-#include "src/app/process.hpp"
+#include "src/io/process.hpp"
 
 #include <fcntl.h>
 #include <signal.h>

@@ -15,14 +15,12 @@
 
 #include <unistd.h>
 
-#include "src/app/run.hpp"
-#include "src/app/sweep.hpp"
-#include "src/app/versions.hpp"
-#include "src/core/builder.hpp"
+#include "cli/sweep.hpp"
+#include "cli/versions.hpp"
+#include "protocols/run.hpp"
+#include "protocols/scene.hpp"
 #include "src/core/errors.hpp"
 #include "src/scene/default_scene.hpp"
-#include "src/scene/scene_loader.hpp"
-#include "src/scene/schema.hpp"
 #include "validation/validate.hpp"
 
 namespace {
@@ -38,11 +36,11 @@ void report(const std::string& prefix, const std::string& message) {
 
 int check(const std::string& scene_file, const std::vector<std::string>& sets) {
   const tangle::SceneSpec scene = tangle::load_scene_file(scene_file, sets);
-  const tangle::BuiltScene built = tangle::build_scene(scene);
+  const tangle::CheckedScene checked = tangle::check_job(scene);
   std::cout << scene.resolved_toml << "\n"
-            << "# " << scene.source << ": scene '" << scene.name << "' is valid: " << built.system.particles.size()
-            << " particles, " << built.system.spheres.size() << " spheres, " << built.system.bonds.size()
-            << " bonds, " << built.system.exclusions.size() << " contact exclusions\n";
+            << "# " << scene.source << ": scene '" << scene.name << "' is valid: " << checked.particles
+            << " particles, " << checked.spheres << " spheres, " << checked.bonds << " bonds, " << checked.exclusions
+            << " contact exclusions; terms: " << checked.terms << "\n";
   return kExitOk;
 }
 
@@ -132,7 +130,7 @@ int main(int argc, char** argv) {
       sweep.executable = own_executable(argv[0]);
       return tangle::run_sweep(sweep);
     }
-    std::cout << tangle::schema::key_reference_markdown();
+    std::cout << tangle::scene_schema().key_reference_markdown();
     return kExitOk;
   } catch (const tangle::InputError& e) {
     report("tangle: error: ", e.what());

@@ -1,14 +1,17 @@
 #pragma once
-// What every run shares: the output folder and log, the built system, the model and the
-// solution path with the scene's prescribed groups: the explicit solver (solver.kind =
-// "explicit") or the quasi-static one ("quasistatic"; exactly one of the two is set).
+// What every run shares (docs/design.md §8.2): the output folder and log, the built system, the
+// model and the solution path with the scene's prescribed groups: the explicit solver
+// (solver.kind = "explicit") or the quasi-static one ("quasistatic"; exactly one of the two is
+// set, the quasi-static one driven by the protocol's load parameter).
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "models/model.hpp"
+#include "protocols/protocol.hpp"
 #include "solvers/explicit_solver.hpp"
 #include "solvers/quasistatic_solver.hpp"
-#include "src/core/builder.hpp"
+#include "src/build/builder.hpp"
 #include "src/io/run_log.hpp"
 #include "src/scene/scene.hpp"
 
@@ -16,6 +19,8 @@ namespace tangle {
 
 struct RunSetup {
   const SceneSpec& scene;
+  const Protocol& protocol;
+  std::optional<LoadParameter> load;  ///< the protocol's load parameter, if it has one
   std::string out_dir;
   RunLog log;
   BuiltScene built;
@@ -39,10 +44,5 @@ struct RunSetup {
   void plot(const std::string& csv, const std::string& png, const std::string& x, const std::string& y,
             const std::string& title, const std::string& x_label, const std::string& y_label);
 };
-
-/// The pair-strength protocol (DESIGN 4.1) on the scene's path. Returns the exit code.
-int run_pair_test(RunSetup& run);
-/// A scene without a protocol: explicit dynamics for solver.duration. Returns the exit code.
-int run_dynamics(RunSetup& run);
 
 }  // namespace tangle

@@ -1,10 +1,11 @@
-#include "src/core/pair_layout.hpp"
+#include "protocols/pair_layout.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "src/core/builder.hpp"
+#include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 
 namespace tangle {
 
@@ -29,13 +30,14 @@ double segment_distance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Ve
 }
 
 PairLayout fully_latched_layout(const ShapeSpec& shape, double gap_fraction) {
-  TANGLE_CHECK(shape.kind == ShapeSpec::Kind::Staple, "the pair test needs a staple shape");
   constexpr double kPi = 3.14159265358979323846;
-  const double d = shape.sphere_diameter, g = gap_fraction * d, th = shape.theta_deg * kPi / 180;
-  if (shape.legs * std::sin(th) <= d + g)
-    throw InputError("shape '" + shape.name + "': legs w sin(theta) = " + std::to_string(shape.legs * std::sin(th)) +
-                     " m cannot reach under another staple's crown (needs more than d + g = " +
-                     std::to_string(d + g) + " m)");
+  const double crown = shape.values.number("crown"), legs = shape.values.number("legs");
+  const double theta_deg = shape.values.number("theta");
+  const double d = shape.sphere_diameter, g = gap_fraction * d, th = theta_deg * kPi / 180;
+  if (legs * std::sin(th) <= d + g)
+    throw InputError("shape '" + shape.name + "': legs w sin(theta) = " + number_text(legs * std::sin(th)) +
+                     " m cannot reach under another staple's crown (needs more than d + g = " + number_text(d + g) +
+                     " m)");
   PairLayout layout;
   layout.y_B = d + g;
   layout.z_B = -(d + g);
@@ -58,17 +60,20 @@ PairLayout fully_latched_layout(const ShapeSpec& shape, double gap_fraction) {
   };
   // Start with B's left leg crossing the plane y = 0 under A's crown centre: far from A's
   // right leg. The distance is convex in x_B, so it decreases monotonically until the legs cross.
-  double lo = 0.5 * shape.crown - (d + g) / std::tan(th);
+  double lo = 0.5 * crown - (d + g) / std::tan(th);
   const double target = d + g;
   if (!(distance(lo) > target))
-    throw InputError("shape '" + shape.name + "': at theta = " + std::to_string(shape.theta_deg) +
+    throw InputError("shape '" + shape.name + "': at theta = " + number_text(theta_deg) +
                      " deg the U is too closed for another staple's leg to pass through it (the legs would "
                      "overlap in the latched layout)");
-  double step = 0.01 * shape.crown, hi = lo;
+  const double step = 0.01 * crown, start = lo;
+  double hi = lo;
   while (distance(hi) > target) {
     lo = hi;
     hi += step;
-    TANGLE_CHECK(hi < lo + 2 * shape.crown + 2 * shape.legs, "pair layout: the legs never approach");
+    if (hi > start + 2 * (crown + legs))
+      throw InputError("shape '" + shape.name + "': the legs of two latched staples never come within d + g of each "
+                       "other (no fully latched layout)");
   }
   for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
     const double mid = 0.5 * (lo + hi);

@@ -3,10 +3,10 @@
 #include <cmath>
 #include <random>
 
-#include "src/core/builder.hpp"
+#include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
-#include "src/core/pair_layout.hpp"
-#include "src/scene/scene_loader.hpp"
+#include "protocols/pair_layout.hpp"
+#include "protocols/scene.hpp"
 #include "tests/core/scene_fixtures.hpp"
 
 namespace tangle {
@@ -45,8 +45,8 @@ TEST(PairLayout, FullyLatchedLegsAreOneGapApart) {
     EXPECT_NEAR(layout.z_B, -(d + g), 1e-15);
     EXPECT_NEAR(layout.x_C - layout.x_B, layout.x_B - layout.x_A, 1e-15);
     // B's crown overlaps A's in x: the staples interlock rather than sit end to end.
-    EXPECT_LT(layout.x_B, shape.crown) << theta;
-    EXPECT_GT(layout.x_B, 0.5 * shape.crown - 1e-12) << theta;
+    EXPECT_LT(layout.x_B, shape.values.number("crown")) << theta;
+    EXPECT_GT(layout.x_B, 0.5 * shape.values.number("crown") - 1e-12) << theta;
   }
 }
 
@@ -55,7 +55,7 @@ TEST(PairLayout, FullyLatchedLegsAreOneGapApart) {
 TEST(PairLayout, RightAngleStapleClosedForm) {
   const ShapeSpec shape = test::paper_staple(90);
   const double d = shape.sphere_diameter;
-  EXPECT_NEAR(fully_latched_layout(shape, 0.01).x_B, shape.crown - 1.01 * d, 1e-12);
+  EXPECT_NEAR(fully_latched_layout(shape, 0.01).x_B, shape.values.number("crown") - 1.01 * d, 1e-12);
 }
 
 TEST(PairLayout, NearlyClosedStapleIsRefusedNamingTheAngle) {
@@ -69,7 +69,7 @@ TEST(PairLayout, NearlyClosedStapleIsRefusedNamingTheAngle) {
 
 TEST(PairLayout, ShallowStapleCannotLatch) {
   ShapeSpec shape = test::paper_staple(90);
-  shape.legs = 0.4e-3;
+  shape.values.set("legs", 0.4e-3);
   EXPECT_THROW(fully_latched_layout(shape, 0.01), InputError);
 }
 

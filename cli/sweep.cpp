@@ -1,4 +1,4 @@
-#include "src/app/sweep.hpp"
+#include "cli/sweep.hpp"
 
 #include <sys/wait.h>
 
@@ -6,13 +6,14 @@
 #include <map>
 #include <sstream>
 
-#include "src/app/process.hpp"
+#include "protocols/protocol.hpp"
+#include "protocols/scene.hpp"
 #include "src/core/errors.hpp"
 #include "src/io/atomic_file.hpp"
 #include "src/io/csv.hpp"
 #include "src/io/plot.hpp"
+#include "src/io/process.hpp"
 #include "src/io/run_log.hpp"
-#include "src/scene/scene_loader.hpp"
 
 namespace tangle {
 namespace {
@@ -31,6 +32,7 @@ std::vector<std::string> split(const std::string& text, char sep) {
   return out;
 }
 
+/// A parameter NAME=v1,v2,...: NAME is a scene key, mu (contact.friction) or one of the protocol's aliases.
 Param parse_param(const std::string& text, const SceneSpec& scene) {
   const auto eq = text.find('=');
   if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
@@ -40,16 +42,15 @@ Param parse_param(const std::string& text, const SceneSpec& scene) {
   p.values = split(text.substr(eq + 1), ',');
   for (const std::string& v : p.values)
     if (v.empty()) throw InputError("--param: '" + text + "' has an empty value");
-  if (p.name == "theta") {
-    if (!scene.pair_test)
-      throw InputError("--param theta: the alias needs a [pair_test] scene; name the key (shapes.NAME.theta)");
-    p.key = "shapes." + scene.pair_test->shape + ".theta";
-  } else if (p.name == "mu") {
-    p.key = "contact.friction";
-  } else if (p.name == "rate") {
-    p.key = "pair_test.pull_speed";
-  } else {
-    p.key = p.name;
+  std::vector<std::pair<std::string, std::string>> aliases = protocol_of(scene).sweep_aliases(scene);
+  aliases.push_back({"mu", "contact.friction"});
+  p.key = p.name;
+  for (const auto& [alias, key] : aliases)
+    if (alias == p.name) p.key = key;
+  if (p.key == p.name && p.name.find('.') == std::string::npos) {
+    std::string known;
+    for (const auto& [alias, key] : aliases) known += (known.empty() ? "" : ", ") + alias;
+    throw InputError("--param " + p.name + ": not a scene key, nor an alias of this scene (" + known + ")");
   }
   return p;
 }
@@ -142,10 +143,9 @@ int run_sweep(const SweepRequest& r) {
     progress.update(double(done));
   }
 
-  // Summary: parameters, status and the pair-test figures of each case.
-  const std::vector<std::string> figures = {"strength_N", "strength_over_El2", "u_at_peak_over_l",
-                                            "first_snap_force_N", "first_snap_u_over_l", "snaps", "released",
-                                            "wall_time_s"};
+  // Summary: parameters, status and the protocol's figures of each case.
+  const SweepSummary read = protocol_of(base).sweep_summary();
+  const std::vector<std::string>& figures = read.figures;
   std::vector<std::string> columns;
   for (const Param& p : params) columns.push_back(p.name);
   columns.push_back("status");
@@ -155,23 +155,25 @@ int run_sweep(const SweepRequest& r) {
   for (const Case& c : cases) {
     std::vector<std::string> row = c.values;
     row.push_back(c.exit_code == 0 ? "ok" : "failed (exit " + std::to_string(c.exit_code) + ")");
-    const auto figs = c.exit_code == 0 ? read_summary(c.dir + "/pair_summary.csv") : std::map<std::string, std::string>{};
+    const auto figs = c.exit_code == 0 && !read.file.empty() ? read_summary(c.dir + "/" + read.file)
+                                                             : std::map<std::string, std::string>{};
     for (const std::string& f : figures) row.push_back(figs.count(f) ? figs.at(f) : "");
     summary.add_text_row(row);
     failed += c.exit_code != 0;
   }
   summary.flush();
 
-  if (base.pair_test) {
+  if (!read.plotted.empty()) {
     // Pivot: the first parameter along x, one column per combination of the others.
     std::vector<std::string> x_values = params[0].values, series;
     std::map<std::pair<std::string, std::string>, std::string> cell;
     for (const Case& c : cases) {
-      std::string name = "F/(El^2)";
+      std::string name = read.plotted;
       for (std::size_t p = 1; p < params.size(); ++p) name += " " + params[p].name + "=" + c.values[p];
       if (std::find(series.begin(), series.end(), name) == series.end()) series.push_back(name);
-      const auto figs = c.exit_code == 0 ? read_summary(c.dir + "/pair_summary.csv") : std::map<std::string, std::string>{};
-      cell[{c.values[0], name}] = figs.count("strength_over_El2") ? figs.at("strength_over_El2") : "";
+      const auto figs =
+          c.exit_code == 0 ? read_summary(c.dir + "/" + read.file) : std::map<std::string, std::string>{};
+      cell[{c.values[0], name}] = figs.count(read.plotted) ? figs.at(read.plotted) : "";
     }
     std::vector<std::string> pivot_columns = {params[0].name};
     pivot_columns.insert(pivot_columns.end(), series.begin(), series.end());
@@ -184,7 +186,7 @@ int run_sweep(const SweepRequest& r) {
     pivot.flush();
     if (base.output.plots) {
       PlotRequest plot{pivot.path(), r.out_dir + "/sweep_strength.png", params[0].name, series,
-                       "Pair strength", params[0].name, "F_max / (E l^2)", true};
+                       "Strength", params[0].name, read.plotted_label, true};
       const std::string problem = draw_plot(plot);
       if (problem.empty()) log.info("plot: " + plot.png_path);
       else log.warn("plot not drawn: " + problem);

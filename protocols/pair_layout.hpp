@@ -1,6 +1,6 @@
 #pragma once
-// Geometry of the pair-strength test (DESIGN 4.1): three staples latched like chain links,
-// leg-through-U at their facing ends, crowns along the pull axis x.
+// Geometry of the pair-strength test (docs/design.md §4.1): three staples latched like chain
+// links, leg-through-U at their facing ends, crowns along the pull axis x.
 #include "src/scene/scene.hpp"
 
 namespace tangle {
@@ -12,7 +12,7 @@ struct PairLayout {
   double leg_distance = 0;           ///< closest approach of A's right leg and B's left leg [m]
 };
 
-/// Fully latched layout for staple `shape` with gap g = gap_fraction * d: z_B = -(d+g),
+/// Fully latched layout for the staple-like (hooked) `shape` with gap g = gap_fraction * d: z_B = -(d+g),
 /// y_B = d+g, and x_B the largest centre offset for which A's right leg and B's left leg
 /// keep a centre-line distance of at least d + g. Throws InputError when the staple's U is
 /// too shallow to hold a leg (w sin(theta) <= d + g).

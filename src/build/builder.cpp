@@ -1,10 +1,11 @@
-#include "src/core/builder.hpp"
+#include "src/build/builder.hpp"
 
 #include <cmath>
 #include <sstream>
 
-#include "src/core/bond_reference.hpp"
+#include "src/build/bond_reference.hpp"
 #include "src/core/errors.hpp"
+#include "src/scene/shapes.hpp"
 
 namespace tangle {
 namespace {
@@ -30,13 +31,16 @@ Vec3 backbone_plane_normal(const std::vector<Vec3>& points) {
   return (trial - trial.dot(first) * first).normalized();
 }
 
-/// Spheres on every vertex and evenly along each segment at spacing <= s (particle frame).
-std::vector<Vec3> discretise(const std::vector<Vec3>& points, double spacing) {
+/// Spheres on every vertex and evenly along each segment at spacing <= s (particle frame);
+/// `vertices` receives the index of the sphere on each vertex.
+std::vector<Vec3> discretise(const std::vector<Vec3>& points, double spacing, std::vector<int>& vertices) {
   std::vector<Vec3> centres{points.front()};
+  vertices = {0};
   for (std::size_t k = 0; k + 1 < points.size(); ++k) {
     const Vec3 a = points[k], b = points[k + 1];
     const int intervals = std::max(1, static_cast<int>(std::ceil((b - a).norm() / spacing - 1e-9)));
     for (int m = 1; m <= intervals; ++m) centres.push_back(a + (b - a) * (double(m) / intervals));
+    vertices.push_back(static_cast<int>(centres.size()) - 1);
   }
   return centres;
 }
@@ -44,8 +48,7 @@ std::vector<Vec3> discretise(const std::vector<Vec3>& points, double spacing) {
 const MaterialSpec& material_of(const SceneSpec& scene, const ShapeSpec& shape) {
   const auto it = scene.materials.find(shape.material);
   if (it == scene.materials.end())
-    throw InputError(scene.source + ": shape '" + shape.name + "' names unknown material '" +
-                     shape.material + "'");
+    throw scene.error("shapes." + shape.name + ".material", "no material named '" + shape.material + "'");
   return it->second;
 }
 
@@ -53,12 +56,12 @@ const MaterialSpec& material_of(const SceneSpec& scene, const ShapeSpec& shape) 
 void build_particle(const SceneSpec& scene, const PlacementSpec& placement, System& system) {
   const auto shape_it = scene.shapes.find(placement.shape);
   if (shape_it == scene.shapes.end())
-    throw InputError(scene.source + ":" + std::to_string(placement.source_line) + ": particle '" +
-                     placement.name + "' names unknown shape '" + placement.shape + "'");
+    throw scene.error(placement.key, "particle '" + placement.name + "' names no shape '" + placement.shape + "'");
   const ShapeSpec& shape = shape_it->second;
   const MaterialSpec& material = material_of(scene, shape);
   const std::vector<Vec3> polyline = backbone_polyline(shape);
-  const std::vector<Vec3> local = discretise(polyline, shape.spacing);
+  std::vector<int> vertices;
+  const std::vector<Vec3> local = discretise(polyline, shape.spacing, vertices);
   const Quat R = rotation_from_vector_deg(placement.rotation_deg);
   const Vec3 plane_normal = backbone_plane_normal(polyline);
 
@@ -76,6 +79,7 @@ void build_particle(const SceneSpec& scene, const PlacementSpec& placement, Syst
   s.resize(first + count);
   particle.first_sphere = first;
   particle.sphere_count = count;
+  particle.vertex_spheres = vertices;
 
   const double A = shape.section.area();
   const double radius = 0.5 * shape.sphere_diameter;
@@ -101,8 +105,8 @@ void build_particle(const SceneSpec& scene, const PlacementSpec& placement, Syst
   const Vec3 e1_world = R * plane_normal;
   for (int k = 0; k + 1 < count; ++k) {
     if (!((local[k + 1] - local[k]).norm() > 0))
-      throw InputError(scene.source + ": shape '" + shape.name + "' gives a zero-length bond at sphere " +
-                       std::to_string(k) + " of particle '" + placement.name + "'");
+      throw scene.error("shapes." + shape.name + ".spacing", "gives a zero-length bond at sphere " + std::to_string(k) +
+                                                               " of particle '" + placement.name + "'", "m");
     // Every sphere starts in the particle's frame R, so b_i is the local bond vector and Q0 = 1.
     system.bonds.push_back(make_bond(first + k, first + k + 1, s.x[first + k], R, s.x[first + k + 1], R, e1_world,
                                      stiffness));
@@ -129,8 +133,7 @@ std::vector<int> select_group(const SceneSpec& scene, const GroupSpec& group, co
       for (std::size_t p = 0; p < system.particles.size(); ++p)
         if (system.particles[p].name == name) found = static_cast<int>(p);
       if (found < 0)
-        throw InputError(scene.source + ":" + std::to_string(group.source_line) + ": key 'groups[].particles' = \"" +
-                         name + "\": group '" + group.name + "' names no existing particle");
+        throw scene.error(group.key, "group '" + group.name + "' names no particle '" + name + "'");
       particle_ids.push_back(found);
     }
   }
@@ -145,34 +148,20 @@ std::vector<int> select_group(const SceneSpec& scene, const GroupSpec& group, co
       spheres.push_back(i);
     }
   }
-  if (spheres.empty())
-    throw InputError(scene.source + ":" + std::to_string(group.source_line) + ": key 'groups[].name' = \"" +
-                     group.name + "\": group selects no sphere");
+  if (spheres.empty()) throw scene.error(group.key, "group '" + group.name + "' selects no sphere");
   return spheres;
 }
 
 }  // namespace
 
 std::vector<Vec3> backbone_polyline(const ShapeSpec& shape) {
-  switch (shape.kind) {
-    case ShapeSpec::Kind::Staple: {
-      const double th = shape.theta_deg * kPi / 180.0;
-      const Vec3 left(-0.5 * shape.crown, 0, 0), right(0.5 * shape.crown, 0, 0);
-      return {left + shape.legs * Vec3(std::cos(th), 0, -std::sin(th)), left, right,
-              right + shape.legs * Vec3(-std::cos(th), 0, -std::sin(th))};
-    }
-    case ShapeSpec::Kind::Rod:
-      return {Vec3(-0.5 * shape.length, 0, 0), Vec3(0.5 * shape.length, 0, 0)};
-    case ShapeSpec::Kind::Polyline:
-      return shape.points;
-  }
-  TANGLE_CHECK(false, "unknown shape kind");
-  return {};
+  const ShapeKind* kind = find_shape_kind(shape.kind);
+  TANGLE_CHECK(kind != nullptr, "shape '" + shape.name + "' of an unknown kind '" + shape.kind + "'");
+  return kind->backbone(shape.values);
 }
 
 BuiltScene build_scene(const SceneSpec& scene) {
   BuiltScene built;
-  built.system.self_contact = scene.contact.self_contact;
   for (const PlacementSpec& placement : scene.particles) build_particle(scene, placement, built.system);
   built.system.exclusions.finalize();
   for (const GroupSpec& group : scene.groups) built.groups[group.name] = select_group(scene, group, built.system);

@@ -1,4 +1,4 @@
-#include "src/core/bond_reference.hpp"
+#include "src/build/bond_reference.hpp"
 
 #include <cmath>
 

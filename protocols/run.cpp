@@ -1,0 +1,141 @@
+#include "protocols/run.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "models/model_spec.hpp"
+#include "protocols/protocol.hpp"
+#include "protocols/run_setup.hpp"
+#include "src/core/errors.hpp"
+#include "src/core/text.hpp"
+#include "src/io/atomic_file.hpp"
+#include "src/io/plot.hpp"
+
+namespace tangle {
+namespace {
+
+/// The model of the scene, with the neighbour skin of its [solver].
+ModelSpec model_of(const SceneSpec& scene) {
+  ModelSpec spec = model_spec(scene);
+  spec.skin = scene.table("solver")->number("skin");
+  return spec;
+}
+
+bool quasistatic_path(const SceneSpec& scene) { return scene.table("solver")->text("kind") == "quasistatic"; }
+
+/// The quasi-static path's drive: each group moves by (its velocity / the load rate) lambda.
+std::vector<DrivenGroup> driven_groups(const SceneSpec& scene, const BuiltScene& built, const LoadParameter& load) {
+  std::vector<DrivenGroup> groups;
+  for (const GroupSpec& g : scene.groups)
+    groups.push_back({g.name, built.groups.at(g.name),
+                      g.motion == GroupSpec::Motion::Velocity ? Vec3(g.velocity / load.rate) : Vec3::Zero()});
+  return groups;
+}
+
+std::vector<PrescribedGroup> prescribed_groups(const SceneSpec& scene, const BuiltScene& built) {
+  std::vector<PrescribedGroup> groups;
+  for (const GroupSpec& g : scene.groups)
+    groups.push_back({g.name, built.groups.at(g.name),
+                      g.motion == GroupSpec::Motion::Velocity ? g.velocity : Vec3::Zero(), g.ramp_time});
+  return groups;
+}
+
+std::string joined_terms(const Model& model) {
+  std::string terms;
+  for (const std::string& t : model.term_names()) terms += (terms.empty() ? "" : ", ") + t;
+  return (terms.empty() ? std::string("none") : terms) + (model.has_damping() ? " (+ normal contact damping)" : "");
+}
+
+}  // namespace
+
+RunSetup::RunSetup(const SceneSpec& s, const std::string& dir)
+    : scene(s),
+      protocol(protocol_of(s)),
+      load(protocol.load(s)),
+      out_dir((ensure_directory(dir), dir)),
+      log(dir + "/run.log"),
+      wall_start(wall_seconds()) {
+  log.info("tangle " TANGLE_VERSION ": scene '" + scene.name + "' from " + scene.source);
+  write_file_atomically(path("scene.resolved.toml"), scene.resolved_toml);
+  const ModelSpec model_spec = model_of(scene);
+  built = build_scene(scene);
+  built.system.self_contact = model_spec.self_contact;
+  const System& sys = built.system;
+  log.info("built " + std::to_string(sys.particles.size()) + " particles, " + std::to_string(sys.spheres.size()) +
+           " spheres, " + std::to_string(sys.bonds.size()) + " bonds, " + std::to_string(sys.exclusions.size()) +
+           " same-particle contact exclusions");
+  const ValueTable& solver_keys = *scene.table("solver");
+  const double mass_scale = solver_keys.number("mass_scale");
+  if (mass_scale != 1) {
+    scale_masses(built.system.spheres, mass_scale);
+    log.info("mass scaling: every mass and inertia x " + number_text(mass_scale));
+  }
+  model = std::make_unique<Model>(built.system, model_spec);
+  log.info("assembled terms: " + joined_terms(*model));
+
+  if (quasistatic_path(scene)) {
+    QuasiStaticOptions options = quasistatic_options(solver_keys, load->length);
+    const ProblemScales scales = default_scales(built.system, *model);
+    quasistatic = std::make_unique<QuasiStaticSolver>(built.system, *model, driven_groups(scene, built, *load),
+                                                      options, scales);
+    log.info(format("quasi-static path (%s): %d free dofs, increments u/l %.3g (%.3g..%.3g), tolerance %.3g of "
+                    "F = %.4g N, L = %.4g m, skin %.3g m",
+                    options.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol ? "kinsol" : "newton",
+                    quasistatic->mask().free_count(), options.increment, options.min_increment,
+                    options.max_increment, options.tolerance, scales.force, scales.length,
+                    quasistatic->neighbours().skin()));
+    if (quasistatic->increment_cap() < options.max_increment * load->length)
+      log.info("increments capped at u/l = " + number_text(quasistatic->increment_cap() / load->length) +
+               " (solver.max_increment = " + number_text(options.max_increment) +
+               "): a driven sphere moves at most the neighbour skin per increment, so no contact is stepped over");
+    return;
+  }
+  const ExplicitOptions options = explicit_options(solver_keys);
+  solver = std::make_unique<ExplicitSolver>(built.system, *model, prescribed_groups(scene, built), options);
+  log.info(format("explicit path: dt = %.4g s (stable estimate %.4g s), skin %.3g m, local damping %.3g",
+                  solver->time_step(), solver->stable_estimate(), solver->neighbours().skin(), options.local_damping));
+}
+
+void RunSetup::check_health(const std::string& where, double overlap) const {
+  model->check_state(built.system.spheres);
+  double d_min = HUGE_VAL;
+  for (double r : built.system.spheres.radius) d_min = std::min(d_min, 2 * r);
+  const double limit = scene.table("solver")->number("max_overlap");
+  if (overlap > limit * d_min)
+    throw InvariantError(format("contact overlap %.3g m = %.3g d exceeds solver.max_overlap = %g d", overlap,
+                                overlap / d_min, limit) +
+                         " at " + where + ": the contact is too soft for this force (raise contact.normal_stiffness)" +
+                         (solver ? ", or the time step too large" : ""));
+}
+
+void RunSetup::plot(const std::string& csv, const std::string& png, const std::string& x, const std::string& y,
+                    const std::string& title, const std::string& x_label, const std::string& y_label) {
+  if (!scene.output.plots) return;
+  PlotRequest request{path(csv), path(png), x, {y}, title, x_label, y_label, false};
+  const std::string problem = draw_plot(request);
+  if (problem.empty())
+    log.info("plot: " + path(png));
+  else
+    log.warn("plot " + png + " not drawn: " + problem);
+}
+
+int run_job(const SceneSpec& scene, const std::string& out_dir) {
+  RunSetup run(scene, out_dir);
+  return run.protocol.run(run);
+}
+
+CheckedScene check_job(const SceneSpec& scene) {
+  const ModelSpec model_spec = model_of(scene);
+  BuiltScene built = build_scene(scene);
+  built.system.self_contact = model_spec.self_contact;
+  const Model model(built.system, model_spec);
+  CheckedScene c;
+  c.particles = built.system.particles.size();
+  c.spheres = built.system.spheres.size();
+  c.bonds = built.system.bonds.size();
+  c.exclusions = built.system.exclusions.size();
+  c.terms = joined_terms(model);
+  return c;
+}
+
+}  // namespace tangle

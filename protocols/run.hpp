@@ -1,0 +1,25 @@
+#pragma once
+// Running a loaded scene (protocols/scene.hpp): the entry point of `tangle run` and `tangle check`.
+#include <string>
+
+#include "src/scene/scene.hpp"
+
+namespace tangle {
+
+/// Runs the scene's protocol on its solution path and writes its results under out_dir.
+/// Returns the process exit code (0 on success). Throws InputError for a scene it cannot run as
+/// asked, any other exception for a failed run.
+int run_job(const SceneSpec& scene, const std::string& out_dir);
+
+/// What `tangle check` reports of a scene it could build.
+struct CheckedScene {
+  std::size_t particles = 0, spheres = 0, bonds = 0, exclusions = 0;
+  std::string terms;  ///< the model's terms, as the run log lists them
+};
+
+/// What `run_job` checks of a loaded scene (protocols/scene.hpp has made every check of its
+/// keys, its protocol and its solution path's options) before its first step, without writing
+/// anything: the scene is built and the model assembled. Throws InputError.
+CheckedScene check_job(const SceneSpec& scene);
+
+}  // namespace tangle
