@@ -11,7 +11,6 @@
 #include "bench/packing.hpp"
 #include "models/model.hpp"
 #include "models/model_spec.hpp"
-#include "src/core/neighbours.hpp"
 
 namespace tangle {
 namespace {
@@ -19,9 +18,9 @@ namespace {
 struct Packing {
   SceneSpec scene;
   BuiltScene built;
-  PairList pairs;
+  ModelSpec spec;
   std::unique_ptr<Model> model;
-  ContactHistory history;
+  std::size_t pairs = 0;
   int active = 0;
 };
 
@@ -30,14 +29,12 @@ const Packing& packing() {
     auto pk = std::make_unique<Packing>();
     pk->scene = bench::staple_packing_scene();
     pk->built = build_scene(pk->scene);
-    NeighbourList neighbours(0.1 * pk->scene.shapes.at("staple").sphere_diameter);
-    neighbours.build(pk->built.system);
-    pk->pairs = neighbours.pairs();
-    pk->model = std::make_unique<Model>(pk->built.system, model_spec(pk->scene));
-    pk->history.rebind(pk->pairs);
-    pk->model->set_increment_start(pk->built.system.spheres);
-    pk->model->lag_normal_forces(pk->built.system.spheres, pk->pairs, pk->history);
-    for (double fn : pk->history.fn) pk->active += fn > 0;
+    pk->spec = model_spec(pk->scene);
+    pk->spec.skin = 0.1 * pk->scene.shapes.at("staple").sphere_diameter;
+    pk->model = std::make_unique<Model>(pk->built.system, pk->spec);
+    pk->model->lag_normal_forces(pk->built.system.spheres);
+    pk->pairs = pk->model->pairs().size();
+    for (double fn : pk->model->sphere_contacts()->history().fn) pk->active += fn > 0;
     return pk;
   }();
   return *p;
@@ -46,7 +43,7 @@ const Packing& packing() {
 void counters(benchmark::State& state, const Packing& p) {
   const double n = double(state.iterations());
   state.counters["spheres"] = double(p.built.system.spheres.size());
-  state.counters["pairs"] = double(p.pairs.size());
+  state.counters["pairs"] = double(p.pairs);
   state.counters["contacts"] = double(p.active);
   state.counters["spheres/s"] = benchmark::Counter(n * p.built.system.spheres.size(), benchmark::Counter::kIsRate);
   state.counters["contacts/s"] = benchmark::Counter(n * p.active, benchmark::Counter::kIsRate);
@@ -55,11 +52,10 @@ void counters(benchmark::State& state, const Packing& p) {
 void BM_AccumulateForces(benchmark::State& state) {
   omp_set_num_threads(int(state.range(0)));
   const Packing& p = packing();
-  Model model(p.built.system, model_spec(p.scene));
-  ContactHistory h = p.history;
+  Model model(p.built.system, p.spec);
   std::vector<Vec3> f, t;
   for (auto _ : state) {
-    model.accumulate_forces(p.built.system.spheres, p.pairs, h, 1e-8, f, t);
+    model.accumulate_forces(p.built.system.spheres, 1e-8, f, t);
     benchmark::DoNotOptimize(f.data());
   }
   counters(state, p);
@@ -67,7 +63,7 @@ void BM_AccumulateForces(benchmark::State& state) {
 
 void BM_Gradient(benchmark::State& state) {
   const Packing& p = packing();
-  for (auto _ : state) benchmark::DoNotOptimize(p.model->gradient(p.built.system.spheres, p.pairs, p.history));
+  for (auto _ : state) benchmark::DoNotOptimize(p.model->gradient(p.built.system.spheres));
   counters(state, p);
 }
 
@@ -82,7 +78,7 @@ void BM_HessianAssembly(benchmark::State& state) {
   Eigen::SparseMatrix<double> H;
   int k = 0;
   for (auto _ : state) {
-    p.model->hessian(*states[k ^= 1], p.pairs, p.history, H);  // storage reused, as in Newton
+    p.model->hessian(*states[k ^= 1], H);  // storage reused, as in Newton
     benchmark::DoNotOptimize(H.valuePtr());
   }
   state.counters["nnz"] = double(H.nonZeros());

@@ -17,7 +17,6 @@
 #include "solvers/sparse_cholesky.hpp"
 #include "protocols/run.hpp"
 #include "src/build/builder.hpp"
-#include "src/core/neighbours.hpp"
 #include "protocols/scene.hpp"
 
 namespace tangle {
@@ -29,14 +28,12 @@ SceneSpec pair_scene() {
                           "contact.friction=0.0"});
 }
 
-/// The latched pair at its start: model, neighbour pairs, history, and a copy of the state
-/// shifted rigidly by 1 nm (alternating the two makes every bond Hessian be recomputed).
+/// The latched pair at its start: model (its contacts and lag at the start), and a copy of the
+/// state shifted rigidly by 1 nm (alternating the two makes every bond Hessian be recomputed).
 struct Pair {
   SceneSpec scene = pair_scene();
   BuiltScene built = build_scene(scene);
   std::unique_ptr<Model> model;
-  PairList pairs;
-  ContactHistory history;
   Spheres shifted;
 };
 
@@ -44,12 +41,7 @@ const Pair& pair() {
   static const std::unique_ptr<Pair> p = [] {
     auto pr = std::make_unique<Pair>();
     pr->model = std::make_unique<Model>(pr->built.system, model_spec(pr->scene));
-    NeighbourList neighbours(0.25 * pr->scene.shapes.at("staple").sphere_diameter);
-    neighbours.build(pr->built.system);
-    pr->pairs = neighbours.pairs();
-    pr->history.rebind(pr->pairs);
-    pr->model->set_increment_start(pr->built.system.spheres);
-    pr->model->lag_normal_forces(pr->built.system.spheres, pr->pairs, pr->history);
+    pr->model->lag_normal_forces(pr->built.system.spheres);
     pr->shifted = pr->built.system.spheres;
     for (Vec3& x : pr->shifted.x) x += Vec3::Constant(1e-9);
     return pr;
@@ -73,7 +65,7 @@ void BM_PairHessian(benchmark::State& state) {
   Eigen::SparseMatrix<double> H;
   int k = 0;
   for (auto _ : state) {
-    p.model->hessian(*states[k ^= 1], p.pairs, p.history, H);
+    p.model->hessian(*states[k ^= 1], H);
     benchmark::DoNotOptimize(H.valuePtr());
   }
   state.counters["bonds"] = double(p.built.system.bonds.size());
@@ -99,7 +91,7 @@ void BM_PairFactorize(benchmark::State& state) {
   for (const auto& [name, spheres] : p.built.groups)
     for (int i : spheres) mask.fix_sphere(i);
   Eigen::SparseMatrix<double> full, H;
-  p.model->hessian(s, p.pairs, p.history, full);
+  p.model->hessian(s, full);
   mask.restrict(full, H);
   const Eigen::VectorXd metric = Eigen::VectorXd::Ones(H.rows());
   SparseCholesky chol;

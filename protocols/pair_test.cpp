@@ -58,7 +58,11 @@ double crown_of(const SceneSpec& scene, const PairTestSpec& p) {
 double ramp_time(const PairTestSpec& p, double l) { return p.ramp_extension * l / p.pull_speed; }
 
 /// Total normal force [N] of the contacts between particle `b` and any other particle.
-double contact_force_on(const System& sys, const PairList& pairs, const ContactHistory& h, int b) {
+double contact_force_on(const System& sys, const Model& model, int b) {
+  const SphereContactTerm* contacts = model.sphere_contacts();
+  if (!contacts) return 0;
+  const PairList& pairs = contacts->pairs();
+  const ContactHistory& h = contacts->history();
   double total = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const int pa = sys.spheres.particle[pairs[k].first], pb = sys.spheres.particle[pairs[k].second];
@@ -83,7 +87,7 @@ class PairRecord {
   /// Records the row at extension u [m].
   void add(double u) {
     const double force = pull_force(path_);
-    const double fb = contact_force_on(run_.built.system, path_.pairs(), path_.history(), kParticleB);
+    const double fb = contact_force_on(run_.built.system, *run_.model, kParticleB);
     if (!std::isfinite(force) || !std::isfinite(fb) || !std::isfinite(u))
       throw InvariantError("non-finite force or extension at u/l = " + format("%.4g", u / l_));
     std::vector<double> row = {u, u / l_, force, force / force_unit(), fb};

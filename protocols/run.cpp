@@ -59,7 +59,6 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir)
   write_file_atomically(path("scene.resolved.toml"), scene.resolved_toml);
   const ModelSpec model_spec = model_of(scene);
   built = build_scene(scene);
-  built.system.self_contact = model_spec.self_contact;
   const System& sys = built.system;
   log.info("built " + std::to_string(sys.particles.size()) + " particles, " + std::to_string(sys.spheres.size()) +
            " spheres, " + std::to_string(sys.bonds.size()) + " bonds, " + std::to_string(sys.exclusions.size()) +
@@ -83,7 +82,7 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir)
                     options.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol ? "kinsol" : "newton",
                     quasistatic->mask().free_count(), options.increment, options.min_increment,
                     options.max_increment, options.tolerance, scales.force, scales.length,
-                    quasistatic->neighbours().skin()));
+                    model->skin()));
     if (quasistatic->increment_cap() < options.max_increment * load->length)
       log.info("increments capped at u/l = " + number_text(quasistatic->increment_cap() / load->length) +
                " (solver.max_increment = " + number_text(options.max_increment) +
@@ -93,7 +92,7 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir)
   const ExplicitOptions options = explicit_options(solver_keys);
   solver = std::make_unique<ExplicitSolver>(built.system, *model, prescribed_groups(scene, built), options);
   log.info(format("explicit path: dt = %.4g s (stable estimate %.4g s), skin %.3g m, local damping %.3g",
-                  solver->time_step(), solver->stable_estimate(), solver->neighbours().skin(), options.local_damping));
+                  solver->time_step(), solver->stable_estimate(), model->skin(), options.local_damping));
 }
 
 void RunSetup::check_health(const std::string& where, double overlap) const {
@@ -126,8 +125,7 @@ int run_job(const SceneSpec& scene, const std::string& out_dir) {
 
 CheckedScene check_job(const SceneSpec& scene) {
   const ModelSpec model_spec = model_of(scene);
-  BuiltScene built = build_scene(scene);
-  built.system.self_contact = model_spec.self_contact;
+  const BuiltScene built = build_scene(scene);
   const Model model(built.system, model_spec);
   CheckedScene c;
   c.particles = built.system.particles.size();

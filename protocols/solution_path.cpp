@@ -19,8 +19,6 @@ class ExplicitPath : public SolutionPath {
     return load_.rate * ramp_integral(s_.time(), load_.ramp_time);
   }
   Vec3 reaction(const std::string& g) const override { return s_.reaction(g); }
-  const PairList& pairs() const override { return s_.neighbours().pairs(); }
-  const ContactHistory& history() const override { return s_.history(); }
   const std::vector<Vec3>& forces() const override { return s_.forces(); }
   double max_overlap() const override { return s_.last_stats().max_overlap; }
   double snapshot_time() const override { return s_.time(); }
@@ -109,8 +107,6 @@ class QuasiStaticPath : public SolutionPath {
   }
   void flush() override { table_.flush(); }
   Vec3 reaction(const std::string& g) const override { return s_.reaction(g); }
-  const PairList& pairs() const override { return s_.neighbours().pairs(); }
-  const ContactHistory& history() const override { return s_.history(); }
   const std::vector<Vec3>& forces() const override { return s_.forces(); }
   double max_overlap() const override { return s_.max_overlap(); }
   double snapshot_time() const override { return s_.load(); }
@@ -178,7 +174,8 @@ class QuasiStaticPath : public SolutionPath {
   /// The contacts of the peak state with their stick/slip state: contacts_at_peak.csv.
   void write_contacts() {
     const System& sys = run_.built.system;
-    const PairList& pairs = s_.neighbours().pairs();
+    const PairList& pairs = run_.model->pairs();
+    const ContactHistory& history = run_.model->sphere_contacts()->history();
     const std::vector<ContactState> st = s_.contact_states();
     CsvTable t(run_.path("contacts_at_peak.csv"),
                {"sphere_a", "sphere_b", "particle_a", "particle_b", "overlap_m", "normal_force_N", "spring_m", "state"});
@@ -187,7 +184,7 @@ class QuasiStaticPath : public SolutionPath {
       const int a = pairs[k].first, b = pairs[k].second;
       t.add_row({double(a), double(b), double(sys.spheres.particle[a]), double(sys.spheres.particle[b]),
                  sphere_overlap(sys.spheres.x[a], sys.spheres.radius[a], sys.spheres.x[b], sys.spheres.radius[b]),
-                 s_.history().fn[k], s_.history().xi[k].norm(), double(static_cast<int>(st[k]))});
+                 history.fn[k], history.xi[k].norm(), double(static_cast<int>(st[k]))});
     }
     t.flush();
   }

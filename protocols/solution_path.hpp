@@ -20,8 +20,6 @@ class SolutionPath {
   /// Moves on to the next row of the series; returns the load parameter lambda there [m].
   virtual double advance() = 0;
   virtual Vec3 reaction(const std::string& group) const = 0;
-  virtual const PairList& pairs() const = 0;
-  virtual const ContactHistory& history() const = 0;
   virtual const std::vector<Vec3>& forces() const = 0;
   virtual double max_overlap() const = 0;
   /// Label of a VTK snapshot (simulated time, or lambda on the quasi-static path).

@@ -17,15 +17,6 @@ namespace {
 /// more than the work on a small system, and far more on a loaded machine).
 constexpr long kParallelSpheres = 4096;
 
-/// The option's skin, or a quarter of the smallest sphere diameter. Validates the options first.
-double neighbour_skin(const System& system, const ExplicitOptions& options) {
-  options.validate();
-  if (options.skin > 0) return options.skin;
-  double d_min = std::numeric_limits<double>::infinity();
-  for (double r : system.spheres.radius) d_min = std::min(d_min, 2 * r);
-  return std::isfinite(d_min) ? 0.25 * d_min : 0.0;
-}
-
 }  // namespace
 
 Vec3 PrescribedGroup::velocity_at(double t) const {
@@ -48,7 +39,6 @@ std::vector<OptionProblem> ExplicitOptions::problems() const {
   check_solver_option("time_step", time_step, p);
   check_solver_option("safety", safety, p);
   check_solver_option("local_damping", local_damping, p);
-  check_solver_option("skin", skin, p);
   return p;
 }
 
@@ -57,7 +47,6 @@ ExplicitOptions explicit_options(const ValueTable& solver) {
   o.time_step = solver.number("time_step");
   o.safety = solver.number("safety");
   o.local_damping = solver.number("local_damping");
-  o.skin = solver.number("skin");
   return o;
 }
 
@@ -70,7 +59,7 @@ double stable_time_step(const System& system, const Model& model, double contact
     const double k_rot = std::max({b.k_b1, b.k_b2, b.k_t}) + 0.25 * b.k_s * b.r0 * b.r0;
     dt = std::min({dt, std::sqrt(m / std::max(b.k_r, b.k_s)), std::sqrt(inertia / k_rot)});
   }
-  const bool contacts = model.has_term("contact_normal") || model.has_term("wall") || model.has_term("rod");
+  const bool contacts = model.has_contact() || model.has_boundaries();
   if (contacts) {
     for (std::size_t i = 0; i < s.size(); ++i) {
       const double d = 2 * s.radius[i];
@@ -92,11 +81,7 @@ void scale_masses(Spheres& spheres, double factor) {
 
 ExplicitSolver::ExplicitSolver(System& system, Model& model, std::vector<PrescribedGroup> groups,
                                const ExplicitOptions& options)
-    : system_(system),
-      model_(model),
-      groups_(std::move(groups)),
-      options_(options),
-      neighbours_(neighbour_skin(system, options)) {
+    : system_(system), model_(model), groups_(std::move(groups)), options_((options.validate(), options)) {
   const std::size_t n = system_.spheres.size();
   model_.check_state(system_.spheres);
   dt_stable_ = stable_time_step(system_, model_);
@@ -131,8 +116,8 @@ void ExplicitSolver::impose_prescribed() {
 }
 
 void ExplicitSolver::compute_forces() {
-  if (model_.has_term("contact_normal") && neighbours_.update(system_)) history_.rebind(neighbours_.pairs());
-  stats_ = model_.accumulate_forces(system_.spheres, neighbours_.pairs(), history_, dt_, f_, tau_);
+  model_.update_contacts(system_.spheres);
+  stats_ = model_.accumulate_forces(system_.spheres, dt_, f_, tau_);
   const Spheres& s = system_.spheres;
   const double alpha = options_.local_damping;
   for (std::size_t i = 0; i < f_.size(); ++i) {
@@ -198,8 +183,6 @@ double ExplicitSolver::kinetic_energy() const {
   return e;
 }
 
-double ExplicitSolver::potential_energy() const {
-  return model_.energy(system_.spheres, neighbours_.pairs(), history_);
-}
+double ExplicitSolver::potential_energy() const { return model_.energy(system_.spheres); }
 
 }  // namespace tangle

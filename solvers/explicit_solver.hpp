@@ -1,14 +1,13 @@
 #pragma once
-// Explicit DEM path (DESIGN 1): velocity Verlet for translations and a quaternion update
-// for rotations (spheres: isotropic inertia, so no gyroscopic term), forces and torques
+// Explicit DEM path (docs/design.md §5): velocity Verlet for translations and a quaternion
+// update for rotations (spheres: isotropic inertia, so no gyroscopic term), forces and torques
 // from Model::accumulate_forces (minus the gradient of the energy, explicit friction law,
-// contact damping), optional Cundall local damping, prescribed groups (clamped or moving
-// at constant velocity), neighbour list rebuilt by the skin criterion.
+// contact damping), optional Cundall local damping, prescribed groups (clamped or moving at a
+// velocity reached smoothly), the model's contacts searched again by the skin criterion.
 #include <string>
 #include <vector>
 
 #include "models/model.hpp"
-#include "src/core/neighbours.hpp"
 #include "solvers/solver_keys.hpp"
 #include "src/core/state.hpp"
 #include "src/scene/values.hpp"
@@ -20,7 +19,6 @@ struct ExplicitOptions {
   double time_step = solver_key("time_step").default_number();          ///< dt [s]; 0 = safety * stable estimate
   double safety = solver_key("safety").default_number();                ///< fraction of the stable estimate
   double local_damping = solver_key("local_damping").default_number();  ///< Cundall alpha: F -= alpha |F| sign(v)
-  double skin = solver_key("skin").default_number();                    ///< neighbour skin [m]; 0 = d_min / 4
   /// The options outside their keys' bounds.
   std::vector<OptionProblem> problems() const;
   /// Throws InputError naming each option outside its key's bounds.
@@ -71,8 +69,6 @@ class ExplicitSolver {
   const std::vector<Vec3>& forces() const { return f_; }
   const std::vector<Vec3>& torques() const { return tau_; }
   const ForceStats& last_stats() const { return stats_; }
-  const NeighbourList& neighbours() const { return neighbours_; }
-  const ContactHistory& history() const { return history_; }
 
   /// Force the prescription applies to the group to hold it [N]: -(sum of model forces).
   Vec3 reaction(const std::string& group) const;
@@ -93,8 +89,6 @@ class ExplicitSolver {
   std::vector<PrescribedGroup> groups_;
   ExplicitOptions options_;
   std::vector<char> prescribed_;
-  NeighbourList neighbours_;
-  ContactHistory history_;
   std::vector<Vec3> f_, tau_, external_;
   ForceStats stats_;
   double dt_ = 0, dt_stable_ = 0, time_ = 0;

@@ -12,7 +12,7 @@ ProblemScales default_scales(const System& system, const Model& model) {
   double d = HUGE_VAL;
   for (double r : system.spheres.radius) d = std::min(d, 2 * r);
   sc.length = std::isfinite(d) ? d : 1.0;
-  if (model.has_term("contact_normal") || model.has_term("wall") || model.has_term("rod")) {
+  if (model.has_contact() || model.has_boundaries()) {
     sc.force = model.normal_law().K_n * sc.length;
   } else if (!system.bonds.empty()) {
     double sum = 0;
@@ -23,9 +23,8 @@ ProblemScales default_scales(const System& system, const Model& model) {
   return sc;
 }
 
-ModelProblem::ModelProblem(System& system, Model& model, const DofMask& mask, const PairList& pairs,
-                           const ContactHistory& history, ProblemScales scales)
-    : system_(system), model_(model), mask_(mask), pairs_(pairs), history_(history), scales_(scales) {
+ModelProblem::ModelProblem(System& system, Model& model, const DofMask& mask, ProblemScales scales)
+    : system_(system), model_(model), mask_(mask), scales_(scales) {
   TANGLE_CHECK(mask.dof_count() == int(kDofsPerSphere * system.spheres.size()), "dof mask does not fit the system");
   const std::vector<int>& free = mask.free_dofs();
   for (std::size_t k = 0; k < free.size(); ++k) {
@@ -36,40 +35,20 @@ ModelProblem::ModelProblem(System& system, Model& model, const DofMask& mask, co
   }
 }
 
-double ModelProblem::energy() { return model_.energy(system_.spheres, pairs_, history_); }
+double ModelProblem::energy() { return model_.energy(system_.spheres); }
 
-Eigen::VectorXd ModelProblem::full_gradient() const { return model_.gradient(system_.spheres, pairs_, history_); }
+Eigen::VectorXd ModelProblem::full_gradient() const { return model_.gradient(system_.spheres); }
 
 void ModelProblem::gradient(Vector& g) { g = mask_.restrict(full_gradient()); }
 
 void ModelProblem::exact_hessian(SparseMatrix& H) {
-  model_.hessian(system_.spheres, pairs_, history_, full_);
+  model_.hessian(system_.spheres, full_);
   mask_.restrict(full_, H);
 }
 
 void ModelProblem::hessian(SparseMatrix& H) {
-  model_.hessian(system_.spheres, pairs_, history_, full_);
-  const Spheres& s = system_.spheres;
-  if (model_.has_term("contact_normal")) {
-    // In place: the Model's pattern holds all four blocks of every overlapping contact.
-    for (const auto& [a, b] : pairs_) {
-      const double delta = sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]);
-      if (!(delta > 0)) continue;
-      const Vec3 d = s.x[b] - s.x[a];
-      const double r = d.norm();
-      const Vec3 n = d / r;
-      const double fn = model_.normal_law().force(delta, effective_diameter(s.radius[a], s.radius[b]));
-      const Mat3 C = (fn / r) * (Mat3::Identity() - n * n.transpose());
-      for (int q = 0; q < 3; ++q)
-        for (int p = 0; p < 3; ++p) {
-          const double c = C(p, q);
-          full_.coeffRef(kDofsPerSphere * a + p, kDofsPerSphere * a + q) += c;
-          full_.coeffRef(kDofsPerSphere * b + p, kDofsPerSphere * b + q) += c;
-          full_.coeffRef(kDofsPerSphere * a + p, kDofsPerSphere * b + q) -= c;
-          full_.coeffRef(kDofsPerSphere * b + p, kDofsPerSphere * a + q) -= c;
-        }
-    }
-  }
+  model_.hessian(system_.spheres, full_);
+  model_.add_projection(system_.spheres, full_);
   mask_.restrict(full_, H);
 }
 

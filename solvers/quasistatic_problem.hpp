@@ -1,22 +1,18 @@
 #pragma once
-// The Model as a MinimizationProblem over the free dofs of a system (DESIGN 1, 2): the state
-// is the System's Spheres, the energy, gradient and Hessian are the Model's (friction in its
-// incremental Huber form, F_n lagged in the ContactHistory, anchors at the Model's increment
-// start), restricted to the free dofs of a DofMask (clamped and driven spheres are moved by
-// the caller and removed from the system).
+// The Model as a MinimizationProblem over the free dofs of a system (docs/design.md §6.7): the
+// state is the System's Spheres, the energy, gradient and Hessian are the Model's (friction in
+// its incremental Huber form, F_n lagged, anchors at the Model's increment start), restricted
+// to the free dofs of a DofMask (clamped and driven spheres are moved by the caller and removed
+// from the system).
 //
 // Hessians
 // - exact_hessian(): the Model's Hessian restricted to the free dofs (unprojected).
-// - hessian() (for steps): the exact Hessian with the geometric term of every compressed
-//   normal contact removed. The normal contact block of spheres a, b is
-//   H_bb = F_n' n n^T - (F_n / r)(I - n n^T) (H_aa = H_bb, H_ab = -H_bb); its second part is
-//   negative semidefinite (a compressed spring buckles sideways), the first is PSD. The
-//   projection adds (F_n / r)(I - n n^T) back, which leaves F_n' n n^T: PSD per contact.
-//   The friction blocks are left exact: the Huber potential is convex in the spring xi
-//   (Hessian k_t I or mu F_n/|xi| (I - xi^ xi^T)), and the terms from the rotation of the
-//   contact frame are O(|xi|/r) smaller. Bonds are left exact (their indefiniteness under
-//   compression is physical buckling). Whatever indefiniteness is left, the Newton
-//   minimiser's shift-and-retry handles.
+// - hessian() (for steps): the exact Hessian with each term's positive-semidefinite projection
+//   (Model::add_projection): the geometric part of every compressed normal contact removed
+//   (models/sphere_contact.hpp). The friction blocks are left exact: the Huber potential is
+//   convex in the spring xi, and the terms from the rotation of the contact frame are O(|xi|/r)
+//   smaller. Bonds are left exact (their indefiniteness under compression is physical
+//   buckling). Whatever indefiniteness is left, the Newton minimiser's shift-and-retry handles.
 //
 // Scales: force_scale and length_scale are given by the caller (see default_scales()).
 // describe_dof(): "particle B sphere 12 (#67) x" or "... rotation y".
@@ -31,7 +27,7 @@ namespace tangle {
 
 /// Typical force and length of a system: with contact, F = K_n d and L = d (the normal force at
 /// an overlap of one diameter, d the smallest sphere diameter); without contact, the bending
-/// force of the stiffest bond, F = max k_b / r0 ... reduced to the mean, and L = d.
+/// force of a bond, the mean over the bonds of (k_b1 + k_b2) / (2 r0), and L = d.
 struct ProblemScales {
   double force = 1;   ///< [N]
   double length = 1;  ///< [m]
@@ -40,10 +36,9 @@ ProblemScales default_scales(const System& system, const Model& model);
 
 class ModelProblem : public MinimizationProblem {
  public:
-  /// The pair list and history are read at every evaluation (they may change between solves,
-  /// e.g. after a rebuild, but not during one). The mask must fix whole spheres.
-  ModelProblem(System& system, Model& model, const DofMask& mask, const PairList& pairs,
-               const ContactHistory& history, ProblemScales scales);
+  /// The mask must fix whole spheres. The model's contacts may change between solves (a new
+  /// search), not during one.
+  ModelProblem(System& system, Model& model, const DofMask& mask, ProblemScales scales);
 
   Index size() const override { return mask_.free_count(); }
   double energy() override;
@@ -76,8 +71,6 @@ class ModelProblem : public MinimizationProblem {
   System& system_;
   Model& model_;
   const DofMask& mask_;
-  const PairList& pairs_;
-  const ContactHistory& history_;
   ProblemScales scales_;
   std::vector<Index> rotation_blocks_;
   std::vector<Vec3> saved_x_;

@@ -27,13 +27,6 @@ std::string num(double v) {
   return buf;
 }
 
-double skin_of(const System& system, double skin) {
-  if (skin > 0) return skin;
-  double d = HUGE_VAL;
-  for (double r : system.spheres.radius) d = std::min(d, 2 * r);
-  return std::isfinite(d) ? 0.25 * d : 1.0;
-}
-
 DofMask make_mask(const System& system, const std::vector<DrivenGroup>& groups) {
   DofMask mask(system.spheres.size());
   for (const DrivenGroup& g : groups)
@@ -93,7 +86,7 @@ std::vector<OptionProblem> QuasiStaticOptions::problems() const {
            {"increment", increment}, {"min_increment", min_increment}, {"max_increment", max_increment},
            {"tolerance", tolerance}, {"max_iterations", double(max_iterations)},
            {"friction_iterations", double(friction_iterations)}, {"friction_tolerance", friction_tolerance},
-           {"friction_smoothing", friction_smoothing}, {"max_slip", max_slip}, {"skin", skin}})
+           {"friction_smoothing", friction_smoothing}, {"max_slip", max_slip}})
     check_solver_option(name, value, p);
   if (!(min_increment <= increment))
     p.push_back({"solver.min_increment", num(min_increment), "must not exceed solver.increment = " + num(increment), "-"});
@@ -133,7 +126,6 @@ QuasiStaticOptions quasistatic_options(const ValueTable& solver, double load_sca
   o.predictor = solver.flag("predictor");
   o.cross_check = solver.flag("cross_check");
   o.max_slip = solver.number("max_slip");
-  o.skin = solver.number("skin");
   return o;
 }
 
@@ -198,8 +190,7 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
       nonlinear_(options.nonlinear),
       scales_(scales),
       mask_(make_mask(system, groups_)),
-      neighbours_(skin_of(system, options.skin)),
-      problem_(system, model, mask_, neighbours_.pairs(), history_, scales),
+      problem_(system, model, mask_, scales),
       proximal_(problem_, options.proximal_stiffness * scales.force / scales.length),
       newton_(newton_options(options)),
       descent_(descent_options(options)),
@@ -215,13 +206,10 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
     for (int i : g.spheres) prescribed_[i] = 1;
   }
   model_.set_friction_smoothing(options_.friction_smoothing);
-  if (model_.has_term("contact_normal")) {
-    neighbours_.build(system_);
-    history_.rebind(neighbours_.pairs());
-    if (max_rate_ > 0) increment_cap_ = neighbours_.skin() / max_rate_;
-  }
-  model_.set_increment_start(system_.spheres);
-  model_.lag_normal_forces(system_.spheres, neighbours_.pairs(), history_);
+  model_.find_contacts(system_.spheres);
+  if ((model_.has_contact() || model_.has_boundaries()) && max_rate_ > 0) increment_cap_ = model_.skin() / max_rate_;
+  model_.begin_increment(system_.spheres);
+  model_.lag_normal_forces(system_.spheres);
   update_reactions();
 }
 
@@ -248,54 +236,17 @@ Vec3 QuasiStaticSolver::reaction(const std::string& name) const {
 }
 
 std::vector<ContactState> QuasiStaticSolver::states_now() const {
-  const PairList& pairs = neighbours_.pairs();
-  const Spheres& s = system_.spheres;
-  std::vector<ContactState> st(pairs.size(), ContactState::Open);
-  const bool friction = model_.has_term("friction");
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!(history_.fn[k] > 0)) continue;
-    st[k] = ContactState::Stick;
-    if (!friction) continue;
-    const int a = pairs[k].first, b = pairs[k].second;
-    if (friction_qs_slipping(model_.friction_increment(s, a, b, k, history_), s.x[a], s.q[a], s.x[b], s.q[b]))
-      st[k] = ContactState::Slip;
-  }
-  return st;
-}
-
-double QuasiStaticSolver::largest_slide() const {
-  const PairList& pairs = neighbours_.pairs();
-  const Spheres& s = system_.spheres;
-  double slide = 0;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!(history_.fn[k] > 0)) continue;
-    const int a = pairs[k].first, b = pairs[k].second;
-    const FrictionIncrement f = model_.friction_increment(s, a, b, k, history_);
-    slide = std::max(slide, (friction_qs_spring(f, s.x[a], s.q[a], s.x[b], s.q[b]) - f.xi0).norm());
-  }
-  return slide;
+  const SphereContactTerm* contacts = model_.sphere_contacts();
+  return contacts ? contacts->states(system_.spheres, model_.increment_start()) : std::vector<ContactState>{};
 }
 
 std::vector<ContactState> QuasiStaticSolver::contact_states() const {
   // At the last equilibrium the increment start is that state: the committed springs tell.
-  const PairList& pairs = neighbours_.pairs();
-  std::vector<ContactState> st(pairs.size(), ContactState::Open);
-  const double kt = model_.friction_law().k_t, mu = model_.friction_law().mu;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (!(history_.fn[k] > 0)) continue;
-    const bool at_cap = model_.has_term("friction") && kt * history_.xi[k].norm() >= mu * history_.fn[k] * (1 - 1e-9);
-    st[k] = at_cap ? ContactState::Slip : ContactState::Stick;
-  }
-  return st;
+  const SphereContactTerm* contacts = model_.sphere_contacts();
+  return contacts ? contacts->committed_states() : std::vector<ContactState>{};
 }
 
-double QuasiStaticSolver::max_overlap() const {
-  const Spheres& s = system_.spheres;
-  double m = 0;
-  for (const auto& [a, b] : neighbours_.pairs())
-    m = std::max(m, sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]));
-  return m;
-}
+double QuasiStaticSolver::max_overlap() const { return model_.max_overlap(system_.spheres); }
 
 SolveResult QuasiStaticSolver::solve_once() {
   // Proximal iteration: each step a strongly convex minimisation about the last iterate; the
@@ -357,7 +308,8 @@ SolveResult QuasiStaticSolver::solve_once() {
 
 std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const {
   // The most loaded contacts of the spheres named first in the dof diagnosis.
-  const PairList& pairs = neighbours_.pairs();
+  const PairList& pairs = model_.pairs();
+  const SphereContactTerm* contacts = model_.sphere_contacts();
   const Spheres& s = system_.spheres;
   std::vector<std::pair<double, std::size_t>> loaded;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
@@ -371,7 +323,7 @@ std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const 
   for (std::size_t j = 0; j < shown; ++j) {
     const auto [a, b] = pairs[loaded[j].second];
     out += (j ? "; " : "") + problem_.sphere_name(a) + " - " + problem_.sphere_name(b) + ": overlap " +
-           num(loaded[j].first / scales_.length) + " d, F_n " + num(history_.fn[loaded[j].second]) + " N";
+           num(loaded[j].first / scales_.length) + " d, F_n " + num(contacts->history().fn[loaded[j].second]) + " N";
   }
   std::string text = dofs.empty() ? std::string("no residual diagnosis") : dofs;
   if (!out.empty()) text += "; most compressed contacts: " + out;
@@ -399,25 +351,20 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   Spheres& s = system_.spheres;
   const std::vector<Vec3> x0 = s.x;
   const std::vector<Quat> q0 = s.q;
-  const ContactHistory h0 = history_;
-  const BoundaryFriction b0 = model_.boundary_friction();
-  const NeighbourList n0 = neighbours_;
+  const ModelState m0 = model_.save();
   const Eigen::VectorXd g0 = gradient_;
   const std::vector<Vec3> f0 = forces_;
   auto fail = [&](const std::string& why) {
     s.x = x0;
     s.q = q0;
-    history_ = h0;
-    model_.set_boundary_friction(b0);
-    neighbours_ = n0;
+    model_.restore(m0);
     gradient_ = g0;
     forces_ = f0;
     Attempt a;
     a.why = why;
     return a;
   };
-  const bool contact = model_.has_term("contact_normal");
-  const bool friction = model_.has_term("friction");
+  const bool friction = model_.has_friction();
   const bool at_floor = at_increment_floor(du);
   const double bound = jump_bound(du);
   const bool jump_fails = !at_floor || !accept_jump;
@@ -436,7 +383,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   // equilibrium near the start: no bound (its jumps are found at the end).
   const MotionBoundScope bound_scope{problem_};
   if (jump_fails && !friction) problem_.set_motion_bound(x0, bound);
-  const double e_start = model_.energy(s, neighbours_.pairs(), history_);
+  const double e_start = model_.energy(s);
   std::vector<Vec3> r_start;
   for (const DrivenGroup& g : groups_) r_start.push_back(reaction(g.name));
 
@@ -454,24 +401,20 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
         predicted.q[i] = (exp_map(du * secant_w_[i]) * predicted.q[i]).normalized();
       }
   if (options_.predictor && secant_motion > 0 && secant_motion < 0.1 * bound &&
-      model_.energy(predicted, neighbours_.pairs(), history_) < model_.energy(s, neighbours_.pairs(), history_)) {
+      model_.energy(predicted) < model_.energy(s)) {
     // The minimisation starts there when that lowers the incremental energy. Only the start
     // changes, not the equilibrium sought (the motion is measured from x0).
     s.x = predicted.x;
     s.q = predicted.q;
   }
-  if (contact && neighbours_.needs_rebuild(s)) {
-    neighbours_.build(system_);
-    history_.rebind(neighbours_.pairs());
-    ++rec.rebuilds;
-  }
+  if (model_.update_contacts(s)) ++rec.rebuilds;
   // The lag of the first solve: F_n of the predicted state, whichever start the minimisation
   // takes, so that a contact closing in the increment starts with the normal force the
   // continued motion gives it. From F_n = 0 the first solve is frictionless there: a body held
   // only by friction within the cone (theta 120, mu 0.3: B's first contacts 12 deg off the pull
   // axis, inside the 16.7 deg cone) slides out of it in that solve, and the fixed point stays
   // on the root F_n = 0 (0.001 N against the explicit path's 2.5 N).
-  if (contact) model_.lag_normal_forces(predicted, neighbours_.pairs(), history_);
+  model_.lag_normal_forces(predicted);
   SolveResult last;
   for (int pass = 0;; ++pass) {
     int fi = 0;
@@ -492,11 +435,10 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
         settled = true;
         break;
       }
-      const std::vector<double> fn_old = history_.fn;
-      model_.lag_normal_forces(s, neighbours_.pairs(), history_);
-      double change = 0;
-      for (std::size_t k = 0; k < fn_old.size(); ++k) change = std::max(change, std::abs(history_.fn[k] - fn_old[k]));
-      change = std::max(change, model_.boundary_lag_change());
+      const Eigen::VectorXd f = model_.lagged_normal_forces();
+      model_.lag_normal_forces(s);
+      const Eigen::VectorXd r = model_.lagged_normal_forces() - f;
+      const double change = r.size() ? r.cwiseAbs().maxCoeff() : 0.0;
       // Settled when the friction force the lag moves, mu |dF_n|, is negligible: a contact
       // sitting on the Coulomb cap may flip stick/slip with no change of force.
       if (model_.friction_law().mu * change <= options_.friction_tolerance * scales_.force) {
@@ -508,8 +450,6 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
       // body slips (its position along the slide follows the friction forces, which follow
       // F_n); the next lag combines the last few so that the residual Phi(F_n) - F_n of the
       // linearised map vanishes (a secant method on the fixed point; F_n >= 0).
-      const Eigen::Map<const Eigen::VectorXd> f(fn_old.data(), Eigen::Index(fn_old.size()));
-      const Eigen::VectorXd r = Eigen::Map<const Eigen::VectorXd>(history_.fn.data(), f.size()) - f;
       lag_x.push_back(f);
       lag_r.push_back(r);
       if (lag_x.size() > 4) {
@@ -527,18 +467,18 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
         const Eigen::VectorXd gamma = dR.colPivHouseholderQr().solve(r);
         if (gamma.allFinite()) next -= (dX + dR) * gamma;
       }
-      for (std::size_t k = 0; k < fn_old.size(); ++k) history_.fn[k] = std::max(next[Eigen::Index(k)], 0.0);
+      for (Eigen::Index k = 0; k < next.size(); ++k) next[k] = std::max(next[k], 0.0);  // F_n >= 0
+      model_.set_lagged_normal_forces(next);
     }
     rec.friction_iterations = fi;
     rec.friction_settled = settled;
     if (!settled && !at_floor)
       return fail("the friction lag did not settle in " + std::to_string(options_.friction_iterations) +
                   " solves (solver.friction_iterations)");
-    if (contact && neighbours_.needs_rebuild(s)) {
+    if (model_.contacts_stale(s)) {
       if (pass >= 10) return fail("the neighbour list kept changing within the increment");
-      neighbours_.build(system_);
-      history_.rebind(neighbours_.pairs());
-      model_.lag_normal_forces(s, neighbours_.pairs(), history_);
+      model_.find_contacts(s);
+      model_.lag_normal_forces(s);
       ++rec.rebuilds;
       continue;
     }
@@ -591,7 +531,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
     return fail("the equilibrium reached is unstable (" + last.diagnosis + ")");
 
   const double motion = free_motion(x0);
-  const double e_end = model_.energy(s, neighbours_.pairs(), history_);
+  const double e_end = model_.energy(s);
   update_reactions();
   double work = 0;
   for (std::size_t k = 0; k < groups_.size(); ++k)
@@ -602,7 +542,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   // The incremental friction potential takes each contact's tangential path in an increment
   // as a straight segment: a loaded contact may slide at most max_slip length scales in one
   // (above the floor), or its path is not resolved (increments of 0.1 l: 14.39 N against 14.70).
-  const double slide = friction ? largest_slide() : 0.0;
+  const double slide = friction ? model_.largest_slide(s) : 0.0;
   if (slide > options_.max_slip * scales_.length && !at_floor) {
     Attempt a = fail("a loaded contact slid " + num(slide / scales_.length) + " length scales (solver.max_slip = " +
                      num(options_.max_slip) + ")");
@@ -640,7 +580,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
       secant_w_[i] = log_map(QuatT<double>::from(s.q[i] * q0[i].conjugate())) / du;
     }
   }
-  model_.commit_increment(s, neighbours_.pairs(), history_);
+  model_.commit_increment(s);
   Attempt ok;
   ok.ok = true;
   return ok;
@@ -648,13 +588,12 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
 
 void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_when_stalled) {
   Spheres& s = system_.spheres;
-  const bool contact = model_.has_term("contact_normal");
   for (const DrivenGroup& g : groups_)
     for (int i : g.spheres) s.x[i] += du * g.rate;
   const Eigen::VectorXd fscale = problem_.dof_force_scales();
   Eigen::VectorXd g;
   const double cap = options_.snap_step * scales_.length;  // arc length of a step [m]
-  const bool friction = model_.has_term("friction");
+  const bool friction = model_.has_friction();
   double step_length = cap;
   int balanced_kicks = 0;  // kicks along negative curvature since the state was last out of balance
   auto centre_force = [&]() {  // largest net force component on a free sphere centre [N]
@@ -666,12 +605,8 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
   };
   bool stalled = false;  // the last step ended balanced before its commit
   for (int step = 0; step < options_.snap_steps; ++step) {
-    if (contact && neighbours_.needs_rebuild(s)) {
-      neighbours_.build(system_);
-      history_.rebind(neighbours_.pairs());
-      ++rec.rebuilds;
-    }
-    model_.lag_normal_forces(s, neighbours_.pairs(), history_);
+    if (model_.update_contacts(s)) ++rec.rebuilds;
+    model_.lag_normal_forces(s);
     const double force = centre_force();
     if (stalled || !(force > options_.tolerance * scales_.force)) {
       // Balanced: an end only if stable; from the saddle next to the limit point, go on
@@ -730,7 +665,7 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
     const bool balanced_at_anchors = !(centre_force() > options_.tolerance * scales_.force);
     stalled = end_when_stalled && balanced_at_anchors;
     if (!balanced_at_anchors) balanced_kicks = 0;
-    model_.commit_increment(s, neighbours_.pairs(), history_);
+    model_.commit_increment(s);
   }
   throw InvariantError("no equilibrium within " + std::to_string(options_.snap_steps) + " relaxation steps");
 }
@@ -803,7 +738,7 @@ const IncrementRecord& QuasiStaticSolver::advance() {
       // near): relax along the snap, then converge its end.
       const Spheres& s = system_.spheres;
       const std::vector<Vec3> x_start = s.x;
-      const double e_start = model_.energy(s, neighbours_.pairs(), history_);
+      const double e_start = model_.energy(s);
       std::vector<Vec3> r_start;
       for (const DrivenGroup& g : groups_) r_start.push_back(reaction(g.name));
       const std::string why = a.why;
@@ -825,7 +760,7 @@ const IncrementRecord& QuasiStaticSolver::advance() {
       for (std::size_t k = 0; k < groups_.size(); ++k)
         work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
       const double motion = free_motion(x_start);
-      trial.energy = model_.energy(s, neighbours_.pairs(), history_);
+      trial.energy = model_.energy(s);
       trial.energy_released = work - (trial.energy - e_start);
       trial.max_motion = motion;
       trial.increment = du;

@@ -139,7 +139,6 @@ struct QuasiStaticOptions {
   /// (above the floor; the next increment is sized to it): the friction potential takes each
   /// contact's path in an increment as a straight segment.
   double max_slip = solver_key("max_slip").default_number();
-  double skin = solver_key("skin").default_number();  ///< neighbour skin [m]; 0 = a quarter of the smallest diameter
   // Internal parameters of the algorithm.
   double growth = 1.5;             ///< growth factor after an easy increment; >= 1
   int easy_iterations = 8;         ///< a solve within this many iterations is easy; >= 1
@@ -232,9 +231,6 @@ struct IncrementRecord {
   double cross_check_force = 0;
 };
 
-/// Stick/slip state of a contact.
-enum class ContactState : char { Open = 0, Stick = 1, Slip = 2 };
-
 class QuasiStaticSolver {
  public:
   /// Validates the options; fixes the driven spheres in the mask; builds the neighbour list;
@@ -269,8 +265,7 @@ class QuasiStaticSolver {
   double load_force() const;
   /// Per sphere: minus the gradient (the net model force) at the last equilibrium [N].
   const std::vector<Vec3>& forces() const { return forces_; }
-  const NeighbourList& neighbours() const { return neighbours_; }
-  const ContactHistory& history() const { return history_; }
+
   /// Per pair of neighbours().pairs() at the last equilibrium.
   std::vector<ContactState> contact_states() const;
   /// Largest sphere-sphere overlap at the last equilibrium [m].
@@ -308,9 +303,6 @@ class QuasiStaticSolver {
   /// Moves the state from an unstable equilibrium along the eigenvector of the most negative
   /// curvature of the exact Hessian, to a lower energy; false if none is found.
   bool descend_negative_curvature();
-  /// Largest tangential displacement of a loaded contact since the increment start (the
-  /// Model's), the committed spring's origin [m].
-  double largest_slide() const;
   /// Stick/slip state of each pair at the current state, in the increment from the Model's start.
   std::vector<ContactState> states_now() const;
   std::string contact_diagnosis(const std::string& dofs) const;
@@ -326,8 +318,6 @@ class QuasiStaticSolver {
   ProblemScales scales_;
   DofMask mask_;
   std::vector<char> prescribed_;
-  NeighbourList neighbours_;
-  ContactHistory history_;
   ModelProblem problem_;
   ProximalProblem proximal_;
   NewtonMinimizer newton_;

@@ -210,7 +210,7 @@ Vec6 clamped_tip_response(const System& rod, const Vec6& tip_load) {
   bonds_only.friction = 0;
   const Model model(rod, bonds_only);
   const int tip = static_cast<int>(rod.spheres.size()) - 1;
-  const Eigen::SparseMatrix<double> H = model.hessian(rod.spheres, {}, ContactHistory{});
+  const Eigen::SparseMatrix<double> H = model.hessian(rod.spheres);
   DofMask mask(rod.spheres.size());
   mask.fix_sphere(0);
   Eigen::VectorXd f = Eigen::VectorXd::Zero(H.rows());
@@ -306,7 +306,7 @@ RampResult run_ramp(const RampOptions& o) {
   s.x[0] = x0;
   system.exclusions.finalize();
   Model model(system, scene);
-  TANGLE_CHECK(o.friction == 0 || model.has_term("friction"), "the ramp must assemble the friction term");
+  TANGLE_CHECK(o.friction == 0 || model.has_friction(), "the ramp must assemble the friction term");
   ExplicitSolver solver(system, model, {}, ExplicitOptions{});
   auto downhill_displacement = [&] { return (s.x[0] - x0).dot(r.downhill); };
   for (int k = 1; k <= o.samples; ++k) {
@@ -320,10 +320,10 @@ RampResult run_ramp(const RampOptions& o) {
   r.velocity = s.v[0];
   r.spin = s.omega[0];
   r.contact_point_speed = (s.v[0] + s.omega[0].cross(-o.radius * r.normal)).norm();
-  const BoundaryHistory& wall = model.boundary_friction().walls;
-  TANGLE_CHECK(wall.xi.size() == 1, "one sphere-wall friction contact");
-  r.spring_force = k_t * wall.xi[0].norm();
-  r.normal_force = wall.fn[0];
+  const BoundaryContactHistory* wall = model.boundary_contacts()->contact(0, 0);
+  TANGLE_CHECK(wall != nullptr, "one sphere-wall friction contact");
+  r.spring_force = k_t * wall->xi.norm();
+  r.normal_force = wall->fn;
   r.time = solver.time();
   r.wall_seconds = seconds_since(start);
   return r;

@@ -60,7 +60,7 @@ ArchResult run_arch(const ArchOptions& o) {
     r.force.push_back(f);
     r.energy.push_back(energy);
   };
-  record(model.energy(built.system.spheres, solver.neighbours().pairs(), solver.history()));
+  record(model.energy(built.system.spheres));
   while (solver.load() < o.end_deflection * h * (1 - 1e-12)) {
     const IncrementRecord& inc = solver.advance();
     r.all_stable = r.all_stable && inc.stability == Stability::Stable;

@@ -7,7 +7,7 @@
 
 namespace tangle {
 
-NeighbourList::NeighbourList(double skin) : skin_(skin) {
+NeighbourList::NeighbourList(double skin, bool self_contact) : skin_(skin), self_contact_(self_contact) {
   TANGLE_CHECK(skin >= 0 && std::isfinite(skin), "neighbour skin must be finite and non-negative");
 }
 
@@ -25,8 +25,9 @@ bool NeighbourList::update(const System& system) {
   return true;
 }
 
-void NeighbourList::build(const System& system) {
-  const Spheres& s = system.spheres;
+void NeighbourList::build(const System& system) { build(system, system.spheres); }
+
+void NeighbourList::build(const System& system, const Spheres& s) {
   const std::size_t n = s.size();
   pairs_.clear();
   x_at_build_ = s.x;
@@ -83,7 +84,7 @@ void NeighbourList::build(const System& system) {
             const int j = order[k];
             if (j <= i) continue;
             const double cutoff = s.radius[i] + s.radius[j] + skin_;
-            if ((s.x[j] - s.x[i]).squaredNorm() < cutoff * cutoff && system.may_contact(i, j))
+            if ((s.x[j] - s.x[i]).squaredNorm() < cutoff * cutoff && system.may_contact(i, j, self_contact_))
               pairs_.emplace_back(i, j);
           }
         }
@@ -91,13 +92,14 @@ void NeighbourList::build(const System& system) {
   std::sort(pairs_.begin(), pairs_.end());
 }
 
-std::vector<SpherePair> brute_force_pairs(const System& system, double skin) {
+std::vector<SpherePair> brute_force_pairs(const System& system, double skin, bool self_contact) {
   const Spheres& s = system.spheres;
   std::vector<SpherePair> pairs;
   for (int i = 0; i < static_cast<int>(s.size()); ++i)
     for (int j = i + 1; j < static_cast<int>(s.size()); ++j) {
       const double cutoff = s.radius[i] + s.radius[j] + skin;
-      if ((s.x[j] - s.x[i]).squaredNorm() < cutoff * cutoff && system.may_contact(i, j)) pairs.emplace_back(i, j);
+      if ((s.x[j] - s.x[i]).squaredNorm() < cutoff * cutoff && system.may_contact(i, j, self_contact))
+        pairs.emplace_back(i, j);
     }
   return pairs;
 }

@@ -13,11 +13,14 @@ using SpherePair = std::pair<int, int>;
 
 class NeighbourList {
  public:
-  /// skin: extra distance [m] beyond touching within which pairs are listed.
-  explicit NeighbourList(double skin);
+  /// skin: extra distance [m] beyond touching within which pairs are listed; self_contact:
+  /// whether spheres of one particle may touch (System::may_contact).
+  explicit NeighbourList(double skin, bool self_contact = true);
 
-  /// Lists every allowed pair with |x_i - x_j| < r_i + r_j + skin.
+  /// Lists every allowed pair with |x_i - x_j| < r_i + r_j + skin, at the system's state.
   void build(const System& system);
+  /// The same at the state s of the system's spheres.
+  void build(const System& system, const Spheres& s);
   /// True when some sphere moved more than skin/2 since the last build (or never built).
   bool needs_rebuild(const Spheres& spheres) const;
   /// Rebuilds when needed; returns whether it did.
@@ -29,12 +32,13 @@ class NeighbourList {
 
  private:
   double skin_;
+  bool self_contact_;
   std::vector<SpherePair> pairs_;
   std::vector<Vec3> x_at_build_;
   long builds_ = 0;
 };
 
 /// Reference O(N^2) search with the same criterion, for tests.
-std::vector<SpherePair> brute_force_pairs(const System& system, double skin);
+std::vector<SpherePair> brute_force_pairs(const System& system, double skin, bool self_contact = true);
 
 }  // namespace tangle

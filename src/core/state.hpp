@@ -75,10 +75,10 @@ struct System {
   std::vector<Particle> particles;
   std::vector<Bond> bonds;
   ContactExclusions exclusions;
-  bool self_contact = true;  ///< false: no contact at all between spheres of one particle
 
-  /// May spheres i and j ever be in contact? (different particles, or same particle, not excluded)
-  bool may_contact(int i, int j) const {
+  /// May spheres i and j ever be in contact? Different particles, or (with self_contact) the
+  /// same particle where not excluded.
+  bool may_contact(int i, int j, bool self_contact = true) const {
     const int pi = spheres.particle[i], pj = spheres.particle[j];
     if (pi != pj) return true;
     return self_contact && !exclusions.excluded(i, j);

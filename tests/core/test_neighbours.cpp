@@ -11,12 +11,11 @@ TEST(Neighbours, MatchesBruteForceOnRandomStaplePackings) {
   for (unsigned seed : {1u, 2u, 3u}) {
     for (bool self_contact : {true, false}) {
       const SceneSpec scene = test::random_staples(40, 0.012, 30 + 30.0 * seed, seed);
-      BuiltScene built = build_scene(scene);
-      built.system.self_contact = self_contact;
+      const BuiltScene built = build_scene(scene);
       const double skin = 0.1e-3;
-      NeighbourList list(skin);
+      NeighbourList list(skin, self_contact);
       list.build(built.system);
-      const auto reference = brute_force_pairs(built.system, skin);
+      const auto reference = brute_force_pairs(built.system, skin, self_contact);
       EXPECT_EQ(list.pairs(), reference) << "seed " << seed << " self_contact " << self_contact;
       EXPECT_GT(reference.size(), 100u) << "the packing must be dense enough to have contacts";
     }
@@ -32,11 +31,10 @@ TEST(Neighbours, SelfContactPairsAreListedOnlyWhenAllowed) {
   // At theta = 10 deg the leg lies along the crown, about w sin(10) = 1.0 mm below it:
   // within a 0.6 mm skin of touching, so self-contact candidates exist.
   for (bool self_contact : {true, false}) {
-    BuiltScene built = build_scene(scene);
-    built.system.self_contact = self_contact;
-    NeighbourList list(0.6e-3);
+    const BuiltScene built = build_scene(scene);
+    NeighbourList list(0.6e-3, self_contact);
     list.build(built.system);
-    EXPECT_EQ(list.pairs(), brute_force_pairs(built.system, 0.6e-3));
+    EXPECT_EQ(list.pairs(), brute_force_pairs(built.system, 0.6e-3, self_contact));
     EXPECT_EQ(list.pairs().empty(), !self_contact);
     for (const auto& [i, j] : list.pairs()) EXPECT_FALSE(built.system.exclusions.excluded(i, j));
   }

@@ -169,7 +169,7 @@ TEST(Schema, OptionsTakeTheirDefaultsFromTheKeys) {
   EXPECT_EQ(e.time_step, ep.time_step);
   EXPECT_EQ(e.safety, ep.safety);
   EXPECT_EQ(e.local_damping, ep.local_damping);
-  EXPECT_EQ(e.skin, ep.skin);
+  EXPECT_EQ(s.table("solver")->number("skin"), ModelSpec().skin);  // the model's skin comes from the solver's key
   const QuasiStaticOptions q = quasistatic_options(*s.table("solver"), 1.0), qp;
   EXPECT_EQ(q.increment, qp.increment);
   EXPECT_EQ(q.min_increment, qp.min_increment);

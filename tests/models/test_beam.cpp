@@ -23,7 +23,6 @@ System cantilever(double spacing, double length, const BeamStiffness& st) {
   const Quat q0 = exp_map(Vec3(0.3, 0.2, -0.1));
   add_chain(sys, "rod", straight(Vec3::Zero(), Vec3::UnitX(), n, spacing), 0.5 * kD, st, Vec3::UnitZ(),
             std::vector<Quat>(n, q0));
-  sys.self_contact = false;
   return sys;
 }
 

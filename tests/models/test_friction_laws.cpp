@@ -4,11 +4,10 @@
 // a sphere on a moving wall and around a moving rod.
 #include <gtest/gtest.h>
 
+#include "models/boundary.hpp"
 #include "models/contact_normal.hpp"
 #include "models/friction.hpp"
-#include "models/rod.hpp"
 #include "models/rotation.hpp"
-#include "models/wall.hpp"
 
 namespace tangle {
 namespace {
@@ -180,44 +179,36 @@ double slide(double t, double xc) {
 /// Tilted wall translating in its plane (and a little along m); the sphere follows it, slides
 /// along t1 + 0.2 t2 relative to it, rolls, and its overlap varies by +-20 %.
 Wall wall_at(double t, double xc) {
-  Wall w;
-  w.normal = Vec3(0.2, -0.3, 0.9).normalized();
-  w.point = Vec3(1e-3, 2e-3, 0) + t * 20 * xc * Vec3(1, 0.5, 0.1);
-  return w;
+  return Wall("wall", Vec3(1e-3, 2e-3, 0) + t * 20 * xc * Vec3(1, 0.5, 0.1), Vec3(0.2, -0.3, 0.9));
 }
 Pose on_wall(double t, double xc) {
   const Wall w = wall_at(t, xc);
-  const Vec3 t1 = w.normal.unitOrthogonal(), t2 = w.normal.cross(t1);
+  const Vec3 t1 = w.normal().unitOrthogonal(), t2 = w.normal().cross(t1);
   const double u = slide(t, xc);
   const double delta = 0.05 * kD * (1 + 0.2 * std::sin(6 * t));
-  return {w.point + (kR - delta) * w.normal + u * (t1 + 0.2 * t2), exp_map(Vec3(0.3 * u / kR, -0.1 * u / kR, 0.05 * t))};
+  return {w.point() + (kR - delta) * w.normal() + u * (t1 + 0.2 * t2),
+          exp_map(Vec3(0.3 * u / kR, -0.1 * u / kR, 0.05 * t))};
 }
 
 /// Rod translating in x; the sphere rolls 0.3 rad around it (so the normal turns by 0.3 rad;
 /// the spin ignores the overlap, which leaves a horizontal slip of about xi_c), slides up and
 /// down along it and rolls about a horizontal axis; overlap varies by +-20 %.
-Rod rod_at(double t, double xc) {
-  Rod c;
-  c.x = 2e-3 + t * 20 * xc;
-  c.y = -1e-3;
-  c.radius = 0.5e-3;
-  return c;
-}
+Rod rod_at(double t, double xc) { return Rod("rod", 2e-3 + t * 20 * xc, -1e-3, 0.5e-3); }
 Pose around_rod(double t, double xc) {
   const Rod c = rod_at(t, xc);
   const double phi = 0.3 * t, delta = 0.05 * kD * (1 + 0.2 * std::sin(6 * t));
   const Vec3 u(std::cos(phi), std::sin(phi), 0);
-  const double spin = phi * (kR + c.radius) / kR;  // rolling on the rod: omega_z = phi' rho / r
-  return {Vec3(c.x, c.y, 1e-3 + slide(t, xc)) + (kR + c.radius - delta) * u,
+  const double spin = phi * (kR + c.radius()) / kR;  // rolling on the rod: omega_z = phi' rho / r
+  return {c.axis() + Vec3(0, 0, 1e-3 + slide(t, xc)) + (kR + c.radius() - delta) * u,
           exp_map(Vec3(0, 0, spin)) * exp_map(Vec3(0.2 * slide(t, xc) / kR, 0, 0))};
 }
 
 /// Explicit law step by step vs the quasi-static law over increments of 1 and 10 steps: the
 /// largest force difference relative to mu F_n must stay below tol1 and tol10.
-template <class Boundary>
-void boundary_laws_agree(const char* what, Boundary (*at)(double, double), Pose (*path)(double, double),
-                         BoundaryContact (*contact)(const Boundary&, const Vec3&, double), double d_eff,
+template <class B>
+void boundary_laws_agree(const char* what, B (*at)(double, double), Pose (*path)(double, double), double d_eff,
                          double tol1, double tol10) {
+  auto contact = [](const B& b, const Vec3& x, double r) { return b.contact(x, r); };
   SCOPED_TRACE(what);
   const NormalLaw normal = normal_law("hertz", 1e5);
   const FrictionLaw law{2.0 / 7.0 * 1e5, 0.3};
@@ -229,12 +220,12 @@ void boundary_laws_agree(const char* what, Boundary (*at)(double, double), Pose 
   Trace ex;
   Vec3 xi = Vec3::Zero();
   Pose prev = path(0, xc);
-  Boundary prev_b = at(0, xc);
+  B prev_b = at(0, xc);
   Vec3 n_old = contact(prev_b, prev.x, kR).n;
   for (int k = 1; k <= steps; ++k) {
     const double t = double(k) / steps;
     const Pose p = path(t, xc);
-    Boundary b = at(t, xc);
+    B b = at(t, xc);
     const Vec3 vb = (contact(b, p.x, kR).origin - contact(prev_b, p.x, kR).origin) / dt;
     b.velocity = vb;
     const BoundaryContact c = contact(b, p.x, kR);
@@ -257,12 +248,12 @@ void boundary_laws_agree(const char* what, Boundary (*at)(double, double), Pose 
   for (int stride : {1, 10}) {
     Vec3 xi0 = Vec3::Zero();
     Pose start = path(0, xc);
-    Boundary start_b = at(0, xc);
+    B start_b = at(0, xc);
     double worst = 0;
     for (int k = stride; k <= steps; k += stride) {
       const double t = double(k) / steps;
       const Pose p = path(t, xc);
-      const Boundary b = at(t, xc);
+      const B b = at(t, xc);
       const BoundaryContact c = contact(b, p.x, kR);
       const FrictionIncrement f = friction_boundary_increment(law, contact(start_b, start.x, kR), start.x, start.q, kR,
                                                               xi0, normal.force(c.delta, d_eff));
@@ -278,14 +269,14 @@ void boundary_laws_agree(const char* what, Boundary (*at)(double, double), Pose 
 }
 
 TEST(FrictionLaws, ExplicitAndQuasiStaticAgreeOnAMovingWall) {
-  boundary_laws_agree<Wall>("wall", wall_at, on_wall, wall_contact, 2 * kD, 1e-4, 2e-3);  // measured 9e-6, 5e-4
+  boundary_laws_agree<Wall>("wall", wall_at, on_wall, 2 * kD, 1e-4, 2e-3);
 }
 
 TEST(FrictionLaws, ExplicitAndQuasiStaticAgreeAroundAMovingRod) {
   // The normal turns by 1e-3 rad per 10-step increment while the contact slips across it: the
   // increment's slip, summed in the world frame, then differs in direction from the step-by-
-  // step transport at first order in that angle (measured 1.0e-4 and 2.4e-3).
-  boundary_laws_agree<Rod>("rod", rod_at, around_rod, rod_contact, effective_diameter(kR, 0.5e-3), 2e-4, 5e-3);
+  // step transport at first order in that angle.
+  boundary_laws_agree<Rod>("rod", rod_at, around_rod, effective_diameter(kR, 0.5e-3), 2e-4, 5e-3);
 }
 
 }  // namespace

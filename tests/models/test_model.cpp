@@ -52,9 +52,10 @@ TEST(ModelTerms, NoFrictionWhenMuIsZero) {
 TEST(ModelTerms, OneParticleWithoutSelfContactHasNoContactTerm) {
   System sys;
   add_chain(sys, "rod", straight(Vec3::Zero(), Vec3::UnitX(), 8, kD), kR, circular_section(kD));
-  sys.self_contact = false;
-  EXPECT_EQ(names(Model(sys, bare_scene(0.3))), (std::vector<std::string>{"bond"}));
-  sys.self_contact = true;  // spheres 0 and 7 could meet
+  ModelSpec no_self = bare_scene(0.3);
+  no_self.self_contact = false;
+  EXPECT_EQ(names(Model(sys, no_self)), (std::vector<std::string>{"bond"}));
+  // with self-contact, spheres 0 and 7 could meet
   EXPECT_EQ(names(Model(sys, bare_scene(0.3))), (std::vector<std::string>{"bond", "contact_normal", "friction"}));
   System short_rod;  // 2 spheres at spacing d: its only pair touches in the rest shape
   add_chain(short_rod, "rod", straight(Vec3::Zero(), Vec3::UnitX(), 2, kD), kR, circular_section(kD));
@@ -68,7 +69,7 @@ TEST(ModelTerms, BoundariesAndGravity) {
   sc.rods.push_back({"claw", 0.0, 0.0, 0.5e-3});
   sc.gravity = Vec3(0, 0, -9.81);
   EXPECT_EQ(names(Model(sys, sc)),
-            (std::vector<std::string>{"bond", "contact_normal", "friction", "wall", "rod", "gravity"}));
+            (std::vector<std::string>{"bond", "contact_normal", "friction", "gravity", "wall", "rod"}));
 }
 
 /// Scene with everything: floor under A (A's spheres sink 2 % of d), a rod touching B's last
@@ -83,10 +84,11 @@ ModelSpec full_scene(const System& sys) {
 }
 
 /// History with springs inside the Coulomb cap, consistent with the current state.
-void prepare_history(Model& m, const System& sys, const PairList& pairs, ContactHistory& h) {
-  h.rebind(pairs);
-  m.set_increment_start(sys.spheres);
-  m.lag_normal_forces(sys.spheres, pairs, h);
+void prepare_history(Model& m, const System& sys) {
+  m.begin_increment(sys.spheres);
+  m.lag_normal_forces(sys.spheres);
+  const PairList& pairs = m.pairs();
+  ContactHistory& h = m.sphere_contacts()->mutable_history();
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     const Vec3 n = (sys.spheres.x[pairs[k].second] - sys.spheres.x[pairs[k].first]).normalized();
     h.n[k] = n;
@@ -118,9 +120,9 @@ ForceErrors force_errors(const Eigen::VectorXd& g, const std::vector<Vec3>& f, c
 struct DerivativeErrors {
   double hess = 0, hess_scale = 0, asymmetry = 0, grad = 0, grad_scale = 0;
 };
-DerivativeErrors derivative_errors(const Model& m, const Spheres& s, const PairList& pairs, const ContactHistory& h) {
-  const Eigen::MatrixXd H(m.hessian(s, pairs, h));
-  const Eigen::VectorXd g = m.gradient(s, pairs, h);
+DerivativeErrors derivative_errors(const Model& m, const Spheres& s) {
+  const Eigen::MatrixXd H(m.hessian(s));
+  const Eigen::VectorXd g = m.gradient(s);
   const int n = static_cast<int>(g.size());
   Eigen::MatrixXd Hfd(n, n);
   Eigen::VectorXd gfd(n);
@@ -132,8 +134,8 @@ DerivativeErrors derivative_errors(const Model& m, const Spheres& s, const PairL
     Spheres sp = s, sm = s;
     apply_increment(sp, dq);
     apply_increment(sm, -dq);
-    Hfd.col(k) = (m.gradient(sp, pairs, h) - m.gradient(sm, pairs, h)) / (2 * step);
-    gfd[k] = (m.energy(sp, pairs, h) - m.energy(sm, pairs, h)) / (2 * step);
+    Hfd.col(k) = (m.gradient(sp) - m.gradient(sm)) / (2 * step);
+    gfd[k] = (m.energy(sp) - m.energy(sm)) / (2 * step);
   }
   for (int i = 0; i < n / 6; ++i) Hfd.block<3, 3>(6 * i + 3, 6 * i + 3) += 0.5 * skew(g.segment<3>(6 * i + 3));
   DerivativeErrors e;
@@ -154,23 +156,22 @@ DerivativeErrors derivative_errors(const Model& m, const Spheres& s, const PairL
 TEST(ModelForces, HotLoopEqualsMinusGradient) {
   const System sys = two_particles();
   Model m(sys, full_scene(sys));
-  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
-  ContactHistory h;
-  prepare_history(m, sys, pairs, h);
+  prepare_history(m, sys);
+  const ContactHistory h = m.sphere_contacts()->history();
   int loaded = 0;
   for (double fn : h.fn) loaded += fn > 0;
   ASSERT_GE(loaded, 1);
-  const Eigen::VectorXd g = m.gradient(sys.spheres, pairs, h);
+  const Eigen::VectorXd g = m.gradient(sys.spheres);
   std::vector<Vec3> f, t;
-  ContactHistory he = h;
-  const ForceStats stats = m.accumulate_forces(sys.spheres, pairs, he, 0.0, f, t);
+  const ForceStats stats = m.accumulate_forces(sys.spheres, 0.0, f, t);
   EXPECT_EQ(stats.active_contacts, loaded);
   const ForceErrors e = force_errors(g, f, t);
   EXPECT_GT(e.fmax, 0);
   EXPECT_LE(e.ferr, 1e-10 * e.fmax);
   EXPECT_LE(e.terr, 1e-10 * e.tmax);
   // friction springs unchanged by a zero-length step inside the cap
-  for (std::size_t k = 0; k < pairs.size(); ++k) EXPECT_LE((he.xi[k] - h.xi[k]).norm(), 1e-15);
+  const ContactHistory& he = m.sphere_contacts()->history();
+  for (std::size_t k = 0; k < h.size(); ++k) EXPECT_LE((he.xi[k] - h.xi[k]).norm(), 1e-15);
 }
 
 /// Random packing of short bent chains with velocities: many contacts, friction, damping.
@@ -198,16 +199,16 @@ System packing(int chains) {
 TEST(ModelForces, DeterministicForAGivenThreadCount) {
   const System sys = packing(600);  // above the serial threshold
   Model m(sys, bare_scene(0.3));
-  const PairList pairs = brute_force_pairs(sys, 0.05 * kD);
-  ContactHistory h0;
-  h0.rebind(pairs);
+  const ModelState start = m.save();
   std::vector<Vec3> f[3], t[3];
-  ContactHistory h[3] = {h0, h0, h0};
+  ContactHistory h[3];
   const int threads[3] = {2, 2, 1};
   int active = 0;
   for (int r = 0; r < 3; ++r) {
+    m.restore(start);
     omp_set_num_threads(threads[r]);
-    for (int step = 0; step < 3; ++step) active = m.accumulate_forces(sys.spheres, pairs, h[r], 1e-7, f[r], t[r]).active_contacts;
+    for (int step = 0; step < 3; ++step) active = m.accumulate_forces(sys.spheres, 1e-7, f[r], t[r]).active_contacts;
+    h[r] = m.sphere_contacts()->history();
   }
   omp_set_num_threads(2);
   ASSERT_GT(active, 200);
@@ -216,21 +217,17 @@ TEST(ModelForces, DeterministicForAGivenThreadCount) {
     EXPECT_EQ(t[0][i], t[1][i]);
     EXPECT_LE((f[0][i] - f[2][i]).norm(), 1e-12 * (1 + f[0][i].norm()));
   }
-  for (std::size_t k = 0; k < pairs.size(); ++k) EXPECT_EQ(h[0].xi[k], h[1].xi[k]);
+  for (std::size_t k = 0; k < h[0].size(); ++k) EXPECT_EQ(h[0].xi[k], h[1].xi[k]);
 }
 
 TEST(ModelHessian, SameBitsForAnyThreadCount) {
   const System sys = packing(600);  // above the serial threshold
   Model m(sys, bare_scene(0.3));
-  const PairList pairs = brute_force_pairs(sys, 0.05 * kD);
-  ContactHistory h;
-  h.rebind(pairs);
-  m.set_increment_start(sys.spheres);
-  m.lag_normal_forces(sys.spheres, pairs, h);
+  m.lag_normal_forces(sys.spheres);
   Eigen::SparseMatrix<double> H[2];
   for (int t = 0; t < 2; ++t) {
     omp_set_num_threads(t + 1);
-    m.hessian(sys.spheres, pairs, h, H[t]);
+    m.hessian(sys.spheres, H[t]);
   }
   omp_set_num_threads(2);
   ASSERT_EQ(H[0].nonZeros(), H[1].nonZeros());
@@ -243,13 +240,11 @@ TEST(ModelHessian, SameBitsForAnyThreadCount) {
 TEST(ModelHessian, SymmetricAndEqualToDifferencesOfTheGradient) {
   const System sys = two_particles();
   Model m(sys, full_scene(sys));
-  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
-  ContactHistory h;
-  prepare_history(m, sys, pairs, h);
+  prepare_history(m, sys);
   // move away from the increment start so the friction potential is loaded beyond xi_0
   Spheres s = sys.spheres;
   s.x.back() += Vec3(0.002, 0.001, 0) * kD;
-  const DerivativeErrors e = derivative_errors(m, s, pairs, h);
+  const DerivativeErrors e = derivative_errors(m, s);
   EXPECT_LE(e.asymmetry, 1e-12);
   EXPECT_LE(e.hess, 1e-5 * e.hess_scale);
   EXPECT_LE(e.grad, 1e-5 * e.grad_scale);
@@ -258,10 +253,7 @@ TEST(ModelHessian, SymmetricAndEqualToDifferencesOfTheGradient) {
 TEST(ModelHessian, ReductionToFreeDofs) {
   const System sys = two_particles(false);
   Model m(sys, bare_scene(0));
-  ContactHistory h;
-  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
-  h.rebind(pairs);
-  const Eigen::SparseMatrix<double> H = m.hessian(sys.spheres, pairs, h);
+  const Eigen::SparseMatrix<double> H = m.hessian(sys.spheres);
   DofMask mask(sys.spheres.size());
   mask.fix_sphere(0);
   mask.fix_dof(6 * 3 + 2);
@@ -287,17 +279,15 @@ TEST(ModelClosedForms, HertzPair) {
     sc.normal_stiffness = 1e5;
     sc.restitution = 1;
     Model m(sys, sc);
-    const PairList pairs = {{0, 1}};
-    ContactHistory h;
-    h.rebind(pairs);
+    ASSERT_EQ(m.pairs(), (PairList{{0, 1}}));
     std::vector<Vec3> f, t;
-    m.accumulate_forces(sys.spheres, pairs, h, 1e-7, f, t);
+    m.accumulate_forces(sys.spheres, 1e-7, f, t);
     const bool hertz = law == "hertz";
     const double F = hertz ? 1e5 * std::pow(delta, 1.5) / std::sqrt(kD) : 1e5 * delta;
     EXPECT_NEAR((f[1] - F * n).norm(), 0, 1e-12 * F);
     EXPECT_NEAR((f[0] + F * n).norm(), 0, 1e-12 * F);
     const double E = hertz ? 0.4 * 1e5 * std::pow(delta, 2.5) / std::sqrt(kD) : 0.5 * 1e5 * delta * delta;
-    EXPECT_NEAR(m.energy(sys.spheres, pairs, h), E, 1e-12 * E);
+    EXPECT_NEAR(m.energy(sys.spheres), E, 1e-12 * E);
     if (hertz) {  // LAMMPS pair granular hertz: F = k_n sqrt(R_eff) delta^1.5, k_n = K_n / sqrt(R_eff d_eff)
       const double R_eff = kR / 2, d_eff = kD, k_n = 1e5 / std::sqrt(R_eff * d_eff);
       EXPECT_NEAR(k_n * std::sqrt(R_eff) * std::pow(delta, 1.5), F, 1e-12 * F);
@@ -315,11 +305,8 @@ TEST(ModelDamping, NormalDampingFromRestitution) {
   sc.restitution = 0.5;
   Model m(sys, sc);
   ASSERT_TRUE(m.has_damping());
-  const PairList pairs = {{0, 1}};
-  ContactHistory h;
-  h.rebind(pairs);
   std::vector<Vec3> f, t;
-  m.accumulate_forces(sys.spheres, pairs, h, 1e-7, f, t);
+  m.accumulate_forces(sys.spheres, 1e-7, f, t);
   const double l = std::log(0.5), beta = -l / std::sqrt(M_PI * M_PI + l * l);
   const double m_eff = 2e-6 * 1e-6 / 3e-6, Sn = 1.5 * 1e5 * std::sqrt(delta / kD);
   const double c = 2 * std::sqrt(5.0 / 6.0) * beta * std::sqrt(m_eff * Sn);
@@ -342,11 +329,10 @@ TEST(ModelPlasticity, HingeMomentSaturatesAndLeavesPermanentSet) {
   const double kb = sys.bonds[0].k_b1, phi_y = My / kb;
   Spheres s = sys.spheres;
   std::vector<Vec3> f, t;
-  ContactHistory h;
   const Bond& b = sys.bonds[0];
   auto moment_at = [&](double phi) {  // bending moment k_b (psi - psi_p).e1 after the step
     s.q[1] = exp_map(phi * Vec3::UnitZ());
-    m.accumulate_forces(s, {}, h, 1e-7, f, t);
+    m.accumulate_forces(s, 1e-7, f, t);
     return kb * (bond_rotation(b, s.q[0], s.q[1]) - m.plastic_rotations()[0]).dot(b.e1);
   };
   double peak = 0;
@@ -388,12 +374,8 @@ TEST(ModelInvariants, NonFiniteStateDuringARunIsAnInvariantFailure) {
   Model m(sys, bare_scene());
   Spheres s = sys.spheres;
   s.x[4].y() = std::nan("");
-  ContactHistory h;
-  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
-  h.rebind(pairs);
-  m.set_increment_start(sys.spheres);
   try {
-    m.gradient(s, pairs, h);
+    m.gradient(s);
     FAIL() << "no error";
   } catch (const InvariantError& e) {
     EXPECT_NE(std::string(e.what()).find("particle 'A' (#0), sphere 4"), std::string::npos) << e.what();
@@ -431,13 +413,13 @@ TEST(ModelBoundaries, MovingAndRemovingAWall) {
   ModelSpec sc = bare_scene(0);
   sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
   Model m(sys, sc);
-  ContactHistory h;
-  EXPECT_EQ(m.energy(sys.spheres, {}, h), 0.0);  // touching, no overlap
-  m.walls()[0].point.z() = 0.01 * kD;            // the floor rises: overlap 1 % of d
+  EXPECT_EQ(m.energy(sys.spheres), 0.0);  // touching, no overlap
+  Boundary& floor = *m.boundary_contacts()->boundaries()[0];
+  floor.translate(Vec3(0, 0, 0.01 * kD));  // the floor rises: overlap 1 % of d
   const double delta = 0.01 * kD;
-  EXPECT_NEAR(m.gradient(sys.spheres, {}, h)[2], -1e5 * std::pow(delta, 1.5) / std::sqrt(2 * kD), 1e-15);
-  m.walls()[0].active = false;
-  EXPECT_EQ(m.gradient(sys.spheres, {}, h).norm(), 0.0);
+  EXPECT_NEAR(m.gradient(sys.spheres)[2], -1e5 * std::pow(delta, 1.5) / std::sqrt(2 * kD), 1e-15);
+  floor.active = false;
+  EXPECT_EQ(m.gradient(sys.spheres).norm(), 0.0);
 }
 
 TEST(BondOutput, AxialForce) {
@@ -475,67 +457,67 @@ TEST(ModelTerms, FrictionOnBoundariesIsListedOnce) {
   EXPECT_EQ(names(Model(sys, bare_scene(0.3))), (std::vector<std::string>{}));  // nothing to touch
 }
 
-TEST(ModelBoundaries, FrictionHistoryOnlyWithFrictionAndBoundaries) {
-  const System sys = one_sphere(Vec3(0, 0, kR - 0.01 * kD));
-  std::vector<Vec3> f, t;
-  ContactHistory h;
-  for (double mu : {0.0, 0.3}) {
-    ModelSpec sc = bare_scene(mu);
-    sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
-    Model m(sys, sc);
-    m.accumulate_forces(sys.spheres, {}, h, 1e-7, f, t);
-    EXPECT_EQ(m.boundary_friction().walls.xi.size(), mu > 0 ? 1u : 0u);
-    EXPECT_TRUE(m.boundary_friction().rods.xi.empty());
+TEST(ModelBoundaries, CandidatesAreTheSpheresWithinTheSkinOfABoundary) {
+  // Boundary contacts are kept per candidate (sphere, boundary) within the skin, not for every
+  // sphere and boundary: a plane through the middle of a packing touches a thin layer of it.
+  const System sys = packing(300);
+  double zmin = 1e9, zmax = -1e9;
+  for (const Vec3& x : sys.spheres.x) {
+    zmin = std::min(zmin, x.z());
+    zmax = std::max(zmax, x.z());
   }
-  System two = two_particles();
-  Model m(two, bare_scene(0.3));  // friction, no boundaries
-  const PairList pairs = brute_force_pairs(two, 0.1 * kD);
-  h.rebind(pairs);
-  m.accumulate_forces(two.spheres, pairs, h, 1e-7, f, t);
-  EXPECT_TRUE(m.boundary_friction().walls.xi.empty());
+  ModelSpec sc = bare_scene(0.3);
+  sc.walls.push_back({"cut", Vec3(0, 0, 0.5 * (zmin + zmax)), Vec3::UnitZ()});
+  sc.walls.push_back({"far", Vec3(0, 0, zmin - 1.0), Vec3::UnitZ()});  // touches nothing
+  const Model m(sys, sc);
+  const BoundaryTerm& b = *m.boundary_contacts();
+  std::size_t within = 0;
+  for (std::size_t i = 0; i < sys.spheres.size(); ++i) {
+    const bool near = b.boundaries()[0]->overlap(sys.spheres.x[i], kR) > -m.skin();
+    within += near;
+    EXPECT_EQ(b.contact(static_cast<int>(i), 0) != nullptr, near) << i;
+    EXPECT_EQ(b.contact(static_cast<int>(i), 1), nullptr) << i;
+  }
+  EXPECT_EQ(b.candidate_count(), within);
+  EXPECT_GT(within, 0u);
+  EXPECT_LT(within, sys.spheres.size());  // of 2 x the sphere count (sphere, boundary) pairs
 }
 
-/// Every loaded sphere-boundary entry gets a spring of `fraction` xi_c along a tangent, with
+/// Every loaded sphere-boundary candidate gets a spring of `fraction` xi_c along a tangent, with
 /// the current normal (so a zero-length explicit step leaves it unchanged).
 void load_boundary_springs(Model& m, const Spheres& s, double fraction) {
-  BoundaryFriction b = m.boundary_friction();
-  const std::size_t n = s.size();
-  auto load = [&](const auto& list, BoundaryHistory& h, auto contact) {
-    for (std::size_t k = 0; k < list.size(); ++k)
-      for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t e = h.at(i, k);
-        if (!(h.fn[e] > 0)) continue;
-        const BoundaryContact c = contact(list[k], s.x[i], s.radius[i]);
-        const Vec3 t = (c.n.unitOrthogonal() + 0.5 * c.n.cross(c.n.unitOrthogonal())).normalized();
-        h.xi[e] = fraction * m.friction_law().mu * h.fn[e] / m.friction_law().k_t * t;
-        h.n[e] = c.n;
-      }
-  };
-  load(m.walls(), b.walls, wall_contact);
-  load(m.rods(), b.rods, rod_contact);
-  m.set_boundary_friction(b);
+  BoundaryTerm& b = *m.boundary_contacts();
+  for (std::size_t c = 0; c < b.candidate_count(); ++c) {
+    BoundaryContactHistory& h = b.mutable_history(c);
+    if (!(h.fn > 0)) continue;
+    const int i = b.candidate_sphere(c);
+    const BoundaryContact contact = b.boundaries()[b.candidate_boundary(c)]->contact(s.x[i], s.radius[i]);
+    const Vec3 t = (contact.n.unitOrthogonal() + 0.5 * contact.n.cross(contact.n.unitOrthogonal())).normalized();
+    h.xi = fraction * m.friction_law().mu * h.fn / m.friction_law().k_t * t;
+    h.n = contact.n;
+  }
 }
 
-int loaded(const BoundaryHistory& h) {
-  int c = 0;
-  for (double fn : h.fn) c += fn > 0;
-  return c;
+/// Loaded candidates of boundary `boundary`.
+int loaded(const BoundaryTerm& b, std::size_t boundary) {
+  int count = 0;
+  for (std::size_t c = 0; c < b.candidate_count(); ++c) count += b.candidate_boundary(c) == boundary && b.history(c).fn > 0;
+  return count;
 }
 
 TEST(ModelForces, HotLoopEqualsMinusGradientWithBoundaryFriction) {
   const System sys = two_particles();
   Model m(sys, full_scene(sys));
-  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
-  ContactHistory h;
-  prepare_history(m, sys, pairs, h);
+  prepare_history(m, sys);
   load_boundary_springs(m, sys.spheres, 0.6);
-  ASSERT_GE(loaded(m.boundary_friction().walls), 3);
-  ASSERT_GE(loaded(m.boundary_friction().rods), 1);
-  const BoundaryFriction before = m.boundary_friction();
-  const Eigen::VectorXd g = m.gradient(sys.spheres, pairs, h);
+  const BoundaryTerm& b = *m.boundary_contacts();
+  ASSERT_GE(loaded(b, 0), 3);
+  ASSERT_GE(loaded(b, 1), 1);
+  std::vector<BoundaryContactHistory> before;
+  for (std::size_t c = 0; c < b.candidate_count(); ++c) before.push_back(b.history(c));
+  const Eigen::VectorXd g = m.gradient(sys.spheres);
   std::vector<Vec3> f, t;
-  ContactHistory he = h;
-  m.accumulate_forces(sys.spheres, pairs, he, 0.0, f, t);
+  m.accumulate_forces(sys.spheres, 0.0, f, t);
   const ForceErrors e = force_errors(g, f, t);
   EXPECT_GT(e.tmax, 0);
   EXPECT_LE(e.ferr, 1e-10 * e.fmax);
@@ -543,36 +525,41 @@ TEST(ModelForces, HotLoopEqualsMinusGradientWithBoundaryFriction) {
   // the boundary springs alone make torques on spheres without sphere-sphere contact
   const int tip = static_cast<int>(sys.spheres.size()) - 1;  // on the rod only
   EXPECT_GT(t[tip].norm(), 0.1 * e.tmax);
-  for (std::size_t e = 0; e < before.walls.xi.size(); ++e)
-    EXPECT_LE((m.boundary_friction().walls.xi[e] - before.walls.xi[e]).norm(), 1e-15);
+  for (std::size_t c = 0; c < before.size(); ++c) EXPECT_LE((b.history(c).xi - before[c].xi).norm(), 1e-15);
+  // each boundary's reaction is the sum of its contact forces on the spheres: with the spheres
+  // as they are, the wall's and the rod's reactions add up to the net boundary force
+  Vec3 boundary_force = Vec3::Zero();  // bonds and pairs cancel; the weight does not
+  for (std::size_t i = 0; i < f.size(); ++i) boundary_force += f[i] - sys.spheres.mass[i] * Vec3(0, 0, -9.81);
+  EXPECT_LE((b.reaction(0) + b.reaction(1) - boundary_force).norm(), 1e-12 * e.fmax);
+  EXPECT_GT(b.reaction(1).norm(), 0);
 }
 
 TEST(ModelHessian, BoundaryFrictionMatchesDifferencesOfTheGradientAndEnergy) {
   const System sys = two_particles();
   Model m(sys, full_scene(sys));
-  const PairList pairs = brute_force_pairs(sys, 0.1 * kD);
-  ContactHistory h;
-  prepare_history(m, sys, pairs, h);
+  prepare_history(m, sys);
   load_boundary_springs(m, sys.spheres, 0.9);
   // the floor moves and the spheres slide and roll: some boundary contacts slip
-  const Wall floor_start = m.walls()[0];
-  m.walls()[0].point += Vec3(1.0, -0.5, 0) * 2e-3 * kD;
-  m.rods()[0].y += 1e-3 * kD;
+  BoundaryTerm& b = *m.boundary_contacts();
+  const std::unique_ptr<Boundary> floor_start = b.boundaries()[0]->clone();
+  b.boundaries()[0]->translate(Vec3(1.0, -0.5, 0) * 2e-3 * kD);
+  b.boundaries()[1]->translate(Vec3(0, 1e-3 * kD, 0));
   Spheres s = sys.spheres;
   for (std::size_t i = 0; i < s.size(); ++i) {
     s.x[i] += Vec3(0.3 * std::sin(double(i)), 0.2 * std::cos(3.0 * i), 0) * 1e-3 * kD;
     s.q[i] = (exp_map(Vec3(0, 2e-3 * std::sin(2.0 * i), 1e-3)) * s.q[i]).normalized();
   }
   int slipping = 0;  // wall contacts on the sliding branch of the Huber potential
-  const BoundaryHistory& bh = m.boundary_friction().walls;
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    if (!(bh.fn[i] > 0)) continue;
-    const FrictionIncrement f = friction_boundary_increment(m.friction_law(), wall_contact(floor_start, sys.spheres.x[i], kR),
-                                                            sys.spheres.x[i], sys.spheres.q[i], kR, bh.xi[i], bh.fn[i]);
-    slipping += friction_qs_slipping(f, m.walls()[0].point, Quat::Identity(), s.x[i], s.q[i]);
+  for (std::size_t c = 0; c < b.candidate_count(); ++c) {
+    const BoundaryContactHistory& h = b.history(c);
+    if (b.candidate_boundary(c) != 0 || !(h.fn > 0)) continue;
+    const int i = b.candidate_sphere(c);
+    const FrictionIncrement f = friction_boundary_increment(m.friction_law(), floor_start->contact(sys.spheres.x[i], kR),
+                                                            sys.spheres.x[i], sys.spheres.q[i], kR, h.xi, h.fn);
+    slipping += friction_qs_slipping(f, b.boundaries()[0]->position(), Quat::Identity(), s.x[i], s.q[i]);
   }
   EXPECT_GT(slipping, 0);
-  const DerivativeErrors e = derivative_errors(m, s, pairs, h);
+  const DerivativeErrors e = derivative_errors(m, s);
   EXPECT_LE(e.asymmetry, 1e-12);
   EXPECT_LE(e.hess, 1e-5 * e.hess_scale);
   EXPECT_LE(e.grad, 1e-5 * e.grad_scale);
@@ -585,35 +572,37 @@ TEST(ModelBoundaries, ExplicitWallFrictionLoadsCapsAndResets) {
   sc.restitution = 1;
   sc.walls.push_back({"floor", Vec3::Zero(), Vec3::UnitZ()});
   Model m(sys, sc);
+  Boundary& floor = *m.boundary_contacts()->boundaries()[0];
   Spheres& s = sys.spheres;
   const double Fn = 1e5 * std::pow(delta, 1.5) / std::sqrt(2 * kD), kt = m.friction_law().k_t;
   const double xc = 0.3 * Fn / kt, dt = 1e-6, v = 0.1 * xc / dt;  // 10 steps to the cap
   s.v[0] = Vec3(v, 0, 0);
   std::vector<Vec3> f, t;
-  ContactHistory h;
-  m.accumulate_forces(s, {}, h, dt, f, t);
+  m.accumulate_forces(s, dt, f, t);
   EXPECT_NEAR(f[0].x(), -kt * v * dt, 1e-12 * Fn);  // the spring resists the slide
   EXPECT_NEAR(f[0].z(), Fn, 1e-12 * Fn);
   // torque of the friction force at the contact point, (r - delta/2) below the centre: it
   // spins the sphere up towards rolling forward (omega along +y)
   EXPECT_NEAR(t[0].y(), (kR - 0.5 * delta) * kt * v * dt, 1e-12 * Fn * kR);
-  for (int k = 0; k < 20; ++k) m.accumulate_forces(s, {}, h, dt, f, t);
+  EXPECT_NEAR((m.boundary_contacts()->reaction(0) - f[0]).norm(), 0, 1e-15 * Fn);
+  for (int k = 0; k < 20; ++k) m.accumulate_forces(s, dt, f, t);
   EXPECT_NEAR(f[0].x(), -0.3 * Fn, 1e-12 * Fn);  // capped
   // a wall carried along with the sphere: no slip, the spring stays at the cap
-  m.walls()[0].velocity = s.v[0];
-  m.accumulate_forces(s, {}, h, dt, f, t);
+  floor.velocity = s.v[0];
+  m.accumulate_forces(s, dt, f, t);
   EXPECT_NEAR(f[0].x(), -0.3 * Fn, 1e-12 * Fn);
   // rolling without slip on the moving wall: omega x rho cancels v - v_wall
-  m.walls()[0].velocity.setZero();
+  floor.velocity.setZero();
   s.omega[0] = Vec3(0, v / (kR - 0.5 * delta), 0);
-  m.accumulate_forces(s, {}, h, dt, f, t);
+  m.accumulate_forces(s, dt, f, t);
   EXPECT_NEAR(f[0].x(), -0.3 * Fn, 1e-12 * Fn);
   // contact opens: history reset
   s.x[0].z() = kR + 0.01 * kD;
-  m.accumulate_forces(s, {}, h, dt, f, t);
+  m.accumulate_forces(s, dt, f, t);
   EXPECT_EQ(f[0].norm(), 0.0);
-  EXPECT_EQ(m.boundary_friction().walls.xi[0], Vec3::Zero());
-  EXPECT_EQ(m.boundary_friction().walls.fn[0], 0.0);
+  ASSERT_NE(m.boundary_contacts()->contact(0, 0), nullptr);
+  EXPECT_EQ(m.boundary_contacts()->contact(0, 0)->xi, Vec3::Zero());
+  EXPECT_EQ(m.boundary_contacts()->contact(0, 0)->fn, 0.0);
 }
 
 TEST(ModelBoundaries, AppendedWallKeepsTheFrictionHistoryOfTheOthers) {
@@ -624,58 +613,56 @@ TEST(ModelBoundaries, AppendedWallKeepsTheFrictionHistoryOfTheOthers) {
   Spheres& s = sys.spheres;
   s.v[0] = Vec3(1e-3, 0, 0);
   std::vector<Vec3> f, t;
-  ContactHistory h;
-  for (int k = 0; k < 3; ++k) m.accumulate_forces(s, {}, h, 1e-7, f, t);
-  const Vec3 xi = m.boundary_friction().walls.xi[0];
+  for (int k = 0; k < 3; ++k) m.accumulate_forces(s, 1e-7, f, t);
+  const Vec3 xi = m.boundary_contacts()->contact(0, 0)->xi;
   ASSERT_GT(xi.norm(), 0);
-  Wall side;
-  side.name = "side";
-  side.point = Vec3(-kR + 0.01 * kD, 0, 0);  // touching too
-  side.normal = Vec3::UnitX();
-  m.walls().push_back(side);
+  m.add_boundary(std::make_unique<Wall>("side", Vec3(-kR + 0.01 * kD, 0, 0), Vec3::UnitX()));  // touching too
+  EXPECT_TRUE(m.update_contacts(s));
   s.v[0].setZero();
-  m.accumulate_forces(s, {}, h, 1e-7, f, t);
-  const BoundaryHistory& b = m.boundary_friction().walls;
-  ASSERT_EQ(b.boundaries, 2u);
-  EXPECT_EQ(b.xi[b.at(0, 0)], xi);
-  EXPECT_EQ(b.xi[b.at(0, 1)], Vec3::Zero());
-  EXPECT_GT(b.fn[b.at(0, 1)], 0);
+  m.accumulate_forces(s, 1e-7, f, t);
+  const BoundaryTerm& b = *m.boundary_contacts();
+  ASSERT_EQ(b.boundaries().size(), 2u);
+  EXPECT_EQ(b.contact(0, 0)->xi, xi);
+  EXPECT_EQ(b.contact(0, 1)->xi, Vec3::Zero());
+  EXPECT_GT(b.contact(0, 1)->fn, 0);
 }
 
 TEST(ModelBoundaries, QuasiStaticRodFrictionCommitsTheReturnMappedSpring) {
-  Rod c{"claw", 0.0, 0.0, 0.5e-3};
+  const Rod c("claw", 0.0, 0.0, 0.5e-3);
   const double delta = 0.03 * kD;
-  System sys = one_sphere(Vec3(kR + c.radius - delta, 0, 1e-3));
+  System sys = one_sphere(Vec3(kR + c.radius() - delta, 0, 1e-3));
   ModelSpec sc = bare_scene(0.3);
   sc.rods.push_back({"claw", 0.0, 0.0, 0.5e-3});
   Model m(sys, sc);
-  ContactHistory h;
-  m.set_increment_start(sys.spheres);
-  m.lag_normal_forces(sys.spheres, {}, h);
-  const double Fn = 1e5 * std::pow(delta, 1.5) / std::sqrt(effective_diameter(kR, c.radius));
-  ASSERT_NEAR(m.boundary_friction().rods.fn[0], Fn, 1e-12 * Fn);
-  EXPECT_NEAR(m.boundary_lag_change(), Fn, 1e-12 * Fn);  // from 0
-  m.lag_normal_forces(sys.spheres, {}, h);
-  EXPECT_EQ(m.boundary_lag_change(), 0.0);  // settled
+  const BoundaryTerm& b = *m.boundary_contacts();
+  m.begin_increment(sys.spheres);
+  const Eigen::VectorXd unlagged = m.lagged_normal_forces();
+  m.lag_normal_forces(sys.spheres);
+  const double Fn = 1e5 * std::pow(delta, 1.5) / std::sqrt(effective_diameter(kR, c.radius()));
+  ASSERT_NEAR(b.contact(0, 0)->fn, Fn, 1e-12 * Fn);
+  EXPECT_NEAR((m.lagged_normal_forces() - unlagged).cwiseAbs().maxCoeff(), Fn, 1e-12 * Fn);  // from 0
+  const Eigen::VectorXd lagged = m.lagged_normal_forces();
+  m.lag_normal_forces(sys.spheres);
+  EXPECT_EQ((m.lagged_normal_forces() - lagged).cwiseAbs().maxCoeff(), 0.0);  // settled
   const double xc = 0.3 * Fn / m.friction_law().k_t;
   // the sphere is pushed 3 xi_c up along the rod: slips, the committed spring sits at the cap
   Spheres s = sys.spheres;
   s.x[0].z() += 3 * xc;
-  const Eigen::VectorXd g = m.gradient(s, {}, h);
+  const Eigen::VectorXd g = m.gradient(s);
   EXPECT_NEAR(g[2], 0.3 * Fn, 1e-9 * Fn);  // friction resists: dE/dz = +mu F_n
-  m.commit_increment(s, {}, h);
-  EXPECT_NEAR(m.boundary_friction().rods.xi[0].z(), xc, 1e-9 * xc);
-  // next increment: the rod moves with the sphere in x (no normal change), nothing slips
-  const Eigen::VectorXd g0 = m.gradient(s, {}, h);
-  m.rods()[0].y += 0.5 * xc;
+  m.commit_increment(s);
+  EXPECT_NEAR(b.contact(0, 0)->xi.z(), xc, 1e-9 * xc);
+  // next increment: the rod moves with the sphere in y (no normal change), nothing slips
+  const Eigen::VectorXd g0 = m.gradient(s);
+  m.boundary_contacts()->boundaries()[0]->translate(Vec3(0, 0.5 * xc, 0));
   s.x[0].y() += 0.5 * xc;
-  const Eigen::VectorXd g1 = m.gradient(s, {}, h);
+  const Eigen::VectorXd g1 = m.gradient(s);
   EXPECT_NEAR((g1 - g0).head<3>().norm(), 0, 1e-9 * Fn);
   // lifted off: the commit resets it
   s.x[0].x() += 2 * delta;
-  m.lag_normal_forces(s, {}, h);
-  m.commit_increment(s, {}, h);
-  EXPECT_EQ(m.boundary_friction().rods.xi[0], Vec3::Zero());
+  m.lag_normal_forces(s);
+  m.commit_increment(s);
+  EXPECT_EQ(b.contact(0, 0)->xi, Vec3::Zero());
 }
 
 TEST(ModelForces, BoundaryFrictionDeterministicForAGivenThreadCount) {
@@ -688,29 +675,29 @@ TEST(ModelForces, BoundaryFrictionDeterministicForAGivenThreadCount) {
   ModelSpec sc = bare_scene(0.3);
   sc.walls.push_back({"cut", Vec3(0, 0, 0.5 * (zmin + zmax)), Vec3(0.1, 0.2, 1.0).normalized()});
   sc.rods.push_back({"claw", sys.spheres.x[0].x(), sys.spheres.x[0].y(), 1e-3});
-  const PairList pairs = brute_force_pairs(sys, 0.05 * kD);
   std::vector<Vec3> f[3], t[3];
-  std::vector<BoundaryFriction> b;
+  std::vector<std::vector<Vec3>> springs(3);
   const int threads[3] = {2, 2, 1};
+  int wall_loaded = 0, rod_loaded = 0;
   for (int r = 0; r < 3; ++r) {
     Model m(sys, sc);
-    ContactHistory h;
-    h.rebind(pairs);
     omp_set_num_threads(threads[r]);
-    for (int step = 0; step < 3; ++step) m.accumulate_forces(sys.spheres, pairs, h, 1e-7, f[r], t[r]);
-    b.push_back(m.boundary_friction());
+    for (int step = 0; step < 3; ++step) m.accumulate_forces(sys.spheres, 1e-7, f[r], t[r]);
+    const BoundaryTerm& b = *m.boundary_contacts();
+    for (std::size_t c = 0; c < b.candidate_count(); ++c) springs[r].push_back(b.history(c).xi);
+    wall_loaded = loaded(b, 0);
+    rod_loaded = loaded(b, 1);
   }
   omp_set_num_threads(2);
-  ASSERT_GT(loaded(b[0].walls), 50);
-  ASSERT_GT(loaded(b[0].rods), 0);
+  ASSERT_GT(wall_loaded, 50);
+  ASSERT_GT(rod_loaded, 0);
   for (std::size_t i = 0; i < f[0].size(); ++i) {
     EXPECT_EQ(f[0][i], f[1][i]);
     EXPECT_EQ(t[0][i], t[1][i]);
     EXPECT_LE((f[0][i] - f[2][i]).norm(), 1e-12 * (1 + f[0][i].norm()));
   }
-  EXPECT_EQ(b[0].walls.xi, b[1].walls.xi);
-  EXPECT_EQ(b[0].rods.xi, b[1].rods.xi);
-  EXPECT_EQ(b[0].walls.xi, b[2].walls.xi);  // per-sphere entries: the same for any thread count
+  EXPECT_EQ(springs[0], springs[1]);
+  EXPECT_EQ(springs[0], springs[2]);  // per-sphere candidates: the same for any thread count
 }
 
 }  // namespace
@@ -737,32 +724,33 @@ TEST(ModelQuasiStatic, SphereOnATiltedWallSticksBelowTheFrictionAngle) {
     const double Fn = mass * g * std::cos(alpha);
     System sys = one_sphere((kR - Fn / 1e3) * m_n, mass);
     Model model(sys, sc);
-    ContactHistory h;
-    model.set_increment_start(sys.spheres);
-    model.lag_normal_forces(sys.spheres, {}, h);
-    ASSERT_NEAR(model.boundary_friction().walls.fn[0], Fn, 1e-9 * Fn);
+    model.begin_increment(sys.spheres);
+    model.lag_normal_forces(sys.spheres);
+    const BoundaryTerm& wall = *model.boundary_contacts();
+    ASSERT_NEAR(wall.contact(0, 0)->fn, Fn, 1e-9 * Fn);
     const double kt = model.friction_law().k_t, xc = mu * Fn / kt;
     Spheres s = sys.spheres;
     if (std::tan(alpha) < mu) {
       for (int it = 0; it < 3; ++it) {  // Newton on the translation
-        const Eigen::VectorXd gr = model.gradient(s, {}, h);
-        const Eigen::MatrixXd H(model.hessian(s, {}, h));
+        const Eigen::VectorXd gr = model.gradient(s);
+        const Eigen::MatrixXd H(model.hessian(s));
         s.x[0] -= H.topLeftCorner<3, 3>().ldlt().solve(gr.head<3>());
       }
-      EXPECT_LE(model.gradient(s, {}, h).head<3>().norm(), 1e-9 * Fn);
+      EXPECT_LE(model.gradient(s).head<3>().norm(), 1e-9 * Fn);
       const double u = (s.x[0] - sys.spheres.x[0]).dot(downhill);
       EXPECT_NEAR(u, mass * g * std::sin(alpha) / kt, 1e-9 * xc);
       EXPECT_NEAR((s.x[0] - sys.spheres.x[0]).dot(m_n), 0, 1e-9 * xc);
-      model.lag_normal_forces(s, {}, h);
-      EXPECT_LE(model.boundary_lag_change(), 1e-9 * Fn);
-      model.commit_increment(s, {}, h);
-      EXPECT_NEAR(model.boundary_friction().walls.xi[0].dot(downhill), u, 1e-9 * xc);
-      EXPECT_LT(kt * model.boundary_friction().walls.xi[0].norm(), mu * Fn);
+      const Eigen::VectorXd lagged = model.lagged_normal_forces();
+      model.lag_normal_forces(s);
+      EXPECT_LE((model.lagged_normal_forces() - lagged).cwiseAbs().maxCoeff(), 1e-9 * Fn);
+      model.commit_increment(s);
+      EXPECT_NEAR(wall.contact(0, 0)->xi.dot(downhill), u, 1e-9 * xc);
+      EXPECT_LT(kt * wall.contact(0, 0)->xi.norm(), mu * Fn);
     } else {
       for (double u : {1.5 * xc, 10 * xc, 1e3 * xc}) {
         Spheres t = s;
         t.x[0] += u * downhill;
-        const double slope = model.gradient(t, {}, h).head<3>().dot(downhill);
+        const double slope = model.gradient(t).head<3>().dot(downhill);
         EXPECT_NEAR(slope, -mass * g * (std::sin(alpha) - mu * std::cos(alpha)), 1e-9 * Fn);
       }
     }

@@ -6,8 +6,7 @@
 #include "models/bond.hpp"
 #include "models/contact_normal.hpp"
 #include "models/friction.hpp"
-#include "models/rod.hpp"
-#include "models/wall.hpp"
+#include "models/boundary.hpp"
 
 namespace tangle::test {
 namespace {
@@ -192,23 +191,34 @@ TEST(ContactNormalDerivatives, Objectivity) {
 
 // ---- walls and rods ------------------------------------------------------------------------
 
-Stencil wall_stencil(const std::string& name, const Wall& w, double delta, double L) {
+/// One sphere touching a boundary with overlap delta: its normal contact (boundary.hpp).
+template <class B>
+Stencil boundary_stencil(const std::string& name, const B& boundary, const Vec3& x, double L) {
   const double r = 0.5 * kD;
   Stencil st;
   st.name = name;
-  st.state = {{w.point + (r - delta) * w.normal + Vec3(1e-3, -2e-3, 3e-3).cross(w.normal)}, {Quat::Identity()}};
+  st.state = {{x}, {exp_map(Vec3(0.5, 0, 0))}};
   st.length = L;
   const NormalLaw law = normal_law("hertz", 1e5);
-  st.energy = [=](const StencilState& z) { return wall_energy(law, w, z.x[0], r); };
-  st.gradient = [=](const StencilState& z) -> Eigen::VectorXd { return wall_gradient(law, w, z.x[0], r); };
-  st.hessian = [=](const StencilState& z) -> Eigen::MatrixXd { return wall_hessian(law, w, z.x[0], r); };
+  st.energy = [=](const StencilState& z) { return boundary_normal_energy(law, boundary, z.x[0], r); };
+  st.gradient = [=](const StencilState& z) -> Eigen::VectorXd {
+    return boundary_normal_gradient(law, boundary, z.x[0], r);
+  };
+  st.hessian = [=](const StencilState& z) -> Eigen::MatrixXd {
+    return boundary_normal_hessian(law, boundary, z.x[0], r);
+  };
   return st;
 }
 
+Stencil wall_stencil(const std::string& name, const Wall& w, double delta, double L) {
+  const double r = 0.5 * kD;
+  return boundary_stencil(name, w, w.point() + (r - delta) * w.normal() + Vec3(1e-3, -2e-3, 3e-3).cross(w.normal()), L);
+}
+
+const Wall kTiltedWall("wall", Vec3(0.01, 0.02, -0.005), Vec3(0.2, -0.3, 0.9));
+
 TEST(WallDerivatives, Regimes) {
-  Wall w;
-  w.point = Vec3(0.01, 0.02, -0.005);
-  w.normal = Vec3(0.2, -0.3, 0.9).normalized();
+  const Wall& w = kTiltedWall;
   HarnessOptions apart;
   apart.must_load = false;
   check_derivatives(wall_stencil("wall separated", w, -0.01 * kD, kD), apart);
@@ -221,14 +231,10 @@ TEST(WallDerivatives, Regimes) {
 }
 
 TEST(WallDerivatives, Objectivity) {
-  Wall w;
-  w.point = Vec3(0.01, 0.02, -0.005);
-  w.normal = Vec3(0.2, -0.3, 0.9).normalized();
+  const Wall& w = kTiltedWall;
   const Mat3 Q = rotation(Vec3(1.0, 0.5, -2.0));
   const Vec3 c(0.1, 0.2, 0.3);
-  Wall wm = w;
-  wm.point = Q * w.point + c;
-  wm.normal = Q * w.normal;
+  const Wall wm("moved", Q * w.point() + c, Q * w.normal());
   const Stencil a = wall_stencil("wall", w, 0.05 * kD, kD);
   Stencil b = wall_stencil("wall", wm, 0.05 * kD, kD);
   b.state = moved_state(a.state, Q, c);
@@ -237,41 +243,26 @@ TEST(WallDerivatives, Objectivity) {
 
 Stencil rod_stencil(const std::string& name, const Rod& c, double delta, double L) {
   const double r = 0.5 * kD;
-  Stencil st;
-  st.name = name;
   const Vec3 u = Vec3(0.6, -0.8, 0);
-  st.state = {{Vec3(c.x, c.y, 0.004) + (r + c.radius - delta) * u}, {exp_map(Vec3(0.5, 0, 0))}};
-  st.length = L;
-  const NormalLaw law = normal_law("hertz", 1e5);
-  st.energy = [=](const StencilState& z) { return rod_energy(law, c, z.x[0], r); };
-  st.gradient = [=](const StencilState& z) -> Eigen::VectorXd { return rod_gradient(law, c, z.x[0], r); };
-  st.hessian = [=](const StencilState& z) -> Eigen::MatrixXd { return rod_hessian(law, c, z.x[0], r); };
-  return st;
+  return boundary_stencil(name, c, c.axis() + Vec3(0, 0, 0.004) + (r + c.radius() - delta) * u, L);
 }
 
+const Rod kRod("rod", 0.02, -0.01, 0.5e-3);
+
 TEST(RodDerivatives, Regimes) {
-  Rod c;
-  c.x = 0.02;
-  c.y = -0.01;
-  c.radius = 0.5e-3;
   HarnessOptions apart;
   apart.must_load = false;
-  check_derivatives(rod_stencil("rod separated", c, -0.01 * kD, kD), apart);
-  check_derivatives(rod_stencil("rod touching", c, 1e-6 * kD, 1e-6 * kD), touching_options());
-  check_derivatives(rod_stencil("rod deep", c, 0.2 * kD, kD));
+  check_derivatives(rod_stencil("rod separated", kRod, -0.01 * kD, kD), apart);
+  check_derivatives(rod_stencil("rod touching", kRod, 1e-6 * kD, 1e-6 * kD), touching_options());
+  check_derivatives(rod_stencil("rod deep", kRod, 0.2 * kD, kD));
 }
 
 TEST(RodDerivatives, ObjectivityAboutTheAxisDirection) {
-  Rod c;
-  c.x = 0.02;
-  c.y = -0.01;
   const Mat3 Q = rotation(Vec3(0, 0, 1.3));  // rods are vertical: rotations about z
   const Vec3 t(0.01, -0.02, 0.5);
-  Rod cm = c;
-  const Vec3 axis = Q * Vec3(c.x, c.y, 0) + t;
-  cm.x = axis.x();
-  cm.y = axis.y();
-  const Stencil a = rod_stencil("rod", c, 0.05 * kD, kD);
+  const Vec3 axis = Q * kRod.axis() + t;
+  const Rod cm("moved", axis.x(), axis.y(), kRod.radius());
+  const Stencil a = rod_stencil("rod", kRod, 0.05 * kD, kD);
   Stencil b = rod_stencil("rod", cm, 0.05 * kD, kD);
   b.state = moved_state(a.state, Q, t);
   check_objectivity(a, b, Q);
@@ -385,9 +376,9 @@ TEST(FrictionDerivatives, Objectivity) {
 
 /// One sphere on a boundary over an increment: `start` and `now` are the boundary at the
 /// increment start and now (it may have moved), the sphere's start pose and current iterate.
-template <class Boundary>
+template <class B>
 struct BoundaryFrictionCase {
-  Boundary start, now;
+  B start, now;
   StencilState sphere_start, sphere_now;
   Vec3 xi0 = Vec3::Zero();
   double Fn = 0;
@@ -395,13 +386,17 @@ struct BoundaryFrictionCase {
 
 const FrictionLaw kLaw{2.0 / 7.0 * 1e5, 0.3};
 
-template <class Boundary>
-Stencil boundary_friction_stencil(const std::string& name, const BoundaryFrictionCase<Boundary>& c,
-                                  BoundaryContact (*contact)(const Boundary&, const Vec3&, double)) {
+template <class B>
+FrictionIncrement increment_of(const BoundaryFrictionCase<B>& c) {
   const double r = 0.5 * kD;
-  const FrictionIncrement f = friction_boundary_increment(kLaw, contact(c.start, c.sphere_start.x[0], r),
-                                                          c.sphere_start.x[0], c.sphere_start.q[0], r, c.xi0, c.Fn);
-  const Vec3 origin = contact(c.now, c.sphere_now.x[0], r).origin;
+  return friction_boundary_increment(kLaw, c.start.contact(c.sphere_start.x[0], r), c.sphere_start.x[0],
+                                     c.sphere_start.q[0], r, c.xi0, c.Fn);
+}
+
+template <class B>
+Stencil boundary_friction_stencil(const std::string& name, const BoundaryFrictionCase<B>& c) {
+  const FrictionIncrement f = increment_of(c);
+  const Vec3 origin = c.now.contact(c.sphere_now.x[0], 0.5 * kD).origin;
   Stencil st;
   st.name = name;
   st.state = c.sphere_now;
@@ -424,14 +419,11 @@ const double kXc = kLaw.mu * kFnBoundary / kLaw.k_t;  // xi_c [m]
 /// a little along t2 and m) and rolls by ~0.1 xi_c at the contact; the spring xi0 lies along t1
 /// (xi_c = 3.7 um here).
 BoundaryFrictionCase<Wall> wall_case(double xi0, double slide, const Vec3& wall_move) {
-  BoundaryFrictionCase<Wall> c;
-  c.start.point = Vec3(0.01, 0.02, -0.005);
-  c.start.normal = Vec3(0.2, -0.3, 0.9).normalized();
-  const Vec3 m = c.start.normal, t1 = m.unitOrthogonal(), t2 = m.cross(t1);
-  c.now = c.start;
-  c.now.point += wall_move;
+  BoundaryFrictionCase<Wall> c{kTiltedWall, kTiltedWall, {}, {}};
+  const Vec3 m = c.start.normal(), t1 = m.unitOrthogonal(), t2 = m.cross(t1);
+  c.now.translate(wall_move);
   const double r = 0.5 * kD;
-  const Vec3 xs = c.start.point + (r - 0.05 * kD) * m + 1e-3 * t2;
+  const Vec3 xs = c.start.point() + (r - 0.05 * kD) * m + 1e-3 * t2;
   c.sphere_start = {{xs}, {exp_map(Vec3(0.2, 0.1, -0.3))}};
   c.sphere_now = c.sphere_start;
   c.sphere_now.x[0] += wall_move + slide * (t1 + 0.3 * t2) + 0.002 * kD * m;
@@ -446,82 +438,74 @@ BoundaryFrictionCase<Wall> wall_case(double xi0, double slide, const Vec3& wall_
 /// and half that along z, and rolls by ~0.1 xi_c at the contact; the spring xi0 lies along z
 /// and the tangent.
 BoundaryFrictionCase<Rod> rod_case(double xi0, double slide, const Vec3& rod_move) {
-  BoundaryFrictionCase<Rod> c;
-  c.start.x = 0.02;
-  c.start.y = -0.01;
-  c.start.radius = 0.5e-3;
-  c.now = c.start;
-  c.now.x += rod_move.x();
-  c.now.y += rod_move.y();
+  BoundaryFrictionCase<Rod> c{kRod, kRod, {}, {}};
+  c.now.translate(rod_move);
   const double r = 0.5 * kD;
   const Vec3 u(0.6, -0.8, 0), t = Vec3::UnitZ().cross(u);
-  const Vec3 xs = Vec3(c.start.x, c.start.y, 0.004) + (r + c.start.radius - 0.05 * kD) * u;
+  const Vec3 xs = c.start.axis() + Vec3(0, 0, 0.004) + (r + c.start.radius() - 0.05 * kD) * u;
   c.sphere_start = {{xs}, {exp_map(Vec3(0.5, 0, 0))}};
   c.sphere_now = c.sphere_start;
   c.sphere_now.x[0] += Vec3(rod_move.x(), rod_move.y(), 0) + slide * (t + 0.5 * Vec3::UnitZ()) + 0.002 * kD * u;
   c.sphere_now.q[0] = (exp_map(Vec3(-0.0015, 0.001, 0.002)) * c.sphere_now.q[0]).normalized();  // ~0.1 xi_c
   c.xi0 = xi0 * (0.8 * Vec3::UnitZ() + 0.6 * t);
-  c.Fn = 1e5 * std::pow(0.05 * kD, 1.5) / std::sqrt(effective_diameter(r, c.start.radius));
+  c.Fn = 1e5 * std::pow(0.05 * kD, 1.5) / std::sqrt(effective_diameter(r, c.start.radius()));
   return c;
 }
 
-template <class Boundary>
-bool slipping(const BoundaryFrictionCase<Boundary>& c, BoundaryContact (*contact)(const Boundary&, const Vec3&, double)) {
-  const double r = 0.5 * kD;
-  const FrictionIncrement f = friction_boundary_increment(kLaw, contact(c.start, c.sphere_start.x[0], r),
-                                                          c.sphere_start.x[0], c.sphere_start.q[0], r, c.xi0, c.Fn);
-  return friction_qs_slipping(f, contact(c.now, c.sphere_now.x[0], r).origin, Quat::Identity(), c.sphere_now.x[0],
-                              c.sphere_now.q[0]);
+template <class B>
+bool slipping(const BoundaryFrictionCase<B>& c) {
+  return friction_qs_slipping(increment_of(c), c.now.contact(c.sphere_now.x[0], 0.5 * kD).origin, Quat::Identity(),
+                              c.sphere_now.x[0], c.sphere_now.q[0]);
 }
 
 /// Stick, slip, reversal (sticking, then slipping the other way) and a moving boundary.
-template <class Boundary>
-void stick_slip_reversal(const std::string& kind, BoundaryFrictionCase<Boundary> (*make)(double, double, const Vec3&),
-                         BoundaryContact (*contact)(const Boundary&, const Vec3&, double), const Vec3& move) {
+template <class B>
+void stick_slip_reversal(const std::string& kind, BoundaryFrictionCase<B> (*make)(double, double, const Vec3&),
+                         const Vec3& move) {
   const Vec3 still = Vec3::Zero();
   const auto stick = make(0.2 * kXc, 0.2 * kXc, still), slip = make(0.8 * kXc, 1.5 * kXc, still);
   const auto back_stick = make(0.95 * kXc, -0.8 * kXc, still), back_slip = make(0.95 * kXc, -3.0 * kXc, still);
   const auto moving = make(0.5 * kXc, 1.2 * kXc, move);
-  EXPECT_FALSE(slipping(stick, contact));
-  EXPECT_TRUE(slipping(slip, contact));
-  EXPECT_FALSE(slipping(back_stick, contact));
-  EXPECT_TRUE(slipping(back_slip, contact));
-  EXPECT_TRUE(slipping(moving, contact));
-  check_derivatives(boundary_friction_stencil(kind + " stick", stick, contact));
-  check_derivatives(boundary_friction_stencil(kind + " slip", slip, contact));
-  check_derivatives(boundary_friction_stencil(kind + " reversal, sticking", back_stick, contact));
-  check_derivatives(boundary_friction_stencil(kind + " reversal, slipping", back_slip, contact));
+  EXPECT_FALSE(slipping(stick));
+  EXPECT_TRUE(slipping(slip));
+  EXPECT_FALSE(slipping(back_stick));
+  EXPECT_TRUE(slipping(back_slip));
+  EXPECT_TRUE(slipping(moving));
+  check_derivatives(boundary_friction_stencil(kind + " stick", stick));
+  check_derivatives(boundary_friction_stencil(kind + " slip", slip));
+  check_derivatives(boundary_friction_stencil(kind + " reversal, sticking", back_stick));
+  check_derivatives(boundary_friction_stencil(kind + " reversal, slipping", back_slip));
   // a moving boundary: its displacement over the increment is part of the slip
-  check_derivatives(boundary_friction_stencil("moving " + kind + ", slipping", moving, contact));
+  check_derivatives(boundary_friction_stencil("moving " + kind + ", slipping", moving));
 }
 
 TEST(WallFrictionDerivatives, StickSlipReversal) {
-  stick_slip_reversal<Wall>("wall", wall_case, wall_contact, 3 * kXc * Vec3(0.3, 1.0, -0.2));
+  stick_slip_reversal<Wall>("wall", wall_case, 3 * kXc * Vec3(0.3, 1.0, -0.2));
 }
 
 TEST(RodFrictionDerivatives, StickSlipReversal) {
-  stick_slip_reversal<Rod>("rod", rod_case, rod_contact, 3 * kXc * Vec3(1.0, 0.4, 0));
+  stick_slip_reversal<Rod>("rod", rod_case, 3 * kXc * Vec3(1.0, 0.4, 0));
 }
 
 /// A sphere carried rigidly with a moving boundary (no rotation) does not slip: xi = xi0.
 TEST(BoundaryFriction, CarriedWithTheBoundaryNoSlip) {
   const Vec3 move = 5 * kXc * Vec3(0.3, 1.0, -0.2);
   auto wc = wall_case(0.5 * kXc, 0, Vec3::Zero());
-  wc.now.point = wc.start.point + move;
+  wc.now = wc.start;
+  wc.now.translate(move);
   wc.sphere_now = wc.sphere_start;
   wc.sphere_now.x[0] += move;
-  const Stencil w = boundary_friction_stencil("carried by the wall", wc, wall_contact);
+  const Stencil w = boundary_friction_stencil("carried by the wall", wc);
   EXPECT_NEAR(w.energy(w.state), 0.5 * kLaw.k_t * wc.xi0.squaredNorm(), 1e-12 * kLaw.k_t * kXc * kXc);
   auto rc = rod_case(0.5 * kXc, 0, Vec3::Zero());
-  rc.now.x += move.x();
-  rc.now.y += move.y();
+  rc.now.translate(move);
   rc.sphere_now = rc.sphere_start;
   rc.sphere_now.x[0] += Vec3(move.x(), move.y(), 0);
-  const Stencil c = boundary_friction_stencil("carried by the rod", rc, rod_contact);
+  const Stencil c = boundary_friction_stencil("carried by the rod", rc);
   EXPECT_NEAR(c.energy(c.state), 0.5 * kLaw.k_t * rc.xi0.squaredNorm(), 1e-12 * kLaw.k_t * kXc * kXc);
   // the same sphere motion with the boundary left behind slips (energy at the linear branch)
   rc.now = rc.start;
-  const Stencil left = boundary_friction_stencil("rod left behind", rc, rod_contact);
+  const Stencil left = boundary_friction_stencil("rod left behind", rc);
   EXPECT_GT(left.energy(left.state), 0.5 * kLaw.k_t * kXc * kXc);
 }
 
@@ -529,33 +513,29 @@ TEST(WallFrictionDerivatives, Objectivity) {
   const auto c = wall_case(0.5 * kXc, 1.2 * kXc, 2 * kXc * Vec3(0.3, 1.0, -0.2));
   const Mat3 Q = rotation(Vec3(0.7, -1.4, 2.0));
   const Vec3 t(0.05, 0.01, -0.02);
-  auto m = c;
-  for (Wall* w : {&m.start, &m.now}) {
-    w->point = Q * w->point + t;
-    w->normal = Q * w->normal;
-  }
+  BoundaryFrictionCase<Wall> m{Wall("start", Q * c.start.point() + t, Q * c.start.normal()),
+                               Wall("now", Q * c.now.point() + t, Q * c.now.normal()), {}, {}};
   m.sphere_start = moved_state(c.sphere_start, Q, t);
   m.sphere_now = moved_state(c.sphere_now, Q, t);
   m.xi0 = Q * c.xi0;
-  check_objectivity(boundary_friction_stencil("wall friction", c, wall_contact),
-                    boundary_friction_stencil("wall friction", m, wall_contact), Q);
+  m.Fn = c.Fn;
+  check_objectivity(boundary_friction_stencil("wall friction", c), boundary_friction_stencil("wall friction", m), Q);
 }
 
 TEST(RodFrictionDerivatives, ObjectivityAboutTheAxisDirection) {
   const auto c = rod_case(0.5 * kXc, 1.2 * kXc, 2 * kXc * Vec3(1.0, 0.4, 0));
   const Mat3 Q = rotation(Vec3(0, 0, 1.3));  // rods are vertical: rotations about z
   const Vec3 t(0.01, -0.02, 0.03);  // xi ~ um: larger coordinates cost digits of xi
-  auto m = c;
-  for (Rod* b : {&m.start, &m.now}) {
-    const Vec3 axis = Q * Vec3(b->x, b->y, 0) + t;
-    b->x = axis.x();
-    b->y = axis.y();
-  }
+  auto moved = [&](const Rod& b) {
+    const Vec3 axis = Q * b.axis() + t;
+    return Rod(b.name(), axis.x(), axis.y(), b.radius());
+  };
+  BoundaryFrictionCase<Rod> m{moved(c.start), moved(c.now), {}, {}};
   m.sphere_start = moved_state(c.sphere_start, Q, t);
   m.sphere_now = moved_state(c.sphere_now, Q, t);
   m.xi0 = Q * c.xi0;
-  check_objectivity(boundary_friction_stencil("rod friction", c, rod_contact),
-                    boundary_friction_stencil("rod friction", m, rod_contact), Q);
+  m.Fn = c.Fn;
+  check_objectivity(boundary_friction_stencil("rod friction", c), boundary_friction_stencil("rod friction", m), Q);
 }
 
 }  // namespace

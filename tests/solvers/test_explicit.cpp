@@ -110,12 +110,12 @@ TEST(Explicit, LocalDampingSettlesToStaticDeflection) {
   const Vec3 load(0, 0, -2e-3);  // 2 mN
 
   Model model(built.system, bonds_only);
-  EXPECT_FALSE(model.has_term("contact_normal"));
+  EXPECT_FALSE(model.has_contact());
   DofMask mask(n);
   mask.fix_sphere(0);
   Eigen::VectorXd f = Eigen::VectorXd::Zero(6 * n);
   f.segment<3>(6 * tip) = load;
-  const Eigen::SparseMatrix<double> K = mask.restrict(model.hessian(built.system.spheres, {}, ContactHistory{}));
+  const Eigen::SparseMatrix<double> K = mask.restrict(model.hessian(built.system.spheres));
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(K);
   ASSERT_EQ(ldlt.info(), Eigen::Success);
   const Eigen::VectorXd u = mask.expand(ldlt.solve(mask.restrict(f)));

@@ -58,8 +58,11 @@ struct Rig {
   SceneSpec scene;
   BuiltScene built;
   std::unique_ptr<Model> model;
-  Rig(double gap, double mu) : scene(crossing_rods(gap, mu)), built(build_scene(scene)) {
-    model = std::make_unique<Model>(built.system, model_spec(scene));
+  /// skin: the neighbour skin of the model's contact search [m] (0: the default, d/4).
+  Rig(double gap, double mu, double skin = 0) : scene(crossing_rods(gap, mu)), built(build_scene(scene)) {
+    ModelSpec spec = model_spec(scene);
+    spec.skin = skin;
+    model = std::make_unique<Model>(built.system, spec);
   }
   std::vector<DrivenGroup> groups(const Vec3& upper_rate) const {
     std::vector<DrivenGroup> g;
@@ -81,19 +84,15 @@ QuasiStaticOptions fixed_steps(double du) {
 struct PressedRigProblem {
   Rig rig{-0.08 * d, 0.3};
   DofMask mask{rig.built.system.spheres.size()};
-  PairList pairs;
-  ContactHistory hist;
   std::unique_ptr<ModelProblem> problem;
 
   PressedRigProblem() {
     System& sys = rig.built.system;
     for (const DrivenGroup& g : rig.groups(Vec3::Zero()))
       for (int i : g.spheres) mask.fix_sphere(i);
-    pairs = brute_force_pairs(sys, 0.25 * d);
-    hist.rebind(pairs);
-    rig.model->set_increment_start(sys.spheres);
-    rig.model->lag_normal_forces(sys.spheres, pairs, hist);
-    problem = std::make_unique<ModelProblem>(sys, *rig.model, mask, pairs, hist, default_scales(sys, *rig.model));
+    rig.model->begin_increment(sys.spheres);
+    rig.model->lag_normal_forces(sys.spheres);
+    problem = std::make_unique<ModelProblem>(sys, *rig.model, mask, default_scales(sys, *rig.model));
   }
 };
 
@@ -144,9 +143,8 @@ TEST(QuasistaticProblem, GradientAndExactHessianMatchFiniteDifferencesAndTheProj
 // is one increment without rebuilds; frictionless, both reach the same equilibrium.
 TEST(QuasistaticSolver, IncrementsAreCappedAtTheSkinAndNoContactIsMissed) {
   auto run = [](double skin, int* rebuilds, long* increments) {
-    Rig rig(0.2 * d, 0.0);
+    Rig rig(0.2 * d, 0.0, skin);
     QuasiStaticOptions o = fixed_steps(0.3 * d);
-    o.skin = skin;
     QuasiStaticSolver solver(rig.built.system, *rig.model, rig.groups(Vec3(0, 0, -1)), o,
                              default_scales(rig.built.system, *rig.model));
     EXPECT_NEAR(solver.increment_cap(), skin, 1e-15);  // drive rate 1
@@ -262,7 +260,11 @@ TEST(QuasistaticSolver, WallFrictionLagIsIteratedToAFixedPoint) {
     EXPECT_GE(r.friction_iterations, 2) << "increment " << k + 1;
     EXPECT_TRUE(r.friction_settled);
   }
-  EXPECT_LE(model.boundary_lag_change(), 1e-6 * default_scales(built.system, model).force / 0.3);
+  // the lag of the last increment settled: re-lagging at the equilibrium changes no normal force
+  const Eigen::VectorXd lagged = model.lagged_normal_forces();
+  model.lag_normal_forces(built.system.spheres);
+  EXPECT_LE((model.lagged_normal_forces() - lagged).cwiseAbs().maxCoeff(),
+            1e-6 * default_scales(built.system, model).force / 0.3);
 }
 
 // The secant predictor changes where each increment's minimisation starts, not the equilibrium
