@@ -50,38 +50,22 @@ class QuasiStaticPath : public SolutionPath {
         table_(run.path("increments.csv"), increment_columns(s_.options().cross_check)) {}
   double advance() override {
     const IncrementRecord& r = s_.advance();
-    const double force = s_.load_force();
-    if (r.cross_checked) {
-      ++cross_checked_;
-      const double gap = std::abs(r.cross_check_force - force);
-      cross_check_gap_ = std::max(cross_check_gap_, gap);
-      if (r.stability == Stability::Stable) cross_check_stable_gap_ = std::max(cross_check_stable_gap_, gap);
-    }
-    if (force > peak_force_) {  // the other solver's force at the peak increment
-      peak_force_ = force;
-      peak_cross_checked_ = r.cross_checked;
-      cross_check_strength_ = r.cross_checked ? r.cross_check_force : 0.0;
-    }
-    cross_check_misses_ += r.cross_check_missed;
-    iterations_ += r.iterations;
-    solves_ += r.solves;
-    friction_ += r.friction_iterations;
-    snaps_ += r.snap;
+    const QuasiStaticSummary& sum = s_.summary();
     // The first few of each event are logged; increments.csv has them all.
-    const int shown = 5;
-    if (!r.friction_settled && ++unsettled_ <= shown)
+    const long shown = 5;
+    if (!r.friction_settled && sum.unsettled <= shown)
       run_.log.warn("u/l = " + format("%.5g", r.load / l_) + ": the friction lag did not settle at the smallest increment "
                     "(accepted; see friction_settled in increments.csv)" +
-                    (unsettled_ == shown ? std::string("; further ones are not logged") : std::string()));
-    if (r.stability == Stability::Unstable && ++unstable_ <= shown)
+                    (sum.unsettled == shown ? std::string("; further ones are not logged") : std::string()));
+    if (r.stability == Stability::Unstable && sum.unstable <= shown)
       run_.log.warn("u/l = " + format("%.5g", r.load / l_) + ": accepted a marginally unstable equilibrium (no lower "
                     "energy along its negative curvature; stable = 0 in increments.csv)" +
-                    (unstable_ == shown ? std::string("; further ones are not logged") : std::string()));
-    if (r.snap && snaps_ <= shown)
+                    (sum.unstable == shown ? std::string("; further ones are not logged") : std::string()));
+    if (r.snap && sum.snaps <= shown)
       run_.log.info("limit point at u/l = " + format("%.5g", (r.load - r.increment) / l_) + ": snap to the next stable "
                     "equilibrium, energy released " + format("%.4g", r.energy_released) + " J" +
-                    (snaps_ == shown ? std::string("; further ones are not logged (see snap in increments.csv)")
-                                     : std::string()));
+                    (sum.snaps == shown ? std::string("; further ones are not logged (see snap in increments.csv)")
+                                        : std::string()));
     return r.load;
   }
   void after_row(bool at_peak) override {
@@ -118,20 +102,13 @@ class QuasiStaticPath : public SolutionPath {
     return {double(r.index), r.energy, double(r.iterations), double(r.stick), double(r.slip)};
   }
   std::vector<std::string> summary_columns() const override {
-    std::vector<std::string> c = {"increments", "iterations", "iterations_per_increment", "solves", "limit_point_snaps",
-                                  "unsettled_friction_increments", "unstable_increments", "kinsol_fallbacks"};
-    if (s_.options().cross_check)
-      c.insert(c.end(), {"cross_checked_increments", "cross_check_misses", "cross_check_peak_compared",
-                         "cross_check_strength_N", "cross_check_max_gap_N", "cross_check_max_gap_stable_N"});
+    std::vector<std::string> c;
+    for (const auto& [name, value] : s_.summary().columns(s_.options().cross_check)) c.push_back(name);
     return c;
   }
   std::vector<double> summary_values() const override {
-    const double n = std::max(1.0, double(s_.increments()));
-    std::vector<double> v = {double(s_.increments()), double(iterations_), iterations_ / n, double(solves_),
-                             double(snaps_), double(unsettled_), double(unstable_), double(s_.kinsol_fallbacks())};
-    if (s_.options().cross_check)
-      v.insert(v.end(), {double(cross_checked_), double(cross_check_misses_), peak_cross_checked_ ? 1.0 : 0.0,
-                         cross_check_strength_, cross_check_gap_, cross_check_stable_gap_});
+    std::vector<double> v;
+    for (const auto& [name, value] : s_.summary().columns(s_.options().cross_check)) v.push_back(value);
     return v;
   }
   std::string start_text() const override {
@@ -140,23 +117,8 @@ class QuasiStaticPath : public SolutionPath {
            "), first increment u/l = " + format("%g", s_.options().increment / l_);
   }
   std::string end_text() const override {
-    return std::to_string(s_.increments()) + " increments (" + std::to_string(snaps_) + " limit-point snaps, " +
-           std::to_string(unsettled_) + " with an unsettled friction lag), " + std::to_string(iterations_) + " iterations (" +
-           format("%.3g", iterations_ / std::max(1.0, double(s_.increments()))) + " per increment), " +
-           std::to_string(solves_) + " solves" +
-           (s_.options().nonlinear == QuasiStaticOptions::Nonlinear::Kinsol
-                ? " (" + std::to_string(s_.kinsol_fallbacks()) + " proximal steps where KINSOL stalled taken by the "
-                  "Newton minimiser)"
-                : std::string()) +
-           (s_.options().cross_check
-                ? "; cross-check: " + std::string(other_solver_name()) + " on the same increments from the same starts " +
-                      (peak_cross_checked_ ? "gives " + format("%.8g", cross_check_strength_) + " N at the peak increment; "
-                                           : std::string("found no equilibrium at the peak increment; ")) +
-                      std::to_string(cross_checked_) +
-                      " compared, largest pair-force gap " + format("%.3g", cross_check_gap_) + " N (" +
-                      format("%.3g", cross_check_stable_gap_) + " N at stable equilibria), " +
-                      std::to_string(cross_check_misses_) + " where it found no equilibrium"
-                : std::string());
+    return s_.summary().brief_report(s_.options().nonlinear == QuasiStaticOptions::Nonlinear::Kinsol,
+                                     s_.options().cross_check);
   }
 
  private:
@@ -167,9 +129,6 @@ class QuasiStaticPath : public SolutionPath {
                                   "energy_released_J", "max_motion_m", "max_slide_m", "wall_time_s"};
     if (cross_check) c.insert(c.end(), {"cross_check_reached", "cross_check_force_N"});
     return c;
-  }
-  const char* other_solver_name() const {
-    return s_.options().nonlinear == QuasiStaticOptions::Nonlinear::Kinsol ? "newton" : "kinsol";
   }
   /// The contacts of the peak state with their stick/slip state: contacts_at_peak.csv.
   void write_contacts() {
@@ -193,12 +152,6 @@ class QuasiStaticPath : public SolutionPath {
   QuasiStaticSolver& s_;
   double l_;
   CsvTable table_;
-  long iterations_ = 0, solves_ = 0, friction_ = 0, snaps_ = 0, unsettled_ = 0, unstable_ = 0;
-  long cross_checked_ = 0, cross_check_misses_ = 0;
-  double cross_check_gap_ = 0, cross_check_stable_gap_ = 0;  // largest |P_other - P|: all, stable equilibria [N]
-  double peak_force_ = -HUGE_VAL;     // largest load force so far [N]
-  bool peak_cross_checked_ = false;   // the other solver was compared at that increment
-  double cross_check_strength_ = 0;   // its force there [N] (0 when not compared)
   int last_written_ = 0;
 };
 

@@ -80,4 +80,10 @@ class ModelProblem : public MinimizationProblem {
   double bound_ = 0;                                // [m]
 };
 
+/// Clears the problem's motion bound (ModelProblem::set_motion_bound) when it leaves scope.
+struct MotionBoundScope {
+  ModelProblem& problem;
+  ~MotionBoundScope() { problem.clear_motion_bound(); }
+};
+
 }  // namespace tangle

@@ -3,28 +3,16 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdint>
-#include <cstdio>
-#include <cstdlib>
 #include <limits>
 
-#include <Eigen/QR>
-
-#include "models/friction.hpp"
-#include "models/rotation.hpp"
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 
 namespace tangle {
 namespace {
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-std::string num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
 }
 
 DofMask make_mask(const System& system, const std::vector<DrivenGroup>& groups) {
@@ -46,12 +34,6 @@ NewtonOptions newton_options(const QuasiStaticOptions& o) {
   n.check_stability = false;  // of the proximal problem: solve_once() checks the model's own
   return n;
 }
-
-/// Clears the problem's motion bound (ModelProblem::set_motion_bound) when it leaves scope.
-struct MotionBoundScope {
-  ModelProblem& problem;
-  ~MotionBoundScope() { problem.clear_motion_bound(); }
-};
 
 constexpr double kStiffGrowth = 256;  ///< largest relaxation step length with friction, over snap_step
 
@@ -89,11 +71,11 @@ std::vector<OptionProblem> QuasiStaticOptions::problems() const {
            {"friction_smoothing", friction_smoothing}, {"max_slip", max_slip}})
     check_solver_option(name, value, p);
   if (!(min_increment <= increment))
-    p.push_back({"solver.min_increment", num(min_increment), "must not exceed solver.increment = " + num(increment), "-"});
+    p.push_back({"solver.min_increment", number_text(min_increment), "must not exceed solver.increment = " + number_text(increment), "-"});
   if (!(max_increment >= increment))
-    p.push_back({"solver.max_increment", num(max_increment), "must not be below solver.increment = " + num(increment), "-"});
+    p.push_back({"solver.max_increment", number_text(max_increment), "must not be below solver.increment = " + number_text(increment), "-"});
   auto internal = [&](const char* name, double value, bool ok, const char* what) {
-    if (!ok) p.push_back({std::string("quasi-static option ") + name, num(value), what, ""});
+    if (!ok) p.push_back({std::string("quasi-static option ") + name, number_text(value), what, ""});
   };
   internal("load_scale", load_scale, load_scale > 0 && std::isfinite(load_scale), "must be finite and > 0");
   internal("growth", growth, growth >= 1 && std::isfinite(growth), "must be finite and >= 1");
@@ -299,7 +281,7 @@ SolveResult QuasiStaticSolver::solve_once() {
     if (k >= options_.proximal_iterations) {
       r.converged = false;
       r.reason = "the proximal iteration did not reach the tolerance in " + std::to_string(k) +
-                 " steps (scaled residual " + num(r.scaled_residual) + ")";
+                 " steps (scaled residual " + number_text(r.scaled_residual) + ")";
       r.diagnosis = "residual dominated by " + dominant_dofs(problem_, g, fscale);
       return r;
     }
@@ -323,7 +305,7 @@ std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const 
   for (std::size_t j = 0; j < shown; ++j) {
     const auto [a, b] = pairs[loaded[j].second];
     out += (j ? "; " : "") + problem_.sphere_name(a) + " - " + problem_.sphere_name(b) + ": overlap " +
-           num(loaded[j].first / scales_.length) + " d, F_n " + num(contacts->history().fn[loaded[j].second]) + " N";
+           number_text(loaded[j].first / scales_.length) + " d, F_n " + number_text(contacts->history().fn[loaded[j].second]) + " N";
   }
   std::string text = dofs.empty() ? std::string("no residual diagnosis") : dofs;
   if (!out.empty()) text += "; most compressed contacts: " + out;
@@ -338,6 +320,19 @@ double QuasiStaticSolver::free_motion(const std::vector<Vec3>& from) const {
   return m;
 }
 
+std::vector<Vec3> QuasiStaticSolver::group_reactions() const {
+  std::vector<Vec3> r;
+  for (const DrivenGroup& g : groups_) r.push_back(reaction(g.name));
+  return r;
+}
+
+double QuasiStaticSolver::drive_work(const std::vector<Vec3>& start, double du) const {
+  double work = 0;
+  for (std::size_t k = 0; k < groups_.size(); ++k)
+    work += 0.5 * (start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
+  return work;
+}
+
 double QuasiStaticSolver::jump_bound(double du) const {
   // A force at the residual tolerance moves a free body by up to tolerance F / k_p in one
   // proximal step: motion within that is no jump.
@@ -346,254 +341,17 @@ double QuasiStaticSolver::jump_bound(double du) const {
   return options_.jump_factor * max_rate_ * du + noise;
 }
 
-QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, IncrementRecord& rec, bool accept_jump,
-                                                            bool dry_run) {
-  Spheres& s = system_.spheres;
-  const std::vector<Vec3> x0 = s.x;
-  const std::vector<Quat> q0 = s.q;
-  const ModelState m0 = model_.save();
-  const Eigen::VectorXd g0 = gradient_;
-  const std::vector<Vec3> f0 = forces_;
-  auto fail = [&](const std::string& why) {
-    s.x = x0;
-    s.q = q0;
-    model_.restore(m0);
-    gradient_ = g0;
-    forces_ = f0;
-    Attempt a;
-    a.why = why;
-    return a;
-  };
-  const bool friction = model_.has_friction();
-  const bool at_floor = at_increment_floor(du);
-  const double bound = jump_bound(du);
-  const bool jump_fails = !at_floor || !accept_jump;
-  auto jump_fail = [&]() {
-    const double motion = free_motion(x0);
-    Attempt a = fail("jump past a limit point (a free sphere moved " + num(motion / scales_.length) +
-                     " length scales): locating it");
-    a.jump = true;
-    return a;
-  };
-  // Without friction, where a jump fails the attempt, a minimiser (or a descent from a saddle)
-  // that moves a sphere beyond the bound stops there: it would descend all the way to the far
-  // equilibrium only to be refused, and a descent that does not end within max_iterations is a
-  // jump, not a marginal state (only a slide at the Coulomb cap is flat enough to be one). With
-  // friction, a Newton path along a slide at the cap can leave the bound and come back to an
-  // equilibrium near the start: no bound (its jumps are found at the end).
-  const MotionBoundScope bound_scope{problem_};
-  if (jump_fails && !friction) problem_.set_motion_bound(x0, bound);
-  const double e_start = model_.energy(s);
-  std::vector<Vec3> r_start;
-  for (const DrivenGroup& g : groups_) r_start.push_back(reaction(g.name));
-
-  for (const DrivenGroup& g : groups_)
-    for (int i : g.spheres) s.x[i] += du * g.rate;
-  // The predicted state: the free spheres on the last smooth increment's secant (first-order
-  // continuation; where there is none, where they were).
-  Spheres predicted = s;
-  double secant_motion = 0;  // largest sphere motion of the prediction [m]
-  if (!secant_x_.empty() && du > 0)
-    for (std::size_t i = 0; i < s.size(); ++i)
-      if (!prescribed_[i]) {
-        secant_motion = std::max(secant_motion, du * secant_x_[i].norm());
-        predicted.x[i] += du * secant_x_[i];
-        predicted.q[i] = (exp_map(du * secant_w_[i]) * predicted.q[i]).normalized();
-      }
-  if (options_.predictor && secant_motion > 0 && secant_motion < 0.1 * bound &&
-      model_.energy(predicted) < model_.energy(s)) {
-    // The minimisation starts there when that lowers the incremental energy. Only the start
-    // changes, not the equilibrium sought (the motion is measured from x0).
-    s.x = predicted.x;
-    s.q = predicted.q;
-  }
-  if (model_.update_contacts(s)) ++rec.rebuilds;
-  // The lag of the first solve: F_n of the predicted state, whichever start the minimisation
-  // takes, so that a contact closing in the increment starts with the normal force the
-  // continued motion gives it. From F_n = 0 the first solve is frictionless there: a body held
-  // only by friction within the cone (theta 120, mu 0.3: B's first contacts 12 deg off the pull
-  // axis, inside the 16.7 deg cone) slides out of it in that solve, and the fixed point stays
-  // on the root F_n = 0 (0.001 N against the explicit path's 2.5 N).
-  model_.lag_normal_forces(predicted);
-  SolveResult last;
-  for (int pass = 0;; ++pass) {
-    int fi = 0;
-    bool settled = false;
-    std::vector<Eigen::VectorXd> lag_x, lag_r;  // Anderson history: lags F_n and residuals Phi(F_n) - F_n
-    while (fi < options_.friction_iterations) {
-      ++fi;
-      last = solve_once();
-      ++rec.solves;
-      rec.iterations += last.iterations;
-      rec.linear_solves += last.linear_solves;
-      rec.shifts += last.shifts;
-      if (last.left_region) return jump_fail();
-      if (!last.converged || !std::isfinite(last.energy) || !std::isfinite(last.residual))
-        return fail("no convergence (" + last.reason + "); " +
-                    contact_diagnosis(last.diagnosis.empty() ? std::string() : last.diagnosis));
-      if (!friction) {
-        settled = true;
-        break;
-      }
-      const Eigen::VectorXd f = model_.lagged_normal_forces();
-      model_.lag_normal_forces(s);
-      const Eigen::VectorXd r = model_.lagged_normal_forces() - f;
-      const double change = r.size() ? r.cwiseAbs().maxCoeff() : 0.0;
-      // Settled when the friction force the lag moves, mu |dF_n|, is negligible: a contact
-      // sitting on the Coulomb cap may flip stick/slip with no change of force.
-      if (model_.friction_law().mu * change <= options_.friction_tolerance * scales_.force) {
-        settled = true;
-        break;
-      }
-      // Anderson acceleration of the lag: near a frictional limit the plain fixed point
-      // F_n <- Phi(F_n) = F_n(solution) has a gain of magnitude 1 or more when every contact of a
-      // body slips (its position along the slide follows the friction forces, which follow
-      // F_n); the next lag combines the last few so that the residual Phi(F_n) - F_n of the
-      // linearised map vanishes (a secant method on the fixed point; F_n >= 0).
-      lag_x.push_back(f);
-      lag_r.push_back(r);
-      if (lag_x.size() > 4) {
-        lag_x.erase(lag_x.begin());
-        lag_r.erase(lag_r.begin());
-      }
-      const int m = int(lag_x.size()) - 1;
-      Eigen::VectorXd next = f + r;
-      if (m > 0) {
-        Eigen::MatrixXd dX(f.size(), m), dR(f.size(), m);
-        for (int j = 0; j < m; ++j) {
-          dX.col(j) = lag_x[j + 1] - lag_x[j];
-          dR.col(j) = lag_r[j + 1] - lag_r[j];
-        }
-        const Eigen::VectorXd gamma = dR.colPivHouseholderQr().solve(r);
-        if (gamma.allFinite()) next -= (dX + dR) * gamma;
-      }
-      for (Eigen::Index k = 0; k < next.size(); ++k) next[k] = std::max(next[k], 0.0);  // F_n >= 0
-      model_.set_lagged_normal_forces(next);
-    }
-    rec.friction_iterations = fi;
-    rec.friction_settled = settled;
-    if (!settled && !at_floor)
-      return fail("the friction lag did not settle in " + std::to_string(options_.friction_iterations) +
-                  " solves (solver.friction_iterations)");
-    if (model_.contacts_stale(s)) {
-      if (pass >= 10) return fail("the neighbour list kept changing within the increment");
-      model_.find_contacts(s);
-      model_.lag_normal_forces(s);
-      ++rec.rebuilds;
-      continue;
-    }
-    break;
-  }
-  // An unstable equilibrium (a saddle past a limit point, or a symmetric state whose unstable
-  // mode has zero gradient) satisfies the residual test: leave it along the direction of
-  // negative curvature and minimise again.
-  bool marginal = false;  // no lower energy along the negative curvature
-  for (int kick = 0; last.stability == Stability::Unstable && kick < 3; ++kick) {
-    const std::vector<Vec3> x_kick = s.x;
-    const std::vector<Quat> q_kick = s.q;
-    const SolveResult before_kick = last;
-    if (!descend_negative_curvature()) {
-      marginal = true;
-      break;
-    }
-    // The descent to the next stable equilibrium is an energy minimisation (KINSOL's line
-    // search on |F| need not descend); KINSOL then polishes the minimiser's result.
-    last = descent_.solve(problem_);
-    ++rec.solves;
-    rec.iterations += last.iterations;
-    rec.linear_solves += last.linear_solves;
-    rec.shifts += last.shifts;
-    if (last.left_region) return jump_fail();
-    if (last.converged && nonlinear_ == QuasiStaticOptions::Nonlinear::Kinsol) {
-      last = solve_once();
-      ++rec.solves;
-      rec.iterations += last.iterations;
-      rec.linear_solves += last.linear_solves;
-    }
-    if (!last.converged) {
-      // A descent that does not end within max_iterations (the energy falls ever more slowly
-      // along a slide at the Coulomb cap) leaves the equilibrium it started from marginal:
-      // accepted, flagged. A jump past a limit point is found by the jump test below and
-      // relaxed at the floor by relax_snap(). (Descents of 20 x max_iterations, retried smaller
-      // on failure, released B at the first snap of the frictional pair test: 6.9 N, not 14.7.)
-      s.x = x_kick;
-      s.q = q_kick;
-      last = before_kick;
-      marginal = true;
-      break;
-    }
-  }
-  // No lower energy along the negative curvature (a marginal, rounding-level instability: a
-  // nearly free body, or every contact of a body sliding at the Coulomb cap, where the lagged
-  // potential is flat along the slide): accepted at any size with the flag kept in the record.
-  // A saddle left three times without reaching a stable state is retried smaller.
-  if (last.stability == Stability::Unstable && !marginal && !at_floor)
-    return fail("the equilibrium reached is unstable (" + last.diagnosis + ")");
-
-  const double motion = free_motion(x0);
-  const double e_end = model_.energy(s);
-  update_reactions();
-  double work = 0;
-  for (std::size_t k = 0; k < groups_.size(); ++k)
-    work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
-  const bool jump = motion > bound;
-  const std::vector<ContactState> st = states_now();
-  if (jump && jump_fails) return jump_fail();
-  // The incremental friction potential takes each contact's tangential path in an increment
-  // as a straight segment: a loaded contact may slide at most max_slip length scales in one
-  // (above the floor), or its path is not resolved (increments of 0.1 l: 14.39 N against 14.70).
-  const double slide = friction ? model_.largest_slide(s) : 0.0;
-  if (slide > options_.max_slip * scales_.length && !at_floor) {
-    Attempt a = fail("a loaded contact slid " + num(slide / scales_.length) + " length scales (solver.max_slip = " +
-                     num(options_.max_slip) + ")");
-    a.slide = slide;
-    return a;
-  }
-  if (dry_run) {
-    const double force = load_force();
-    Attempt a = fail("");
-    a.ok = true;
-    a.load_force = force;
-    return a;
-  }
-  rec.increment = du;
-  rec.energy = e_end;
-  rec.residual = last.scaled_residual;
-  rec.stability = last.stability;
-  rec.max_motion = motion;
-  rec.max_slide = slide;
-  rec.snap = jump;
-  rec.energy_released = work - (e_end - e_start);
-  rec.stick = rec.slip = 0;
-  for (ContactState c : st) {
-    rec.stick += c == ContactState::Stick;
-    rec.slip += c == ContactState::Slip;
-  }
-  if (jump || !(du > 0)) {
-    secant_x_.clear();
-    secant_w_.clear();
-  } else {
-    secant_x_.resize(s.size());
-    secant_w_.resize(s.size());
-    for (std::size_t i = 0; i < s.size(); ++i) {
-      secant_x_[i] = (s.x[i] - x0[i]) / du;
-      secant_w_[i] = log_map(QuatT<double>::from(s.q[i] * q0[i].conjugate())) / du;
-    }
-  }
-  model_.commit_increment(s);
-  Attempt ok;
-  ok.ok = true;
-  return ok;
-}
-
 void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_when_stalled) {
+  // From the increment start the drive is applied and the state relaxes at fixed drive along
+  // the overdamped path, in proximal steps of about snap_step length scales for the fastest
+  // sphere, each lagged and committed like an increment, until the net forces meet the
+  // tolerance at a stable state (docs/design.md §6.5).
   Spheres& s = system_.spheres;
   for (const DrivenGroup& g : groups_)
     for (int i : g.spheres) s.x[i] += du * g.rate;
   const Eigen::VectorXd fscale = problem_.dof_force_scales();
   Eigen::VectorXd g;
   const double cap = options_.snap_step * scales_.length;  // arc length of a step [m]
-  const bool friction = model_.has_friction();
   double step_length = cap;
   int balanced_kicks = 0;  // kicks along negative curvature since the state was last out of balance
   auto centre_force = [&]() {  // largest net force component on a free sphere centre [N]
@@ -619,45 +377,7 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
         return;
       continue;
     }
-    // A step whose minimisation fails, or moves a sphere by more than twice its length (the
-    // negative curvature of the snap beats k_p: the minimiser of the step runs off to a far
-    // state and the path is no longer the overdamped one), is retried from its start with half
-    // the length.
-    const std::vector<Vec3> x_step = s.x;
-    const std::vector<Quat> q_step = s.q;
-    SolveResult r;
-    int tries = 0;
-    for (;; ++tries) {
-      proximal_.set_stiffness(force / step_length);
-      proximal_.set_anchor();
-      {
-        const MotionBoundScope bound_scope{problem_};
-        problem_.set_motion_bound(x_step, 2 * std::min(step_length, cap));
-        r = newton_.solve(proximal_);
-      }
-      ++rec.solves;
-      rec.iterations += r.iterations;
-      rec.linear_solves += r.linear_solves;
-      rec.shifts += r.shifts;
-      if (r.converged) break;
-      s.x = x_step;
-      s.q = q_step;
-      step_length *= 0.5;
-      if (tries >= 10)
-        throw InvariantError("relaxation step " + std::to_string(step + 1) + " did not converge (" + r.reason +
-                             "); " + contact_diagnosis(r.diagnosis));
-    }
-    // A length that had to be halved is kept for the next step (doubled, it would only fail again).
-    // With friction, a step that moved less than a tenth of its length (held by the stiffness,
-    // not by k_p) lets the next one grow past snap_step: k_p then falls away and the step
-    // becomes a Newton step. A contact that carries its Coulomb cap creeps otherwise: each
-    // commit leaves its spring short of the load by up to smoothing/4 of the cap, each step
-    // slides it by about the band and ends with k_p times that slide unbalanced, and the
-    // relaxation never ends (mu = 1: 3000 steps at 4.5e-3 N). The motion bound stays at
-    // twice the capped length, and the length at kStiffGrowth times the cap (the retries that
-    // halve it must come back under the cap).
-    const bool stiff = friction && free_motion(x_step) < 0.1 * step_length;
-    if (tries == 0) step_length = std::min(2 * step_length, stiff ? kStiffGrowth * cap : cap);
+    relaxation_step(step, force, cap, step_length, rec);
     // Balanced at the step's own anchors: the motion has stopped. The commit may still leave a
     // net force of up to smoothing/4 of a sliding contact's cap (its spring shortened to the
     // elastic part) that would drive a creep of ever smaller steps; the increment of size 0
@@ -668,6 +388,43 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
     model_.commit_increment(s);
   }
   throw InvariantError("no equilibrium within " + std::to_string(options_.snap_steps) + " relaxation steps");
+}
+
+void QuasiStaticSolver::relaxation_step(int step, double force, double cap, double& step_length,
+                                        IncrementRecord& rec) {
+  // A step whose minimisation fails, or moves a sphere by more than twice its length (the
+  // negative curvature of the snap beats k_p: the minimiser of the step runs off to a far state
+  // and the path is no longer the overdamped one), is retried from its start with half the length.
+  Spheres& s = system_.spheres;
+  const std::vector<Vec3> x_step = s.x;
+  const std::vector<Quat> q_step = s.q;
+  int tries = 0;
+  for (;; ++tries) {
+    proximal_.set_stiffness(force / step_length);
+    proximal_.set_anchor();
+    SolveResult r;
+    {
+      const MotionBoundScope bound_scope{problem_};
+      problem_.set_motion_bound(x_step, 2 * std::min(step_length, cap));
+      r = newton_.solve(proximal_);
+    }
+    rec.add(r);
+    if (r.converged) break;
+    s.x = x_step;
+    s.q = q_step;
+    step_length *= 0.5;
+    if (tries >= 10)
+      throw InvariantError("relaxation step " + std::to_string(step + 1) + " did not converge (" + r.reason + "); " +
+                           contact_diagnosis(r.diagnosis));
+  }
+  // A length that had to be halved is kept for the next step (doubled, it would only fail
+  // again). With friction, a step that moved less than a tenth of its length (held by the
+  // stiffness, not by k_p) lets the next one grow past snap_step, up to kStiffGrowth times it:
+  // k_p then falls away and the step becomes a Newton step, so that a contact carrying its
+  // Coulomb cap, which each commit leaves a little short of its load, is found balanced instead
+  // of creeping. The motion bound stays at twice the capped length.
+  const bool stiff = model_.has_friction() && free_motion(x_step) < 0.1 * step_length;
+  if (tries == 0) step_length = std::min(2 * step_length, stiff ? kStiffGrowth * cap : cap);
 }
 
 bool QuasiStaticSolver::descend_negative_curvature() {
@@ -703,8 +460,55 @@ bool QuasiStaticSolver::descend_negative_curvature() {
 }
 
 std::string QuasiStaticSolver::floor_failure(double du, const std::string& why) const {
-  return "quasi-static increment " + std::to_string(last_.index + 1) + " from load " + num(load_ / options_.load_scale) +
-         " l failed at the smallest increment " + num(du / options_.load_scale) + " l (solver.min_increment): " + why;
+  return "quasi-static increment " + std::to_string(last_.index + 1) + " from load " + number_text(load_ / options_.load_scale) +
+         " l failed at the smallest increment " + number_text(du / options_.load_scale) + " l (solver.min_increment): " + why;
+}
+
+void QuasiStaticSolver::snap_at_floor(double du, const std::string& why, IncrementRecord& trial) {
+  // A limit point located to the floor (the minimiser jumped, or found no equilibrium near):
+  // relax along the snap, then converge its end. An end that does not converge (the contacts
+  // keep changing, or no convergence) is relaxed on until balanced after the commits too, and
+  // converged again.
+  const Spheres& s = system_.spheres;
+  const std::vector<Vec3> x_start = s.x;
+  const double e_start = model_.energy(s);
+  const std::vector<Vec3> r_start = group_reactions();
+  IncrementRecord relax;
+  try {
+    relax_snap(du, relax, true);
+    Attempt a = try_increment(0.0, trial, true);
+    if (!a.ok) {
+      relax_snap(0.0, relax, false);
+      a = try_increment(0.0, trial, true);
+    }
+    if (!a.ok) throw InvariantError("the end of the relaxation did not converge: " + a.why);
+  } catch (const InvariantError& e) {
+    throw InvariantError(floor_failure(du, why) + "; relaxed as a snap: " + e.what());
+  }
+  const double motion = free_motion(x_start);
+  trial.energy = model_.energy(s);
+  trial.energy_released = drive_work(r_start, du) - (trial.energy - e_start);
+  trial.max_motion = motion;
+  trial.increment = du;
+  // A relaxation that ends within the jump bound reached the increment's own equilibrium (the
+  // minimiser only overshot on its way there): no snap.
+  trial.snap = motion > jump_bound(du);
+  trial.add(relax);
+}
+
+void QuasiStaticSolver::next_increment_after(const IncrementRecord& rec, double du) {
+  const bool easy =
+      !rec.snap && rec.friction_iterations <= 3 && rec.iterations <= options_.easy_iterations * std::max(1, rec.solves);
+  du_ = easy ? std::min(du * options_.growth, max_increment_) : du;
+  // The next increment is sized to slide at most 0.9 max_slip (the slide scales with it).
+  const double slide_limit = options_.max_slip * scales_.length;  // [m]
+  if (rec.max_slide > 0) du_ = std::min(du_, std::max(du * 0.9 * slide_limit / rec.max_slide, min_increment_));
+  // After a jump at load lambda_j the limit point is bracketed: until the snap is accepted (or
+  // the load reaches lambda_j), an increment covers at most half the distance to lambda_j.
+  if (rec.snap || load_ >= jump_load_)
+    jump_load_ = HUGE_VAL;
+  else if (std::isfinite(jump_load_))
+    du_ = std::min(du_, std::max(0.5 * (jump_load_ - load_), min_increment_));
 }
 
 const IncrementRecord& QuasiStaticSolver::advance() {
@@ -734,44 +538,8 @@ const IncrementRecord& QuasiStaticSolver::advance() {
     }
     ++rec.attempts;
     if ((a.jump || !a.ok) && at_increment_floor(du)) {
-      // A limit point located to the floor (the minimiser jumped, or found no equilibrium
-      // near): relax along the snap, then converge its end.
-      const Spheres& s = system_.spheres;
-      const std::vector<Vec3> x_start = s.x;
-      const double e_start = model_.energy(s);
-      std::vector<Vec3> r_start;
-      for (const DrivenGroup& g : groups_) r_start.push_back(reaction(g.name));
-      const std::string why = a.why;
-      IncrementRecord relax;
-      try {
-        // An end that does not converge (the neighbour list keeps changing, or no convergence)
-        // is relaxed on until balanced after the commits too, and converged again.
-        relax_snap(du, relax, true);
-        a = try_increment(0.0, trial, true);
-        if (!a.ok) {
-          relax_snap(0.0, relax, false);
-          a = try_increment(0.0, trial, true);
-        }
-        if (!a.ok) throw InvariantError("the end of the relaxation did not converge: " + a.why);
-      } catch (const InvariantError& e) {
-        throw InvariantError(floor_failure(du, why) + "; relaxed as a snap: " + e.what());
-      }
-      double work = 0;
-      for (std::size_t k = 0; k < groups_.size(); ++k)
-        work += 0.5 * (r_start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
-      const double motion = free_motion(x_start);
-      trial.energy = model_.energy(s);
-      trial.energy_released = work - (trial.energy - e_start);
-      trial.max_motion = motion;
-      trial.increment = du;
-      // A relaxation that ends within the jump bound reached the increment's own equilibrium
-      // (the minimiser only overshot on its way there): no snap.
-      trial.snap = motion > jump_bound(du);
-      trial.iterations += relax.iterations;
-      trial.linear_solves += relax.linear_solves;
-      trial.shifts += relax.shifts;
-      trial.solves += relax.solves;
-      trial.rebuilds += relax.rebuilds;
+      snap_at_floor(du, a.why, trial);
+      a.ok = true;
     }
     if (a.ok) {
       trial.attempts = rec.attempts;
@@ -779,26 +547,90 @@ const IncrementRecord& QuasiStaticSolver::advance() {
       load_ += du;
       rec.load = load_;
       rec.index = last_.index + 1;
-      const bool easy = !rec.snap && rec.friction_iterations <= 3 &&
-                        rec.iterations <= options_.easy_iterations * std::max(1, rec.solves);
-      if (easy) du_ = std::min(du * options_.growth, max_increment_);
-      else du_ = du;
-      // The next increment is sized to slide at most 0.9 max_slip (the slide scales with it).
-      if (rec.max_slide > 0) du_ = std::min(du_, std::max(du * 0.9 * slide_limit / rec.max_slide, min_increment_));
-      if (rec.snap || load_ >= jump_load_) jump_load_ = HUGE_VAL;
-      else if (std::isfinite(jump_load_)) du_ = std::min(du_, std::max(0.5 * (jump_load_ - load_), min_increment_));
+      next_increment_after(rec, du);
       break;
     }
     if (a.jump) jump_load_ = load_ + du;
-    last_failure_ = a.why;
-    if (at_increment_floor(du))
-      throw InvariantError(floor_failure(du, a.why));
     du_ = std::max(a.slide > 0 ? std::min(0.5, 0.9 * slide_limit / a.slide) * du : 0.5 * du, min_increment_);
   }
   rec.wall_seconds = now_seconds() - t0;
-  total_iterations_ += rec.iterations;
   last_ = rec;
+  summary_.add(rec, load_force());
+  summary_.kinsol_fallbacks = kinsol_fallbacks_;
   return last_;
+}
+
+// ---- records ----------------------------------------------------------------------------------
+
+void IncrementRecord::add(const SolveResult& r) {
+  ++solves;
+  iterations += r.iterations;
+  linear_solves += r.linear_solves;
+  shifts += r.shifts;
+}
+
+void IncrementRecord::add(const IncrementRecord& part) {
+  iterations += part.iterations;
+  linear_solves += part.linear_solves;
+  shifts += part.shifts;
+  solves += part.solves;
+  rebuilds += part.rebuilds;
+}
+
+void QuasiStaticSummary::add(const IncrementRecord& r, double force) {
+  ++increments;
+  iterations += r.iterations;
+  solves += r.solves;
+  snaps += r.snap;
+  unsettled += !r.friction_settled;
+  unstable += r.stability == Stability::Unstable;
+  if (r.cross_checked) {
+    ++cross_checked;
+    const double gap = std::abs(r.cross_check_force - force);
+    cross_check_gap = std::max(cross_check_gap, gap);
+    if (r.stability == Stability::Stable) cross_check_stable_gap = std::max(cross_check_stable_gap, gap);
+  }
+  cross_check_misses += r.cross_check_missed;
+  if (force > peak_force) {  // the other solver's force at the peak increment
+    peak_force = force;
+    peak_cross_checked = r.cross_checked;
+    cross_check_strength = r.cross_checked ? r.cross_check_force : 0.0;
+  }
+}
+
+std::vector<std::pair<std::string, double>> QuasiStaticSummary::columns(bool cross_check) const {
+  const double n = std::max(1.0, double(increments));
+  std::vector<std::pair<std::string, double>> c = {
+      {"increments", double(increments)}, {"iterations", double(iterations)},
+      {"iterations_per_increment", iterations / n}, {"solves", double(solves)},
+      {"limit_point_snaps", double(snaps)}, {"unsettled_friction_increments", double(unsettled)},
+      {"unstable_increments", double(unstable)}, {"kinsol_fallbacks", double(kinsol_fallbacks)}};
+  if (cross_check)
+    c.insert(c.end(), {{"cross_checked_increments", double(cross_checked)},
+                       {"cross_check_misses", double(cross_check_misses)},
+                       {"cross_check_peak_compared", peak_cross_checked ? 1.0 : 0.0},
+                       {"cross_check_strength_N", cross_check_strength},
+                       {"cross_check_max_gap_N", cross_check_gap},
+                       {"cross_check_max_gap_stable_N", cross_check_stable_gap}});
+  return c;
+}
+
+std::string QuasiStaticSummary::brief_report(bool kinsol, bool cross_check) const {
+  std::string text = std::to_string(increments) + " increments (" + std::to_string(snaps) + " limit-point snaps, " +
+                     std::to_string(unsettled) + " with an unsettled friction lag), " + std::to_string(iterations) +
+                     " iterations (" + format("%.3g", iterations / std::max(1.0, double(increments))) +
+                     " per increment), " + std::to_string(solves) + " solves";
+  if (kinsol)
+    text += " (" + std::to_string(kinsol_fallbacks) + " proximal steps where KINSOL stalled taken by the Newton minimiser)";
+  if (cross_check)
+    text += std::string("; cross-check: ") + (kinsol ? "newton" : "kinsol") +
+            " on the same increments from the same starts " +
+            (peak_cross_checked ? "gives " + format("%.8g", cross_check_strength) + " N at the peak increment; "
+                                : std::string("found no equilibrium at the peak increment; ")) +
+            std::to_string(cross_checked) + " compared, largest gap of the force conjugate to the load " +
+            format("%.3g", cross_check_gap) + " N (" + format("%.3g", cross_check_stable_gap) +
+            " N at stable equilibria), " + std::to_string(cross_check_misses) + " where it found no equilibrium";
+  return text;
 }
 
 }  // namespace tangle

@@ -1,99 +1,14 @@
 #pragma once
-// The quasi-static path (DESIGN 1): displacement-controlled load increments, each solved as
-// "gradient = 0" over the free dofs by energy minimisation (NewtonMinimizer, CHOLMOD) or by
-// KINSOL on the same residual and Jacobian (ModelProblem).
-//
-// Load parameter lambda [m]: driven group g is displaced rigidly by rate_g * lambda (no
-// rotation); a group with rate 0 is a clamp. For the pair test rate = -1/2 x for A's clamp and
-// +1/2 x for C's, so lambda is the change of the clamp separation u.
-//
-// One increment d lambda, from the last converged state S0 (the Model's increment start):
-//  1. the driven spheres move by rate d lambda (the free ones start where they were, or on the
-//     last smooth increment's secant, solver.predictor: the proximal steps below move them only
-//     as far as they are pushed); the neighbour list is rebuilt if needed;
-//  2. friction-lag fixed point: solve with the lagged normal forces F_n of the history (at
-//     first those of the predicted state, the free spheres on the secant whichever start the
-//     minimisation takes, so that a contact closing in the increment has its friction from the
-//     first solve), re-lag F_n from the solution (Anderson-accelerated over the last 4 lags),
-//     re-solve, until mu max |F_n,new - F_n,old| <= friction_tolerance *
-//     force_scale, walls and rods included (at most friction_iterations solves; without
-//     friction: one);
-//  3. if a sphere moved more than skin/2 since the neighbour list was built, rebuild it,
-//     rebind the history and go back to 2 (no contact is missed);
-//     An equilibrium found unstable (a saddle satisfies the residual test) is left along the
-//     eigenvector of most negative curvature (inverse iteration on the shifted exact Hessian)
-//     and minimised again by the Newton minimiser (up to 3 times, max_iterations each; with
-//     KINSOL, KINSOL then polishes the minimiser's result). When no lower energy lies along
-//     that direction, or the descent does not end within max_iterations (a marginal
-//     instability: a nearly free body, or a body whose contacts all slide at the Coulomb cap,
-//     the lagged potential flat along the slide), the equilibrium it started from is accepted
-//     with stability Unstable in the record; a state still unstable after three descents is
-//     retried smaller (accepted at the floor);
-//  4. jump test: when a free sphere moved more than jump_factor * |rate|max * d lambda (plus
-//     the larger of 1e-3 of the length scale and tolerance F / k_p, the motion a residual-level
-//     force can give in a proximal step), the increment crossed a limit point and the minimiser
-//     descended to another stable equilibrium. Above the floor the increment is retried at
-//     half the size (the limit point is located to min_increment); at the floor it is
-//     accepted as a snap (relaxed, below; a relaxation that ends within the bound reached the
-//     increment's own equilibrium and is no snap), with energy released = W_ext - (E_end - E_start),
-//     W_ext = sum_g 1/2 (R_g,start + R_g,end) . rate_g d lambda (trapezoid; ~0 on a smooth
-//     path, the energy lost in the jump at a snap; frictional dissipation counts too).
-//     Without friction the bound is set on the problem (ModelProblem::set_motion_bound): a
-//     solve or a descent from a saddle stops as soon as a sphere leaves it (a jump, found
-//     after a few steps instead of a descent to the far equilibrium; and a descent that would
-//     not end within max_iterations is a jump, not a marginal state). With friction a Newton
-//     path along a slide at the cap can leave the bound and come back to an equilibrium near
-//     the start, so its jumps are found at the end only;
-//     At the floor, a lag that has not settled is accepted (friction_settled = false in the
-//     record; the caller reports it): near a frictional limit the lag can cycle at any size;
-//  5. commit (springs return-mapped, F_n re-lagged, increment start <- the solution).
-// A snap at the floor is not the equilibrium the minimiser jumps to: from the increment start
-// the drive is applied and the state relaxes at fixed drive along the overdamped path, in
-// proximal steps with k_p = (largest net force on a sphere centre) / (snap_step L): where the
-// forces are small against the stiffness a step is a Newton step, elsewhere it moves the
-// fastest sphere by about snap_step L (arc-length steps of steepest descent in the sphere
-// centres, the rotations minimised in each); a step that moves a sphere by more than twice its
-// length (its minimiser runs off where the negative curvature beats k_p) is retried at half
-// the length; with friction, after a step that moved less than a tenth of its length the next
-// may grow past snap_step (k_p falls away), so that a contact carrying its Coulomb cap, which
-// each commit leaves short of its load, is found balanced instead of creeping. Each step is lagged and committed like an
-// increment (the friction of a contact that closes during the snap acts from the next step,
-// the springs follow the path), until the net forces meet the tolerance; then an increment of
-// size 0 converges that equilibrium with a settled lag. The state reached is the end of an
-// overdamped frictional motion, the static path's stand-in for the dynamic snap. The motion
-// has ended when a step is balanced at its own anchors (before its commit, which can leave a
-// sliding contact up to smoothing/4 of its cap short and drive a creep of ever smaller steps),
-// or when three kicks along negative curvature leave the state where it was (marginal).
-// Each solve (at fixed lag) is a short proximal iteration (ProximalProblem): minimise
-// E + 1/2 k_p |x - x_ref|^2 from x_ref = the current state, re-anchor, k_p / 10, ... until the
-// residual of E itself meets the tolerance (at most proximal_iterations steps). Before a body is
-// loaded it is held only by contacts at the residual level, its equilibrium is not unique, and
-// an unregularised Newton (or KINSOL) step sends it along its floppy modes by up to max_step;
-// the first proximal step moves it only as far as the forces push it (a residual-level force
-// by at most tolerance F / k_p), so both solvers follow the same, explicit-like path: the body
-// is pushed along by what touches it. A loaded system meets the tolerance after one or two steps.
-// With KINSOL, a proximal step on which KINSOL stalls (its line search on |F| makes no progress
-// where a barely touching body moves along a soft mode into contacts whose force grows as
-// delta^3/2), or which it ends above the step's starting energy (a root that is no minimiser
-// of the step), is taken by the Newton minimiser from the same start, and KINSOL must converge
-// from there (kinsol_fallbacks() counts them; the run reports the number): the two solvers
-// then share the path through the floppy phase and KINSOL still confirms every equilibrium.
-// Newton steps are capped at max_step length scales (rad): the near-floppy modes of a particle
-// that barely touches (forces at the residual level) otherwise give steps far too long for the
-// nonlinear energy, and the line search stalls.
-// Step size: grows x growth after an easy increment (every solve within easy_iterations,
-// at most 3 friction-lag solves, no jump), halves on failure (no convergence, a non-finite
-// value, an unstable end state, a friction lag that does not settle), never below
-// min_increment nor above max_increment; with friction, an increment in which a loaded contact
-// slides more than max_slip length scales is retried at the smaller of half its size and
-// 0.9 max_slip / slide of it (above the floor), and every next increment is at most
-// 0.9 max_slip / slide of the last one. After a jump at load lambda_j the limit point is
-// bracketed: until the snap is accepted (or the load reaches lambda_j), an increment covers at
-// most half the distance to lambda_j (bisection; growth would only jump again, and a jump
-// costs a whole descent to the next equilibrium). A failure at the floor is relaxed as a snap
-// (above); when that fails too, InvariantError is thrown with a diagnosis: the dofs that
-// dominate the residual and the most loaded contacts of their spheres (the state is left where
-// the relaxation stopped).
+// The quasi-static path (docs/design.md §6): load increments of the protocol's load parameter
+// lambda, each solved as "gradient = 0" over the free dofs by energy minimisation
+// (NewtonMinimizer, CHOLMOD) or by KINSOL on the same residual and Jacobian (ModelProblem).
+// Driven group g is displaced rigidly by rate_g * lambda (no rotation); a group with rate 0 is a
+// clamp. One increment (quasistatic_increment.cpp) takes named steps: predict (drive the groups,
+// start the free spheres on the secant), settle the friction lag (a fixed point, Anderson-
+// accelerated, with the contact search), leave saddles (descent along negative curvature),
+// accept (the jump and slide tests) and commit. A jump past a limit point is bracketed and
+// located to the smallest increment, then relaxed along the overdamped path (relax_snap); the
+// increment size adapts to the solves, the slides and the bracket (docs/design.md §6.4-6.6).
 #include <cmath>
 #include <string>
 #include <vector>
@@ -212,7 +127,7 @@ struct IncrementRecord {
   int friction_iterations = 0;  ///< solves of the friction-lag fixed point (last pass)
   int solves = 0;               ///< all solves (friction lag x neighbour rebuild passes)
   bool friction_settled = true;  ///< the lag met friction_tolerance (false: accepted at the floor)
-  int rebuilds = 0;             ///< neighbour-list rebuilds within the increment
+  int rebuilds = 0;             ///< contact searches within the increment
   int attempts = 1;             ///< tries (1 + retries at smaller sizes)
   double residual = 0;          ///< scaled residual at the end
   Stability stability = Stability::NotChecked;
@@ -229,12 +144,43 @@ struct IncrementRecord {
   bool cross_check_missed = false;
   /// The other solver's load_force() at its equilibrium [N] (compare with the primary's).
   double cross_check_force = 0;
+
+  /// Counts one more solve and its work.
+  void add(const SolveResult& r);
+  /// Counts the solves and searches of another record (a relaxation that is part of this increment).
+  void add(const IncrementRecord& part);
+};
+
+/// What a run has done so far (as Ceres' Solver::Summary), read by the log, the summary table
+/// and the validation studies.
+struct QuasiStaticSummary {
+  long increments = 0, iterations = 0, solves = 0;
+  long snaps = 0;              ///< limit points relaxed as snaps
+  long unsettled = 0;          ///< increments accepted at the floor with an unsettled friction lag
+  long unstable = 0;           ///< marginally unstable equilibria accepted
+  long kinsol_fallbacks = 0;   ///< KINSOL only: proximal steps the Newton minimiser took where KINSOL stalled
+  // cross_check only
+  long cross_checked = 0;      ///< increments the other solver was compared on
+  long cross_check_misses = 0; ///< increments where it found no equilibrium
+  double cross_check_gap = 0;          ///< largest |P_other - P| [N]
+  double cross_check_stable_gap = 0;   ///< the same at stable equilibria [N]
+  double peak_force = -HUGE_VAL;       ///< largest force conjugate to the load so far [N]
+  bool peak_cross_checked = false;     ///< the other solver was compared at that increment
+  double cross_check_strength = 0;     ///< its force there [N] (0 when not compared)
+
+  /// Accounts an accepted increment whose force conjugate to the load is `force` [N].
+  void add(const IncrementRecord& r, double force);
+  /// The columns of a summary table and their values.
+  std::vector<std::pair<std::string, double>> columns(bool cross_check) const;
+  /// One line for the run log.
+  std::string brief_report(bool kinsol, bool cross_check) const;
 };
 
 class QuasiStaticSolver {
  public:
-  /// Validates the options; fixes the driven spheres in the mask; builds the neighbour list;
-  /// the current state is the first equilibrium (the Model's increment start is set to it).
+  /// Validates the options; fixes the driven spheres in the mask; searches the model's
+  /// contacts; the current state is the first equilibrium (the Model's increment start is set
+  /// to it).
   QuasiStaticSolver(System& system, Model& model, std::vector<DrivenGroup> groups, const QuasiStaticOptions& options,
                     ProblemScales scales);
 
@@ -244,18 +190,15 @@ class QuasiStaticSolver {
   double load() const { return load_; }
   double next_increment() const { return du_; }
   /// Largest increment taken, whatever max_increment asks: a driven sphere moves at most the
-  /// neighbour skin per increment, so no contact can be stepped over between two neighbour
-  /// checks (without it, increments of 0.1 l pass legs through each other) [load units].
+  /// neighbour skin per increment, so no contact can be stepped over between two contact
+  /// searches [m].
   double increment_cap() const { return increment_cap_; }
   const QuasiStaticOptions& options() const { return options_; }
   const ProblemScales& scales() const { return scales_; }
   const IncrementRecord& last() const { return last_; }
   long increments() const { return last_.index; }
-  long total_iterations() const { return total_iterations_; }
-  /// KINSOL only: proximal steps on which KINSOL stalled and the Newton minimiser took the step
-  /// (KINSOL then converged from its result), over the whole run (with cross_check, those of
-  /// the cross-check's KINSOL solves too).
-  long kinsol_fallbacks() const { return kinsol_fallbacks_; }
+  /// The run so far (with cross_check, the KINSOL fallbacks of its dry runs are counted too).
+  const QuasiStaticSummary& summary() const { return summary_; }
 
   /// Reaction on a group at the last equilibrium [N]: the force the prescription applies,
   /// sum of the gradient over the group's translations.
@@ -266,9 +209,9 @@ class QuasiStaticSolver {
   /// Per sphere: minus the gradient (the net model force) at the last equilibrium [N].
   const std::vector<Vec3>& forces() const { return forces_; }
 
-  /// Per pair of neighbours().pairs() at the last equilibrium.
+  /// Per pair of the model's sphere contacts at the last equilibrium.
   std::vector<ContactState> contact_states() const;
-  /// Largest sphere-sphere overlap at the last equilibrium [m].
+  /// Largest contact overlap at the last equilibrium [m].
   double max_overlap() const;
   const DofMask& mask() const { return mask_; }
 
@@ -280,21 +223,58 @@ class QuasiStaticSolver {
     std::string why;
     double load_force = 0;  ///< dry run: load_force() at the equilibrium reached [N]
   };
-  /// Largest displacement of a free sphere from `from` (one position per sphere) [m].
-  double free_motion(const std::vector<Vec3>& from) const;
-  /// Whether an increment du is at the floor, min_increment (to rounding).
-  bool at_increment_floor(double du) const { return du <= min_increment_ * (1 + 1e-9); }
-  /// The jump test's bound for an increment du [m]: a free sphere moving more than this from
-  /// the increment start has jumped (step 4 above).
-  double jump_bound(double du) const;
+  /// What an attempt starts from, to roll it back: the state, the model's history and the
+  /// reactions there.
+  struct Start {
+    std::vector<Vec3> x;
+    std::vector<Quat> q;
+    ModelState model;
+    Eigen::VectorXd gradient;
+    std::vector<Vec3> forces;
+    double energy = 0;
+    std::vector<Vec3> reactions;  ///< of each driven group
+  };
+  /// How the friction-lag fixed point of an increment ended.
+  struct LagOutcome {
+    SolveResult last;  ///< the last solve
+    bool jumped = false;
+    std::string failure;  ///< why it failed (empty: it converged)
+  };
+
+  // ---- the steps of one increment (quasistatic_increment.cpp) -------------------------------
   /// `accept_jump`: a jump at the floor is accepted as a snap (else returned as a failure).
   /// `dry_run`: an equilibrium reached is not committed: its load_force() is returned in the
   /// attempt and the state is rolled back to the increment start.
   Attempt try_increment(double du, IncrementRecord& rec, bool accept_jump, bool dry_run = false);
+  Start take_start() const;
+  void roll_back(const Start& start);
+  /// Drives the groups by du and starts the free spheres on the last smooth increment's secant
+  /// where that moves no sphere beyond a tenth of `bound` and lowers the energy; returns the
+  /// predicted state (the secant's, whichever start the minimisation takes).
+  Spheres predict(double du, double bound);
+  /// Solves at fixed lag until the lagged normal forces settle, searching the contacts again
+  /// when a sphere moved beyond half the skin.
+  LagOutcome settle_lag(IncrementRecord& rec, bool at_floor);
+  /// Leaves an unstable equilibrium along negative curvature and minimises again (up to three
+  /// times); `marginal` is set when no lower energy lies along it. False: the descent jumped.
+  bool leave_saddles(SolveResult& last, IncrementRecord& rec, bool& marginal);
+  /// Records the accepted increment in rec, updates the secant and commits the model.
+  void record(double du, const Start& start, const SolveResult& last, double slide, bool snap, IncrementRecord& rec);
+
+  // ---- limit points and step size (quasistatic_solver.cpp) ----------------------------------
   /// Drives the groups by du and relaxes the state past the limit point along the overdamped
-  /// frictional path, at fixed drive, to an equilibrium (see above); `end_when_stalled`: also
-  /// ends when a step is balanced before its commit.
+  /// frictional path, at fixed drive, to an equilibrium; `end_when_stalled`: also ends when a
+  /// step is balanced before its commit.
   void relax_snap(double du, IncrementRecord& rec, bool end_when_stalled);
+  /// One step (number `step`) of the relaxation from the current state, whose largest net
+  /// force is `force`: its length is halved while it fails, and grows after one taken at its
+  /// first length (up to `cap`, or far beyond it where friction holds the step).
+  void relaxation_step(int step, double force, double cap, double& step_length, IncrementRecord& rec);
+  /// An increment du that failed (`why`) at the floor, relaxed as a snap and converged at its
+  /// end into `trial`.
+  void snap_at_floor(double du, const std::string& why, IncrementRecord& trial);
+  /// The size of the next increment after the accepted `rec` of size du.
+  void next_increment_after(const IncrementRecord& rec, double du);
   /// One solve at fixed lag: proximal steps (ProximalProblem) from the current state until the
   /// residual of the model's own problem meets the tolerance, k_p divided by 10 after each step
   /// (a far equilibrium is reached in a few steps, not by a slow flow); the stability is that
@@ -303,6 +283,18 @@ class QuasiStaticSolver {
   /// Moves the state from an unstable equilibrium along the eigenvector of the most negative
   /// curvature of the exact Hessian, to a lower energy; false if none is found.
   bool descend_negative_curvature();
+
+  /// Largest displacement of a free sphere from `from` (one position per sphere) [m].
+  double free_motion(const std::vector<Vec3>& from) const;
+  /// Whether an increment du is at the floor, min_increment (to rounding).
+  bool at_increment_floor(double du) const { return du <= min_increment_ * (1 + 1e-9); }
+  /// The jump test's bound for an increment du [m]: a free sphere moving more than this from
+  /// the increment start has jumped.
+  double jump_bound(double du) const;
+  /// Work of the drive over an increment du from the reactions `start` to the current ones
+  /// (trapezoid) [J].
+  double drive_work(const std::vector<Vec3>& start, double du) const;
+  std::vector<Vec3> group_reactions() const;
   /// Stick/slip state of each pair at the current state, in the increment from the Model's start.
   std::vector<ContactState> states_now() const;
   std::string contact_diagnosis(const std::string& dofs) const;
@@ -330,11 +322,10 @@ class QuasiStaticSolver {
   double max_rate_ = 0;
   double increment_cap_ = HUGE_VAL;
   IncrementRecord last_;
-  long total_iterations_ = 0;
+  QuasiStaticSummary summary_;
   long kinsol_fallbacks_ = 0;
   Eigen::VectorXd gradient_;  // full gradient at the last equilibrium
   std::vector<Vec3> forces_;
-  std::string last_failure_;
   // Secant of the last smooth increment, per unit load: translation and rotation vector of each
   // sphere (empty after a snap or before the first increment).
   std::vector<Vec3> secant_x_, secant_w_;

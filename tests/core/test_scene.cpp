@@ -139,9 +139,12 @@ TEST(Schema, EveryDefaultPassesItsOwnBounds) {
   for (const schema::Key& k : scene_schema().keys()) {
     if (k.presence != schema::Presence::Default) continue;
     SCOPED_TRACE(k.pattern());
-    if (k.type == schema::Type::Float || k.type == schema::Type::Int) EXPECT_EQ(k.bound_problem(k.default_number()), "");
-    if (k.type == schema::Type::Enum)
+    if (k.type == schema::Type::Float || k.type == schema::Type::Int) {
+      EXPECT_EQ(k.bound_problem(k.default_number()), "");
+    }
+    if (k.type == schema::Type::Enum) {
       EXPECT_NE(std::find(k.choices.begin(), k.choices.end(), k.default_string()), k.choices.end());
+    }
   }
 }
 
