@@ -101,3 +101,7 @@ foreach(study error-time mass convergence extreme analytic)
 endforeach()
 tangle_cli_test(validate_unknown_study EXIT 2 ARGS "validate|--study|nonsense" STDERR "no such study")
 tangle_cli_test(validate_quick_and_full EXIT 2 ARGS "validate|--quick|--full" STDERR "tangle: error: ")
+
+# No source file includes a header of a layer above its own (docs/design.md §8.1).
+add_test(NAME layers COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.cmake)
+set_tests_properties(layers PROPERTIES LABELS cli)
