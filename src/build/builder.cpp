@@ -19,16 +19,33 @@ Quat rotation_from_vector_deg(const Vec3& rotation_deg) {
   return Quat(Eigen::AngleAxisd(angle, r / angle));
 }
 
-/// Unit normal of the plane of the polyline (first non-collinear pair of segments), or a
-/// vector perpendicular to the first segment for a straight backbone.
-Vec3 backbone_plane_normal(const std::vector<Vec3>& points) {
-  const Vec3 first = (points[1] - points[0]).normalized();
-  for (std::size_t k = 1; k + 1 < points.size(); ++k) {
-    const Vec3 n = first.cross(points[k + 1] - points[k]);
-    if (n.norm() > 1e-9 * (points[k + 1] - points[k]).norm()) return n.normalized();
+/// Unit normal of the bend at vertex k of the polyline (segments k-1 and k), or a zero
+/// vector where there is none (an end, or collinear segments).
+Vec3 bend_normal(const std::vector<Vec3>& p, std::size_t k) {
+  if (k == 0 || k + 1 >= p.size()) return Vec3::Zero();
+  const Vec3 n = (p[k] - p[k - 1]).normalized().cross(p[k + 1] - p[k]);
+  return n.norm() > 1e-9 * (p[k + 1] - p[k]).norm() ? Vec3(n.normalized()) : Vec3::Zero();
+}
+
+/// The section axis e1 of each segment of the polyline (particle frame): the normal of the
+/// bend at its start, else at its end, else that of the segment before (straight runs), else
+/// a vector perpendicular to the first segment (a straight backbone). For a planar backbone
+/// this is the plane's normal on every segment; a twisted one turns its axes with its bends.
+std::vector<Vec3> section_axes(const std::vector<Vec3>& p) {
+  std::vector<Vec3> axes(p.size() - 1, Vec3::Zero());
+  for (std::size_t k = 0; k + 1 < p.size(); ++k) {
+    axes[k] = bend_normal(p, k);
+    if (axes[k].isZero()) axes[k] = bend_normal(p, k + 1);
+    if (axes[k].isZero() && k > 0) axes[k] = axes[k - 1];
   }
-  Vec3 trial = std::abs(first.y()) < 0.9 ? Vec3::UnitY() : Vec3::UnitZ();
-  return (trial - trial.dot(first) * first).normalized();
+  for (std::size_t k = axes.size(); k-- > 1;)  // a straight lead-in takes the axis of the first bend
+    if (axes[k - 1].isZero()) axes[k - 1] = axes[k];
+  if (axes[0].isZero()) {
+    const Vec3 first = (p[1] - p[0]).normalized();
+    const Vec3 trial = std::abs(first.y()) < 0.9 ? Vec3::UnitY() : Vec3::UnitZ();
+    axes.assign(axes.size(), (trial - trial.dot(first) * first).normalized());
+  }
+  return axes;
 }
 
 /// Spheres on every vertex and evenly along each segment at spacing <= s (particle frame);
@@ -63,7 +80,7 @@ void build_particle(const SceneSpec& scene, const PlacementSpec& placement, Syst
   std::vector<int> vertices;
   const std::vector<Vec3> local = discretise(polyline, shape.spacing, vertices);
   const Quat R = rotation_from_vector_deg(placement.rotation_deg);
-  const Vec3 plane_normal = backbone_plane_normal(polyline);
+  const std::vector<Vec3> axes = section_axes(polyline);
 
   Particle particle;
   particle.name = placement.name;
@@ -102,14 +119,15 @@ void build_particle(const SceneSpec& scene, const PlacementSpec& placement, Syst
 
   particle.first_bond = static_cast<int>(system.bonds.size());
   const BeamStiffness stiffness = beam_stiffness(shape.section, material, shape.yield_stress);
-  const Vec3 e1_world = R * plane_normal;
+  std::size_t segment = 0;
   for (int k = 0; k + 1 < count; ++k) {
+    while (k >= vertices[segment + 1]) ++segment;
     if (!((local[k + 1] - local[k]).norm() > 0))
       throw scene.error("shapes." + shape.name + ".spacing", "gives a zero-length bond at sphere " + std::to_string(k) +
                                                                " of particle '" + placement.name + "'", "m");
     // Every sphere starts in the particle's frame R, so b_i is the local bond vector and Q0 = 1.
-    system.bonds.push_back(make_bond(first + k, first + k + 1, s.x[first + k], R, s.x[first + k + 1], R, e1_world,
-                                     stiffness));
+    system.bonds.push_back(make_bond(first + k, first + k + 1, s.x[first + k], R, s.x[first + k + 1], R,
+                                     R * axes[segment], stiffness));
   }
   particle.bond_count = count - 1;
 

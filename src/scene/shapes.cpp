@@ -8,12 +8,14 @@
 
 namespace tangle {
 
+ShapeKind z_staple_kind();  // shapes/z_staple.cpp
 ShapeKind rod_kind();       // shapes/rod.cpp
 ShapeKind polyline_kind();  // shapes/polyline.cpp
 
 const std::vector<ShapeKind>& shape_kinds() {
   static const std::vector<ShapeKind> table = {
       staple_kind(),
+      z_staple_kind(),
       rod_kind(),
       polyline_kind(),
   };

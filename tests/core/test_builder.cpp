@@ -104,6 +104,67 @@ TEST(Builder, FinerSpacingAddsSpheres) {
   EXPECT_EQ(b.system.spheres.size(), 1u + 2 * 26 + 55);
 }
 
+BuiltScene one_z_staple(double theta_deg, double twist_deg) {
+  ShapeSpec shape = test::paper_staple(theta_deg);
+  shape.kind = "z_staple";
+  shape.values.set("twist", twist_deg);
+  SceneSpec scene = test::scene_with_shape(shape);
+  PlacementSpec p;
+  p.name = "Z";
+  p.shape = "staple";
+  scene.particles.push_back(p);
+  return build_scene(scene);
+}
+
+TEST(Builder, UntwistedZStapleIsTheStaple) {
+  const BuiltScene z = one_z_staple(60, 0), u = one_staple(60);
+  ASSERT_EQ(z.system.spheres.size(), u.system.spheres.size());
+  ASSERT_EQ(z.system.bonds.size(), u.system.bonds.size());
+  for (std::size_t i = 0; i < u.system.spheres.size(); ++i)
+    EXPECT_LT((z.system.spheres.x[i] - u.system.spheres.x[i]).norm(), 1e-15) << i;
+  for (std::size_t k = 0; k < u.system.bonds.size(); ++k)
+    EXPECT_LT((z.system.bonds[k].e1 - u.system.bonds[k].e1).norm(), 1e-15) << k;
+}
+
+// Tips in closed form: each leg turned about the crown axis x by half the twist, the left
+// one by -twist/2 and the right one by +twist/2; the elbows keep the angle theta.
+TEST(Builder, ZStapleLegsAreTurnedByHalfTheTwistEach) {
+  for (double twist : {45.0, 90.0, 180.0}) {
+    const double th = 60 * kPi / 180, h = 0.5 * twist * kPi / 180;
+    const BuiltScene b = one_z_staple(60, twist);
+    const Spheres& s = b.system.spheres;
+    ASSERT_EQ(s.size(), 55u);
+    const double drop = w * std::sin(th);
+    const Vec3 tip_left(-l / 2 + w * std::cos(th), -drop * std::sin(h), -drop * std::cos(h));
+    const Vec3 tip_right(l / 2 - w * std::cos(th), drop * std::sin(h), -drop * std::cos(h));
+    EXPECT_LT((s.x[0] - tip_left).norm(), 1e-15) << twist;
+    EXPECT_LT((s.x[54] - tip_right).norm(), 1e-15) << twist;
+    for (int elbow : {13, 41}) {
+      const Vec3 a = s.x[elbow - 1] - s.x[elbow], c = s.x[elbow + 1] - s.x[elbow];
+      EXPECT_NEAR(std::acos(a.dot(c) / (a.norm() * c.norm())), th, 1e-9) << twist;
+    }
+  }
+}
+
+// Each leg bends about the normal of its own elbow plane: e1 of a leg's bonds is
+// perpendicular to the crown axis and to that leg.
+TEST(Builder, ZStapleLegSectionsFollowTheirElbowPlanes) {
+  const BuiltScene b = one_z_staple(90, 90);
+  const Spheres& s = b.system.spheres;
+  const Vec3 left = (s.x[0] - s.x[13]).normalized(), right = (s.x[54] - s.x[41]).normalized();
+  for (const Bond& bond : b.system.bonds) {
+    const Vec3 e1 = s.q[bond.i] * bond.e1;
+    EXPECT_NEAR(e1.dot(Vec3::UnitX()), 0, 1e-14);
+    if (bond.j <= 13) {
+      EXPECT_NEAR(e1.dot(left), 0, 1e-14) << bond.i;
+    }
+    if (bond.i >= 41) {
+      EXPECT_NEAR(e1.dot(right), 0, 1e-14) << bond.i;
+    }
+  }
+  EXPECT_NEAR(left.dot(right), 0, 1e-14) << "legs a quarter turn apart";
+}
+
 TEST(Builder, EmptyGroupIsRejectedWithItsName) {
   SceneSpec scene = test::random_staples(2, 0.01, 90, 1);
   GroupSpec g;
