@@ -308,23 +308,23 @@ class PairTest : public Protocol {
     } catch (const InputError& e) {
       throw scene.error("pair_test.shape", e.what());
     }
-    const Vec3 rotations[3] = {layout.rotation_A_deg, layout.rotation_B_deg, layout.rotation_C_deg};
-    const Vec3 centres[3] = {Vec3(layout.x_A, 0, 0), Vec3(layout.x_B, layout.y_B, layout.z_B), Vec3(layout.x_C, 0, 0)};
     const char* names[3] = {"A", "B", "C"};
-    for (int k = 0; k < 3; ++k) scene.particles.push_back({names[k], p.shape, centres[k], rotations[k], kSection});
+    for (int k = 0; k < 3; ++k)
+      scene.particles.push_back({names[k], p.shape, layout.centre[k], layout.rotation_deg[k], kSection});
+    const double x_A = layout.centre[0].x(), x_C = layout.centre[2].x();
     const double l = crown_of(scene, p), legs = shape.values.number("legs");
     const double far = 10 * (l + legs), tiny = 1e-3 * shape.sphere_diameter;
     GroupSpec a, c;
     a.name = kClampA;
     a.particles = {"A"};
-    a.box_min = Vec3(layout.x_A - far, -far, -far);
-    a.box_max = Vec3(layout.x_A - tiny, far, far);
+    a.box_min = Vec3(x_A - far, -far, -far);
+    a.box_max = Vec3(x_A - tiny, far, far);
     a.motion = GroupSpec::Motion::Velocity;
     a.velocity = Vec3(-p.pull_speed, 0, 0);
     c.name = kClampC;
     c.particles = {"C"};
-    c.box_min = Vec3(layout.x_C + tiny, -far, -far);
-    c.box_max = Vec3(layout.x_C + far, far, far);
+    c.box_min = Vec3(x_C + tiny, -far, -far);
+    c.box_max = Vec3(x_C + far, far, far);
     c.motion = GroupSpec::Motion::Velocity;
     c.velocity = Vec3(p.pull_speed, 0, 0);
     a.ramp_time = c.ramp_time = ramp_time(p, l);

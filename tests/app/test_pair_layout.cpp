@@ -41,12 +41,18 @@ TEST(PairLayout, FullyLatchedLegsAreOneGapApart) {
     const PairLayout layout = fully_latched_layout(shape, 0.01);
     const double d = shape.sphere_diameter, g = 0.01 * d;
     EXPECT_NEAR(layout.leg_distance, d + g, 1e-12) << theta;
-    EXPECT_NEAR(layout.y_B, d + g, 1e-15);
-    EXPECT_NEAR(layout.z_B, -(d + g), 1e-15);
-    EXPECT_NEAR(layout.x_C - layout.x_B, layout.x_B - layout.x_A, 1e-15);
+    const Vec3 &A = layout.centre[0], &B = layout.centre[1], &C = layout.centre[2];
+    EXPECT_EQ(A, Vec3::Zero());
+    EXPECT_NEAR(B.y(), d + g, 1e-15);
+    EXPECT_NEAR(B.z(), -(d + g), 1e-15);
+    EXPECT_EQ(layout.rotation_deg[1], Vec3(-90, 0, 0));
+    EXPECT_NEAR(C.x() - B.x(), B.x() - A.x(), 1e-15);
+    EXPECT_EQ(C.y(), 0.0);
+    EXPECT_EQ(C.z(), 0.0);
+    EXPECT_EQ(layout.rotation_deg[2], Vec3::Zero());
     // B's crown overlaps A's in x: the staples interlock rather than sit end to end.
-    EXPECT_LT(layout.x_B, shape.values.number("crown")) << theta;
-    EXPECT_GT(layout.x_B, 0.5 * shape.values.number("crown") - 1e-12) << theta;
+    EXPECT_LT(B.x(), shape.values.number("crown")) << theta;
+    EXPECT_GT(B.x(), 0.5 * shape.values.number("crown") - 1e-12) << theta;
   }
 }
 
@@ -55,7 +61,7 @@ TEST(PairLayout, FullyLatchedLegsAreOneGapApart) {
 TEST(PairLayout, RightAngleStapleClosedForm) {
   const ShapeSpec shape = test::paper_staple(90);
   const double d = shape.sphere_diameter;
-  EXPECT_NEAR(fully_latched_layout(shape, 0.01).x_B, shape.values.number("crown") - 1.01 * d, 1e-12);
+  EXPECT_NEAR(fully_latched_layout(shape, 0.01).centre[1].x(), shape.values.number("crown") - 1.01 * d, 1e-12);
 }
 
 TEST(PairLayout, NearlyClosedStapleIsRefusedNamingTheAngle) {
@@ -73,23 +79,56 @@ TEST(PairLayout, ShallowStapleCannotLatch) {
   EXPECT_THROW(fully_latched_layout(shape, 0.01), InputError);
 }
 
+// The clearance between neighbours is the facing legs' distance d + g for the staple, and
+// drops below it as soon as B is pushed on by a tenth of a diameter.
+TEST(PairLayout, NeighbourClearanceIsTheLegGapAndSeesAnOverlap) {
+  const ShapeSpec shape = test::paper_staple(90);
+  PairLayout layout = fully_latched_layout(shape, 0.01);
+  const double d = shape.sphere_diameter;
+  EXPECT_NEAR(neighbour_clearance(shape, layout), 1.01 * d, 1e-12);
+  layout.centre[1].x() += 0.1 * d;
+  EXPECT_NEAR(neighbour_clearance(shape, layout), 0.91 * d, 1e-12);
+}
+
+// Z staples with legs a quarter turn apart latch without turning: each right leg's plane is
+// already perpendicular to the next one's left leg. C is A's image under B's half-turn, so B's
+// crown sits midway between A's and C's, and the facing legs are d + g apart on both sides.
+TEST(PairLayout, QuarterTwistedZStaplesLatchInOneOrientation) {
+  ShapeSpec shape = test::paper_staple(90);
+  shape.kind = "z_staple";
+  shape.values.set("twist", 90.0);
+  const PairLayout layout = fully_latched_layout(shape, 0.01);
+  const double d = shape.sphere_diameter;
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(layout.rotation_deg[k].norm(), 0, 1e-12) << k;
+  EXPECT_NEAR(layout.centre[1].y(), std::sqrt(2.0) * 1.01 * d, 1e-15);
+  EXPECT_NEAR(layout.centre[1].z(), 0, 1e-15);
+  EXPECT_NEAR((layout.centre[0] + layout.centre[2] - 2 * layout.centre[1]).norm(), 0, 1e-15);
+  EXPECT_NEAR(layout.leg_distance, 1.01 * d, 1e-12);
+  EXPECT_NEAR(neighbour_clearance(shape, layout), 1.01 * d, 1e-12);
+}
+
 }  // namespace
 }  // namespace tangle
 
 namespace tangle {
 namespace {
 
-std::string pair_scene(double theta) {
+std::string pair_scene(double theta, const std::string& kind_lines = "kind = \"staple\"") {
   return "[materials.steel]\nyoung_modulus = 200e9\npoisson_ratio = 0.3\ndensity = 7850.0\n"
-         "[shapes.staple]\nkind = \"staple\"\ntheta = " + std::to_string(theta) +
+         "[shapes.staple]\n" + kind_lines + "\ntheta = " + std::to_string(theta) +
          "\n[pair_test]\nshape = \"staple\"\n";
 }
+
+std::string z_staple_lines(double twist) { return "kind = \"z_staple\"\ntwist = " + std::to_string(twist); }
 
 // The discrete spheres of the latched staples keep at least the gap g between particles
 // (no initial overlap), and the latched staples are close: within d/10 of touching.
 TEST(PairLayout, BuiltStaplesStartApartButLatched) {
-  for (double theta : {20.0, 40.0, 60.0, 90.0, 120.0}) {
-    const SceneSpec scene = load_scene_text(pair_scene(theta), "<pair>");
+  std::vector<std::pair<double, std::string>> cases;
+  for (double theta : {20.0, 40.0, 60.0, 90.0, 120.0}) cases.push_back({theta, "kind = \"staple\""});
+  for (double twist : {45.0, 90.0, 135.0, 180.0}) cases.push_back({60.0, z_staple_lines(twist)});
+  for (const auto& [theta, kind] : cases) {
+    const SceneSpec scene = load_scene_text(pair_scene(theta, kind), "<pair>");
     ASSERT_EQ(scene.particles.size(), 3u);
     const BuiltScene built = build_scene(scene);
     const Spheres& s = built.system.spheres;
@@ -98,8 +137,8 @@ TEST(PairLayout, BuiltStaplesStartApartButLatched) {
     for (std::size_t i = 0; i < s.size(); ++i)
       for (std::size_t j = i + 1; j < s.size(); ++j)
         if (s.particle[i] != s.particle[j]) closest = std::min(closest, (s.x[j] - s.x[i]).norm() - d);
-    EXPECT_GE(closest, g * (1 - 1e-6)) << "theta " << theta;
-    EXPECT_LE(closest, 0.1 * d) << "theta " << theta;
+    EXPECT_GE(closest, g * (1 - 1e-6)) << "theta " << theta << ", " << kind;
+    EXPECT_LE(closest, 0.1 * d) << "theta " << theta << ", " << kind;
     EXPECT_FALSE(built.groups.at("clamp_A").empty());
     EXPECT_EQ(built.groups.at("clamp_A").size(), built.groups.at("clamp_C").size());
   }

@@ -191,6 +191,21 @@ TEST(ValidationPair, QuasistaticAndExplicitStrengthAgreeFrictionless) {
   EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);
 }
 
+// The pair test on a Z staple (legs a quarter turn apart, the optimum of the Z shapes): all
+// three staples take the same orientation, B is released on both paths, and the two paths
+// agree on the strength within 10 %.
+TEST(ValidationPair, QuarterTwistedZStapleLatchesAndBothPathsAgree) {
+  const std::vector<std::string> z = {"shapes.staple.kind=\"z_staple\"", "shapes.staple.twist=90.0"};
+  const auto qs = run_pair(z, "pair_z_qs");
+  const auto ex = run_pair(z, "pair_z_ex", false);
+  std::printf("Z staple pair strength, theta 90, twist 90, mu 0.3: quasi-static %.6g N, explicit %.6g N\n",
+              qs.at("strength_N"), ex.at("strength_N"));
+  EXPECT_EQ(qs.at("released"), 1.0);
+  EXPECT_EQ(ex.at("released"), 1.0);
+  EXPECT_GT(ex.at("strength_N"), 1.0);
+  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);
+}
+
 // Before B's legs are loaded B is held by contacts at the residual level; the proximal steps
 // select the same equilibria for both nonlinear solvers, so the strengths agree (they differed
 // by 5 % without them: 8.379 against 7.938 N).
