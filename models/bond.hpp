@@ -1,5 +1,5 @@
 #pragma once
-// Beam bond between two spheres (DESIGN 3.1): corotational, frame-indifferent energy
+// Beam bond between two spheres (docs/design.md §3.1): corotational, frame-indifferent energy
 //   d = x_j - x_i, r = |d|, n = d/r, a_i = R_i b_i / r0, a_j = -R_j b_j / r0,
 //   psi = log(R_i^T R_j Q0^T)   (relative rotation vector, i's body frame),
 //   E = 1/2 k_r (r - r0)^2 + 1/2 k_s r0^2 |n - (a_i + a_j)/2|^2

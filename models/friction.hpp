@@ -1,5 +1,5 @@
 #pragma once
-// Tangential friction of a sphere-sphere contact (DESIGN 3.2), and of a sphere on a wall or rod
+// Tangential friction of a sphere-sphere contact (docs/design.md §3.2), and of a sphere on a wall or rod
 // (below): linear spring k_t [N/m] with a Coulomb cap mu F_n, in two forms sharing
 // k_t = tangential_ratio K_n and mu.
 //
@@ -40,14 +40,12 @@
 //     free side, (x_b - x_a).m > 0.
 //     With f = d psi/d xi (in the start plane), d psi = f . (dp_b - dp_a), dp = dx + dtheta x rho:
 //     the force is the spring's, applied at the contact points, with nothing from the normal.
-//     Taken in the current plane instead, xi = P(n)(xi_0 + du), the turning projection adds
-//     -(n . v)/|A d| (A f) to the force on the centres, v = xi_0 + du, where n . v ~ -d delta
-//     is the overlap's growth over the increment: the force was k_t xi (1 + d delta / |d|)
-//     while the spring committed was xi (+2.5 % per increment of 0.002 l at the open U,
-//     theta 120, which stuck 8 % past its limit); the start plane tilts f off the current one
-//     by the normal's turn over the increment instead, O(d theta).
+//     The trial spring is taken in the start's tangent plane: in the current plane the turning
+//     projection would add a force proportional to the overlap's growth over the increment,
+//     a bias at every increment (docs/design.md §3.2 b); the start plane only tilts f off the
+//     current one by the normal's turn over the increment, O(d theta).
 //
-// Boundaries (walls, rods; DESIGN 3.3). The boundary is body a, a rigid body translating at
+// Boundaries (walls, rods; docs/design.md §3.3). The boundary is body a, a rigid body translating at
 // its prescribed velocity without rotating: reference point x_a (moving with it, e.g. the
 // wall's `point`, the rod's axis point at z = 0), orientation I, normal given by A. The
 // sphere (radius r, overlap delta) is body b with arm rho_b = -(r - delta/2) n, so the

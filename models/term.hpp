@@ -1,7 +1,7 @@
 #pragma once
 // A term of the model (docs/design.md §8.4): one physical term assembled over its stencils,
 // for both solution paths, with the history it carries. The Model is a list of terms (made by
-// the table in terms.cpp) and writes each loop once over the list: the explicit force
+// the table in model.cpp) and writes each loop once over the list: the explicit force
 // evaluation, the energy, gradient and Hessian, and the increment hooks. The physics of each
 // term (energy, gradient, Hessian of one stencil) lives in its own unit (bond.hpp,
 // contact_normal.hpp, friction.hpp, boundary.hpp, gravity.hpp); a term only assembles it.

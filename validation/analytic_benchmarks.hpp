@@ -1,5 +1,5 @@
 #pragma once
-// Analytic benchmarks (DESIGN 6): small problems with a closed-form answer, computed by the
+// Analytic benchmarks (docs/design.md §7): small problems with a closed-form answer, computed by the
 // model and a solution path and compared with that answer. The tests of the model and of the
 // solvers assert these same results (tests/models/test_beam.cpp, tests/solvers/test_explicit*.cpp,
 // tests/validation/test_analytic_benchmarks.cpp), and the validation report lists them.
@@ -77,13 +77,12 @@ BenchmarkResult cantilever_vs_bonded_rod(double spacing_over_d);
 BenchmarkResult collision_restitution(const std::string& law, double restitution);
 
 /// The elastic Hertz collision of collision_restitution: peak overlap against the energy balance
-/// 1/2 m_eff v^2 = (2/5) K_n delta_max^(5/2) / sqrt(d_eff); tolerance 1e-4 (the Verlet error,
-/// measured 4e-7).
+/// 1/2 m_eff v^2 = (2/5) K_n delta_max^(5/2) / sqrt(d_eff); tolerance 1e-4 (the Verlet error).
 BenchmarkResult hertz_peak_overlap();
 
 /// The elastic Hertz collision: contact duration against Hertz's impact time
 /// 2 I delta_max / v, I = integral_0^1 (1 - x^(5/2))^(-1/2) dx = (2/5) B(2/5, 1/2) = 1.4716;
-/// tolerance 1e-4 (gap crossings interpolated within the step; measured 1.4e-6).
+/// tolerance 1e-4 (gap crossings interpolated within the step).
 BenchmarkResult hertz_contact_duration();
 
 // ---- 3. a sphere on a tilted wall ----------------------------------------------------------
@@ -139,13 +138,13 @@ struct RampBenchmark {
 /// rho = tan(alpha) / mu; for 1/2 < rho < 1 the contact slips once: it reaches the cap at
 /// s = xi_c, then decelerates at g (mu cos - sin) and stops after a further slip of
 /// xi_c (2 rho - 1) / (2 (1 - rho)); from then on it sticks, the spring oscillating between xi_c
-/// and (2 rho - 1) xi_c. Compared: the peak |s| against that prediction, tolerance 1 % (measured
-/// 0.1 % at 2 deg). Throws InputError unless 1/2 < rho < 1.
+/// and (2 rho - 1) xi_c. Compared: the peak |s| against that prediction, tolerance 1 %.
+/// Throws InputError unless 1/2 < rho < 1.
 RampBenchmark sticking_below_friction_angle(double degrees_below_friction_angle);
 
 /// Rolling blocked, alpha = atan(mu) + degrees_above_friction_angle, run 0.1 s: the uniform
 /// acceleration (from the displacement at 1/3, 2/3 and 3/3 of the run) against
-/// g (sin alpha - mu cos alpha), tolerance 1e-6 (the integrator is exact for it: measured 2e-12).
+/// g (sin alpha - mu cos alpha), tolerance 1e-6 (the integrator is exact for it).
 /// Throws InputError for alpha outside (atan mu, 90) deg.
 RampBenchmark sliding_above_friction_angle(double degrees_above_friction_angle);
 

@@ -1,6 +1,6 @@
 #pragma once
 // Snap-through of a shallow von Mises truss of bonded spheres on the quasi-static path
-// (DESIGN 6): two straight members of a polyline (-a, 0, 0) - (0, 0, h) - (a, 0, 0), both ends
+// (docs/design.md §7): two straight members of a polyline (-a, 0, 0) - (0, 0, h) - (a, 0, 0), both ends
 // clamped, the apex sphere driven down (displacement control, no rotation). F(w) rises to a
 // limit load (the first maximum: under a dead load the truss would snap there), falls to a
 // minimum past it and rises again on the far (inverted, stretched) stable branch. The default

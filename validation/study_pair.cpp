@@ -103,7 +103,7 @@ void study_error_against_time(StudyContext& c) {
   Report& rep = c.report;
   rep.heading(2, "1. Error against run time");
   rep.paragraph(
-      "The pair test (DESIGN 4.1) on both paths: the explicit path over pull rate, mass scaling and time step "
+      "The pair test (docs/design.md §4.1) on both paths: the explicit path over pull rate, mass scaling and time step "
       "(fraction `solver.safety` of the stable step), the quasi-static path over the largest load increment and "
       "the Newton tolerance. The reference is the finest quasi-static run (the last of its series), checked "
       "against the finest explicit run (the smallest inertial number). Error of the strength: |F_max / F_ref - 1|; "

@@ -1,5 +1,5 @@
 #pragma once
-// Stress-free reference data of a beam bond (DESIGN 3.1), shared by the particle builder and
+// Stress-free reference data of a beam bond (docs/design.md §3.1), shared by the particle builder and
 // by hand-built systems in tests and benchmarks.
 #include <limits>
 
@@ -21,7 +21,7 @@ BeamStiffness beam_stiffness(const SectionSpec& section, const MaterialSpec& mat
 
 /// Reference data of a bond built from the stress-free poses (X_i, q_i0), (X_j, q_j0) and the
 /// world direction of section axis e1 (made orthogonal to the bond axis): b_i, b_j, Q0, e1, e2, t
-/// as in DESIGN 3.1, stiffnesses = section rigidities / r0.
+/// as in docs/design.md §3.1, stiffnesses = section rigidities / r0.
 Bond make_bond(int i, int j, const Vec3& Xi, const Quat& qi0, const Vec3& Xj, const Quat& qj0,
                const Vec3& e1_world, const BeamStiffness& stiffness);
 

@@ -138,7 +138,7 @@ validation::ArchResult arch_fixed(double step_over_h, QuasiStaticOptions::Nonlin
   return validation::run_arch(o);
 }
 
-// Von Mises truss of bonded spheres past its limit point (DESIGN 6): the limit load converges
+// Von Mises truss of bonded spheres past its limit point (docs/design.md §7): the limit load converges
 // with the increment (continuation reference: the finest fixed increment, h/400), the run goes
 // past the limit point, through the falling part, to the far stable branch, and the work of
 // the drive equals the stored energy (no NaN, every state stable under displacement control).
@@ -207,24 +207,22 @@ TEST(ValidationPair, QuarterTwistedZStapleLatchesAndBothPathsAgree) {
 }
 
 // Before B's legs are loaded B is held by contacts at the residual level; the proximal steps
-// select the same equilibria for both nonlinear solvers, so the strengths agree (they differed
-// by 5 % without them: 8.379 against 7.938 N).
+// select the same equilibria for both nonlinear solvers, so the strengths agree.
 TEST(ValidationPair, NewtonAndKinsolGiveTheSameStrengthFrictionless) {
   const auto newton = run_pair({"contact.friction=0.0"}, "pair_newton");
   const auto kinsol = run_pair({"contact.friction=0.0", "solver.nonlinear=\"kinsol\""}, "pair_kinsol");
   std::printf("pair strength, theta 90, mu 0: newton %.8g N at u/l %.6g, kinsol %.8g N at u/l %.6g\n",
               newton.at("strength_N"), newton.at("u_at_peak_over_l"), kinsol.at("strength_N"),
               kinsol.at("u_at_peak_over_l"));
-  // The peak is resolved to the tolerance times F (4.5e-5 N at the default 1e-6): 5.4e-6 of it.
-  EXPECT_NEAR(kinsol.at("strength_N") / newton.at("strength_N"), 1.0, 1e-5);  // measured 2.3e-7
+  // The peak is resolved to the tolerance times the force scale, about 5e-6 of it.
+  EXPECT_NEAR(kinsol.at("strength_N") / newton.at("strength_N"), 1.0, 1e-5);
 }
 
 // solver.cross_check: KINSOL re-solves each Newton increment from its start, friction lag
 // included, and is rolled back. The Newton path must be the one taken without the check, and
 // KINSOL's equilibrium at the peak increment must give the same strength: at tolerance and
-// friction tolerance 1e-8 the pair force is resolved to a few 1e-6 N (measured: 2.598327915
-// against 2.598327377 N, 2.1e-7; each solver on its own increments, 1.3e-3 apart at 1e-7:
-// Newton jumps 1.6e-5 l before the fold where KINSOL still converges).
+// friction tolerance 1e-8 the pair force is resolved to a few 1e-6 N. (Each solver on its own
+// increments need not agree as closely: near a fold one can jump an increment before the other.)
 TEST(ValidationPair, CrossCheckGivesKinsolsStrengthOnNewtonsIncrements) {
   const std::vector<std::string> sets = {"shapes.staple.theta=120.0", "pair_test.max_extension=0.03",
                                          "solver.tolerance=1e-8", "solver.friction_tolerance=1e-8"};
@@ -256,31 +254,28 @@ TEST(ValidationPair, SnapsEndOnTheSameBranchAtEveryIncrementTheta40Frictionless)
       run_pair({"contact.friction=0.0", "shapes.staple.theta=40.0", "solver.max_increment=0.01"}, "pair_theta40_coarse");
   std::printf("pair strength, theta 40, mu 0: %.6g N at the default increment, %.6g N at 0.01 l\n",
               fine.at("strength_N"), coarse.at("strength_N"));
-  EXPECT_NEAR(fine.at("strength_N") / coarse.at("strength_N"), 1.0, 0.01);  // measured 1e-5
+  EXPECT_NEAR(fine.at("strength_N") / coarse.at("strength_N"), 1.0, 0.01);
 }
 
 // With mu = 1 a contact of B carries its Coulomb cap through the relaxation of a snap. Each
-// commit leaves the spring short of the load by up to smoothing/4 of the cap, and with steps
-// held at snap_step the relaxation crept without end (3000 steps at 4.5e-3 N): the run
-// stopped at u/l = 0.032, 8.1 N. Against the explicit path at the default (fast) pull, which
-// overestimates the frictional strength by ~5 % (26.69 N at 0.01 m/s, mass x 10).
+// commit leaves the spring short of the load by up to smoothing/4 of the cap; the relaxation
+// must find it balanced rather than creep in ever smaller steps (docs/design.md §6.3) and run
+// through the peak. Against the explicit path at the default (fast) pull, within 10 %.
 TEST(ValidationPair, StrongFrictionRunsThroughThePeakAndReleasesB) {
   const auto qs = run_pair({"contact.friction=1.0"}, "pair_mu1_qs");
   const auto ex = run_pair({"contact.friction=1.0"}, "pair_mu1_ex", false);
   std::printf("pair strength, theta 90, mu 1: quasi-static %.6g N at u/l %.4g (%.3g s), explicit %.6g N\n",
               qs.at("strength_N"), qs.at("u_at_peak_over_l"), qs.at("wall_time_s"), ex.at("strength_N"));
   EXPECT_EQ(qs.at("released"), 1.0);
-  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);  // measured 26.73 / 27.08 N
+  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.1);
 }
 
 // At theta = 120 (an open U) B's first contacts lie 12 deg off the pull axis, inside the
-// friction cone (16.7 deg at mu = 0.3): friction holds B and the U is caught. With the friction
-// lag of a newly closing contact started from F_n = 0 the first solve there was frictionless,
-// B slid out of the cone and the run gave 0.001 N. The lag is taken on the secant whether or
-// not the minimisation starts there (solver.predictor). At the default increment the spring
-// is taken in the start's tangent plane: taken in the current one, the turning projection
-// added the overlap's growth over the increment, +2.5 % per increment, to the friction force,
-// and the U held 8 % too long (2.762 N).
+// friction cone (16.7 deg at mu = 0.3): friction holds B and the U is caught. This needs the
+// lag of a newly closing contact taken in the predicted state, not from F_n = 0 (a first solve
+// without friction there lets B slide out of the cone), whether or not the minimisation starts
+// there (solver.predictor); and the trial spring in the start's tangent plane, without the
+// bias of the turning projection (docs/design.md §3.2 b, §6.2).
 TEST(ValidationPair, FrictionCatchesTheOpenU) {
   const std::vector<std::string> open_u = {"shapes.staple.theta=120.0", "pair_test.max_extension=0.04"};
   const auto qs_default = run_pair(open_u, "pair_theta120_qs_default");
@@ -296,9 +291,9 @@ TEST(ValidationPair, FrictionCatchesTheOpenU) {
               qs.at("strength_N"), qs.at("u_at_peak_over_l"), qs_plain.at("strength_N"), ex.at("strength_N"),
               ex.at("u_at_peak_over_l"));
   std::printf("  at the default increment: %.6g N\n", qs_default.at("strength_N"));
-  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);          // measured 2.537 / 2.547 N
-  EXPECT_NEAR(qs_plain.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);    // measured 2.537 N
-  EXPECT_NEAR(qs_default.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);  // measured 2.565 N
+  EXPECT_NEAR(qs.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);
+  EXPECT_NEAR(qs_plain.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);
+  EXPECT_NEAR(qs_default.at("strength_N") / ex.at("strength_N"), 1.0, 0.03);
 }
 
 // ---- full study (ctest label: long) --------------------------------------------------------

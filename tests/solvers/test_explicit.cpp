@@ -79,8 +79,8 @@ TEST(Explicit, EnergyIsConservedWithoutDamping) {
 }
 
 // Two single-sphere particles meeting head on: the rebound speed ratio is the set restitution
-// (validation/analytic_benchmarks.hpp collision_restitution: 1.5 % for Hooke, measured 0.9 %;
-// 0.5 % for Hertz, measured below 0.1 %; 0.1 % without damping).
+// (validation/analytic_benchmarks.hpp collision_restitution: 1.5 % for Hooke, 0.5 % for
+// Hertz, 0.1 % without damping).
 TEST(Explicit, CollisionReproducesRestitution) {
   for (double e : {0.3, 0.5, 0.9}) {
     test::expect_within_tolerance(validation::collision_restitution("hooke", e));

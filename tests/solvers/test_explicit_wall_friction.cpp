@@ -43,9 +43,9 @@ RampResult free_sphere(double alpha, double duration) {
 }
 
 // Stick, 2 degrees below atan(mu), rolling blocked: the peak of |s| over the whole run within
-// 1 % of the one-slip prediction (analytic_benchmarks.hpp sticking_below_friction_angle:
-// 3.97 xi_c, measured 3.96), a spread of s below 0.3 xi_c over the last half (predicted 2 (1 - rho) xi_c =
-// 0.25 xi_c, measured 0.251), the final spring inside the cap and F_n = m g cos(alpha). (With a
+// 1 % of the one-slip prediction (analytic_benchmarks.hpp sticking_below_friction_angle), a
+// spread of s below 0.3 xi_c over the last half (predicted 2 (1 - rho) xi_c), the final spring
+// inside the cap and F_n = m g cos(alpha). (With a
 // merely large inertia, 10^6 times, the sphere would still roll at g sin(alpha) / (1 + 4e5) and
 // creep by about one xi_c in 0.05 s: the block must be much stronger at this scale.)
 TEST(ExplicitWallFriction, SphereStaysPutBelowTheFrictionAngle) {
@@ -67,7 +67,7 @@ TEST(ExplicitWallFriction, SphereStaysPutBelowTheFrictionAngle) {
 }
 
 // Slide, 2 degrees above atan(mu), rolling blocked: uniform acceleration g (sin - mu cos)
-// (0.036 g here) within 1e-6 (measured 2e-12: the integrator is exact for it); the sphere
+// (0.036 g here) within 1e-6 (the integrator is exact for it); the sphere
 // hardly turns (|omega| r below 1e-4 of the speed).
 TEST(ExplicitWallFriction, SphereSlidesAboveTheFrictionAngle) {
   const validation::RampBenchmark slide = validation::sliding_above_friction_angle(2);
