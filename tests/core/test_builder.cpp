@@ -13,14 +13,16 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double l = 12.27e-3, w = 5.78e-3, d = 0.45e-3;
 
-BuiltScene one_staple(double theta_deg, double spacing = d) {
-  SceneSpec scene = test::scene_with_shape(test::paper_staple(theta_deg, spacing));
+BuiltScene one_particle(const ShapeSpec& shape) {
+  SceneSpec scene = test::scene_with_shape(shape);
   PlacementSpec p;
   p.name = "A";
-  p.shape = "staple";
+  p.shape = shape.name;
   scene.particles.push_back(p);
   return build_scene(scene);
 }
+
+BuiltScene one_staple(double theta_deg, double spacing = d) { return one_particle(test::paper_staple(theta_deg, spacing)); }
 
 // Legs: ceil(w/s) = 13 intervals each; crown: ceil(l/s) = 28 intervals; plus the first vertex.
 TEST(Builder, StapleSphereCountAndPositions) {
@@ -108,12 +110,7 @@ BuiltScene one_z_staple(double theta_deg, double twist_deg) {
   ShapeSpec shape = test::paper_staple(theta_deg);
   shape.kind = "z_staple";
   shape.values.set("twist", twist_deg);
-  SceneSpec scene = test::scene_with_shape(shape);
-  PlacementSpec p;
-  p.name = "Z";
-  p.shape = "staple";
-  scene.particles.push_back(p);
-  return build_scene(scene);
+  return one_particle(shape);
 }
 
 TEST(Builder, UntwistedZStapleIsTheStaple) {

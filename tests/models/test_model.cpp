@@ -196,6 +196,16 @@ System packing(int chains) {
   return sys;
 }
 
+/// Height halfway between the lowest and the highest sphere centre [m].
+double mid_height(const System& sys) {
+  double zmin = 1e9, zmax = -1e9;
+  for (const Vec3& x : sys.spheres.x) {
+    zmin = std::min(zmin, x.z());
+    zmax = std::max(zmax, x.z());
+  }
+  return 0.5 * (zmin + zmax);
+}
+
 TEST(ModelForces, DeterministicForAGivenThreadCount) {
   const System sys = packing(600);  // above the serial threshold
   Model m(sys, bare_scene(0.3));
@@ -461,14 +471,9 @@ TEST(ModelBoundaries, CandidatesAreTheSpheresWithinTheSkinOfABoundary) {
   // Boundary contacts are kept per candidate (sphere, boundary) within the skin, not for every
   // sphere and boundary: a plane through the middle of a packing touches a thin layer of it.
   const System sys = packing(300);
-  double zmin = 1e9, zmax = -1e9;
-  for (const Vec3& x : sys.spheres.x) {
-    zmin = std::min(zmin, x.z());
-    zmax = std::max(zmax, x.z());
-  }
   ModelSpec sc = bare_scene(0.3);
-  sc.walls.push_back({"cut", Vec3(0, 0, 0.5 * (zmin + zmax)), Vec3::UnitZ()});
-  sc.walls.push_back({"far", Vec3(0, 0, zmin - 1.0), Vec3::UnitZ()});  // touches nothing
+  sc.walls.push_back({"cut", Vec3(0, 0, mid_height(sys)), Vec3::UnitZ()});
+  sc.walls.push_back({"far", Vec3(0, 0, mid_height(sys) - 1.0), Vec3::UnitZ()});  // touches nothing
   const Model m(sys, sc);
   const BoundaryTerm& b = *m.boundary_contacts();
   std::size_t within = 0;
@@ -667,13 +672,8 @@ TEST(ModelBoundaries, QuasiStaticRodFrictionCommitsTheReturnMappedSpring) {
 
 TEST(ModelForces, BoundaryFrictionDeterministicForAGivenThreadCount) {
   const System sys = packing(600);
-  double zmin = 1e9, zmax = -1e9;
-  for (const Vec3& x : sys.spheres.x) {
-    zmin = std::min(zmin, x.z());
-    zmax = std::max(zmax, x.z());
-  }
   ModelSpec sc = bare_scene(0.3);
-  sc.walls.push_back({"cut", Vec3(0, 0, 0.5 * (zmin + zmax)), Vec3(0.1, 0.2, 1.0).normalized()});
+  sc.walls.push_back({"cut", Vec3(0, 0, mid_height(sys)), Vec3(0.1, 0.2, 1.0).normalized()});
   sc.rods.push_back({"claw", sys.spheres.x[0].x(), sys.spheres.x[0].y(), 1e-3});
   std::vector<Vec3> f[3], t[3];
   std::vector<std::vector<Vec3>> springs(3);
