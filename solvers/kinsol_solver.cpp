@@ -14,17 +14,12 @@
 #include <vector>
 
 #include "solvers/newton_minimizer.hpp"
+#include "solvers/solver_keys.hpp"
 #include "src/core/errors.hpp"
 
 namespace tangle {
 
 namespace {
-
-[[noreturn]] void bad_option(const char* name, double value, const char* requirement) {
-  std::ostringstream os;
-  os << "kinsol option " << name << " = " << value << " is invalid: must be " << requirement;
-  throw InputError(os.str());
-}
 
 Eigen::Matrix3d skew3(const Eigen::Vector3d& a) {
   Eigen::Matrix3d m;
@@ -212,16 +207,16 @@ void error_handler(int code, const char* module, const char* function, char* msg
 }  // namespace
 
 void KinsolOptions::validate() const {
-  if (!(rtol > 0.0) || !std::isfinite(rtol)) bad_option("rtol", rtol, "finite and > 0");
-  if (max_iterations < 1) bad_option("max_iterations", max_iterations, ">= 1");
-  if (!(scaled_step_tol > 0.0) || !std::isfinite(scaled_step_tol))
-    bad_option("scaled_step_tol", scaled_step_tol, "finite and > 0");
-  if (!(max_newton_step > 0.0) || !std::isfinite(max_newton_step))
-    bad_option("max_newton_step", max_newton_step, "finite and > 0");
-  if (!(stability_shift >= 0.0) || !std::isfinite(stability_shift))
-    bad_option("stability_shift", stability_shift, "finite and >= 0");
-  if (!(jacobian_regularization >= 0.0) || !std::isfinite(jacobian_regularization))
-    bad_option("jacobian_regularization", jacobian_regularization, "finite and >= 0");
+  using schema::closed;
+  using schema::open;
+  std::vector<OptionProblem> p;
+  check_internal_option("kinsol", "rtol", rtol, open(0), std::nullopt, p);
+  check_internal_option("kinsol", "max_iterations", max_iterations, closed(1), std::nullopt, p);
+  check_internal_option("kinsol", "scaled_step_tol", scaled_step_tol, open(0), std::nullopt, p);
+  check_internal_option("kinsol", "max_newton_step", max_newton_step, open(0), std::nullopt, p);
+  check_internal_option("kinsol", "stability_shift", stability_shift, closed(0), std::nullopt, p);
+  check_internal_option("kinsol", "jacobian_regularization", jacobian_regularization, closed(0), std::nullopt, p);
+  throw_option_problems(p);
 }
 
 KinsolSolver::KinsolSolver(const KinsolOptions& options) : options_((options.validate(), options)) {}

@@ -3,19 +3,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
+#include "solvers/solver_keys.hpp"
 #include "src/core/errors.hpp"
 
 namespace tangle {
 
 namespace {
-
-[[noreturn]] void bad_option(const char* name, double value, const char* requirement) {
-  std::ostringstream os;
-  os << "newton option " << name << " = " << value << " is invalid: must be " << requirement;
-  throw InputError(os.str());
-}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -38,17 +34,26 @@ void check_problem_scales(const MinimizationProblem& problem) {
 }  // namespace
 
 void NewtonOptions::validate() const {
-  if (!(rtol > 0.0) || !std::isfinite(rtol)) bad_option("rtol", rtol, "finite and > 0");
-  if (!(decrement_tolerance > 0.0)) bad_option("decrement_tolerance", decrement_tolerance, "> 0");
-  if (max_iterations < 1) bad_option("max_iterations", max_iterations, ">= 1");
-  if (!(armijo_c1 > 0.0 && armijo_c1 < 1.0)) bad_option("armijo_c1", armijo_c1, "in (0, 1)");
-  if (!(backtracking > 0.0 && backtracking < 1.0)) bad_option("backtracking", backtracking, "in (0, 1)");
-  if (!(min_step > 0.0 && min_step <= 1.0)) bad_option("min_step", min_step, "in (0, 1]");
-  if (!(regularization >= 0.0) || !std::isfinite(regularization))
-    bad_option("regularization", regularization, "finite and >= 0");
-  if (!(max_step > 0.0)) bad_option("max_step", max_step, "> 0");
-  if (!(stability_shift >= 0.0) || !std::isfinite(stability_shift))
-    bad_option("stability_shift", stability_shift, "finite and >= 0");
+  using schema::closed;
+  using schema::open;
+  std::vector<OptionProblem> p;
+  auto check = [&](const char* name, double value, std::optional<schema::Bound> min,
+                   std::optional<schema::Bound> max = std::nullopt) {
+    check_internal_option("newton", name, value, min, max, p);
+  };
+  auto check_unless_off = [&](const char* name, double value) {  // +infinity switches the option off
+    if (value != std::numeric_limits<double>::infinity()) check(name, value, open(0));
+  };
+  check("rtol", rtol, open(0));
+  check_unless_off("decrement_tolerance", decrement_tolerance);
+  check("max_iterations", max_iterations, closed(1));
+  check("armijo_c1", armijo_c1, open(0), open(1));
+  check("backtracking", backtracking, open(0), open(1));
+  check("min_step", min_step, open(0), closed(1));
+  check("regularization", regularization, closed(0));
+  check_unless_off("max_step", max_step);
+  check("stability_shift", stability_shift, closed(0));
+  throw_option_problems(p);
   cholesky.validate();
 }
 

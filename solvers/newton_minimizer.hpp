@@ -58,7 +58,7 @@ struct NewtonOptions {
   double backtracking = 0.5;          ///< step reduction factor; in (0, 1)
   double min_step = 1e-10;            ///< smallest line-search alpha; in (0, 1]
   double regularization = 1e-6;       ///< floppy-mode regularisation factor; >= 0
-  double max_step = std::numeric_limits<double>::infinity();  ///< scaled max step; > 0
+  double max_step = std::numeric_limits<double>::infinity();  ///< scaled max step; > 0 (+inf: no cap)
   bool check_stability = true;
   double stability_shift = 1e-10;     ///< tolerance of the stability check; >= 0
   CholeskyOptions cholesky;

@@ -74,21 +74,22 @@ std::vector<OptionProblem> QuasiStaticOptions::problems() const {
     p.push_back({"solver.min_increment", number_text(min_increment), "must not exceed solver.increment = " + number_text(increment), "-"});
   if (!(max_increment >= increment))
     p.push_back({"solver.max_increment", number_text(max_increment), "must not be below solver.increment = " + number_text(increment), "-"});
-  auto internal = [&](const char* name, double value, bool ok, const char* what) {
-    if (!ok) p.push_back({std::string("quasi-static option ") + name, number_text(value), what, ""});
+  using schema::closed;
+  using schema::open;
+  auto internal = [&](const char* name, double value, std::optional<schema::Bound> min,
+                      std::optional<schema::Bound> max = std::nullopt) {
+    check_internal_option("quasi-static", name, value, min, max, p);
   };
-  internal("load_scale", load_scale, load_scale > 0 && std::isfinite(load_scale), "must be finite and > 0");
-  internal("growth", growth, growth >= 1 && std::isfinite(growth), "must be finite and >= 1");
-  internal("easy_iterations", easy_iterations, easy_iterations >= 1, "must be >= 1");
-  internal("max_step", max_step, max_step > 0, "must be > 0");
-  internal("jump_factor", jump_factor, jump_factor > 1 && std::isfinite(jump_factor), "must be finite and > 1");
-  internal("kinsol_regularization", kinsol_regularization,
-           kinsol_regularization >= 0 && std::isfinite(kinsol_regularization), "must be finite and >= 0");
-  internal("proximal_stiffness", proximal_stiffness, proximal_stiffness >= 0 && std::isfinite(proximal_stiffness),
-           "must be finite and >= 0");
-  internal("proximal_iterations", proximal_iterations, proximal_iterations >= 1, "must be >= 1");
-  internal("snap_step", snap_step, snap_step > 0 && std::isfinite(snap_step), "must be finite and > 0");
-  internal("snap_steps", snap_steps, snap_steps >= 1, "must be >= 1");
+  internal("load_scale", load_scale, open(0));
+  internal("growth", growth, closed(1));
+  internal("easy_iterations", easy_iterations, closed(1));
+  internal("max_step", max_step, open(0));
+  internal("jump_factor", jump_factor, open(1));
+  internal("kinsol_regularization", kinsol_regularization, closed(0));
+  internal("proximal_stiffness", proximal_stiffness, closed(0));
+  internal("proximal_iterations", proximal_iterations, closed(1));
+  internal("snap_step", snap_step, open(0));
+  internal("snap_steps", snap_steps, closed(1));
   return p;
 }
 

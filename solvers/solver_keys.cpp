@@ -106,13 +106,20 @@ void add_solver_keys(schema::Schema& s) {
 const schema::Key& solver_key(const std::string& name) { return solver_schema().key("solver", name); }
 
 std::string OptionProblem::text() const {
-  return "key '" + key + "' = " + value + ": " + what + (unit.empty() ? "" : " [" + unit + "]");
+  return (scene_key ? "key '" + key + "'" : key) + " = " + value + ": " + what + (unit.empty() ? "" : " [" + unit + "]");
 }
 
 void check_solver_option(const std::string& name, double value, std::vector<OptionProblem>& problems) {
   const schema::Key& k = solver_key(name);
   const std::string what = k.bound_problem(value);
   if (!what.empty()) problems.push_back({k.pattern(), number_text(value), what, k.unit});
+}
+
+void check_internal_option(const std::string& owner, const std::string& name, double value,
+                           std::optional<schema::Bound> min, std::optional<schema::Bound> max,
+                           std::vector<OptionProblem>& problems) {
+  const std::string what = schema::bounded(schema::flt(owner, name, "0", "", ""), min, max).bound_problem(value);
+  if (!what.empty()) problems.push_back({owner + " option " + name, number_text(value), what, "", false});
 }
 
 void throw_option_problems(const std::vector<OptionProblem>& problems) {

@@ -6,25 +6,17 @@
 #include <sstream>
 #include <vector>
 
+#include "solvers/solver_keys.hpp"
 #include "src/core/errors.hpp"
 
 namespace tangle {
 
-namespace {
-std::string option_message(const char* name, double value, const char* requirement) {
-  std::ostringstream os;
-  os << "cholesky option " << name << " = " << value << " is invalid: must be " << requirement;
-  return os.str();
-}
-}  // namespace
-
 void CholeskyOptions::validate() const {
-  if (!(initial_shift > 0.0) || !std::isfinite(initial_shift))
-    throw InputError(option_message("initial_shift", initial_shift, "finite and > 0"));
-  if (!(shift_growth > 1.0) || !std::isfinite(shift_growth))
-    throw InputError(option_message("shift_growth", shift_growth, "finite and > 1"));
-  if (!(max_shift >= initial_shift) || !std::isfinite(max_shift))
-    throw InputError(option_message("max_shift", max_shift, "finite and >= initial_shift"));
+  std::vector<OptionProblem> p;
+  check_internal_option("cholesky", "initial_shift", initial_shift, schema::open(0), std::nullopt, p);
+  check_internal_option("cholesky", "shift_growth", shift_growth, schema::open(1), std::nullopt, p);
+  check_internal_option("cholesky", "max_shift", max_shift, schema::closed(initial_shift), std::nullopt, p);
+  throw_option_problems(p);
 }
 
 struct SparseCholesky::Impl {

@@ -1,6 +1,9 @@
 // NewtonMinimizer on analytic problems.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+
 #include "solvers/newton_minimizer.hpp"
 #include "src/core/errors.hpp"
 #include "tests/solvers/analytic_problems.hpp"
@@ -315,6 +318,35 @@ TEST(NewtonMinimizer, OptionValidationNamesTheOptionAndValue) {
   o.cholesky.shift_growth = 0.5;
   expect_bad(o, "shift_growth");
   EXPECT_NO_THROW(NewtonMinimizer(NewtonOptions{}));
+}
+
+}  // namespace
+}  // namespace tangle
+
+namespace tangle {
+namespace {
+
+// Internal options are checked like scene keys: every problem at once, each naming the
+// option, its value and its bound.
+TEST(NewtonMinimizer, OptionsOutOfTheirBoundsAreRefusedTogether) {
+  NewtonOptions o;
+  o.rtol = 0;
+  o.max_step = -1;
+  o.cholesky.max_shift = 0.5 * o.cholesky.initial_shift;
+  try {
+    NewtonMinimizer minimizer(o);
+    FAIL() << "invalid options were accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("newton option rtol = 0: must be > 0"), std::string::npos) << what;
+    EXPECT_NE(what.find("newton option max_step = -1: must be > 0"), std::string::npos) << what;
+  }
+  o = NewtonOptions{};
+  o.cholesky.max_shift = 0.5 * o.cholesky.initial_shift;
+  EXPECT_THROW(NewtonMinimizer{o}, InputError);
+  o = NewtonOptions{};
+  o.armijo_c1 = std::nan("");
+  EXPECT_THROW(NewtonMinimizer{o}, InputError);
 }
 
 }  // namespace
