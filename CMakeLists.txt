@@ -49,6 +49,8 @@ target_compile_definitions(tangle_core PUBLIC
 # Text files compiled into the binary: the default scene and the plot script.
 function(tangle_embed_text function_name source)
   file(READ ${CMAKE_CURRENT_SOURCE_DIR}/${source} EMBED_TEXT)
+  # Read at configure time: an edit of the source must configure again.
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${source})
   set(EMBED_FUNCTION ${function_name})
   set(EMBED_SOURCE ${source})
   configure_file(cmake/embed_text.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/${function_name}.cpp @ONLY)

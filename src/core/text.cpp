@@ -2,6 +2,7 @@
 
 #include <cstdarg>
 #include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 namespace tangle {
@@ -20,6 +21,15 @@ std::string format(const char* pattern, ...) {
 }
 
 std::string number_text(double value, int digits) { return format("%.*g", digits, value); }
+
+int round_trip_digits(double v) {
+  int digits = 1;
+  for (; digits < 17; ++digits)
+    if (std::strtod(format("%.*e", digits - 1, v).c_str(), nullptr) == v) break;
+  return digits;
+}
+
+std::string round_trip_text(double v) { return format("%.*g", round_trip_digits(v), v); }
 
 std::string shortened(const std::string& text, std::size_t n) {
   return text.size() <= n ? text : text.substr(0, n > 3 ? n - 3 : 0) + "...";

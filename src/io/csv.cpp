@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 #include "src/io/atomic_file.hpp"
 
 namespace tangle {
@@ -64,11 +65,7 @@ CsvRows read_csv(const std::string& path) {
   return t;
 }
 
-std::string format_number(double value) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", value);
-  return buf;
-}
+std::string format_number(double value) { return round_trip_text(value); }
 
 CsvTable::CsvTable(std::string path, std::vector<std::string> columns)
     : path_(std::move(path)), columns_(std::move(columns)) {

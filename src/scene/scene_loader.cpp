@@ -39,19 +39,13 @@ std::string float_text(double v) {
   if (std::isnan(v)) return "nan";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   if (v == 0) return std::signbit(v) ? "-0.0" : "0.0";
-  char buf[64];
-  int digits = 1;
-  for (; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*e", digits - 1, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  const std::string sci = buf;
+  const int digits = round_trip_digits(v);
+  const std::string sci = format("%.*e", digits - 1, v);
   const std::size_t e = sci.find('e');
   const int exponent = std::stoi(sci.substr(e + 1));
   std::string s;
   if (exponent >= -4 && exponent < 6) {
-    std::snprintf(buf, sizeof buf, "%.*f", std::max(0, digits - 1 - exponent), v);
-    s = buf;
+    s = format("%.*f", std::max(0, digits - 1 - exponent), v);
   } else {
     s = sci.substr(0, e) + "e" + std::to_string(exponent);
   }

@@ -42,3 +42,18 @@ TEST(Csv, NonFiniteValuesAreRefusedAndMissingFilesReported) {
 
 }  // namespace
 }  // namespace tangle
+
+namespace tangle {
+namespace {
+
+// A number written to a table reads back as exactly the same double, in its shortest form.
+TEST(Csv, NumbersReadBackExactlyInTheirShortestForm) {
+  for (double v : {0.1, 12.27e-3, 1.0 / 3.0, 2.782696999e-07, 6.02214076e23, -5e-324, 1e308, 0.0})
+    EXPECT_EQ(std::strtod(format_number(v).c_str(), nullptr), v) << format_number(v);
+  EXPECT_EQ(format_number(0.1), "0.1");
+  EXPECT_EQ(format_number(12.27e-3), "0.01227");
+  EXPECT_EQ(format_number(1.0 / 3.0), "0.3333333333333333");
+}
+
+}  // namespace
+}  // namespace tangle
