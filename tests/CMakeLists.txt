@@ -10,6 +10,12 @@ target_compile_definitions(test_core PRIVATE TANGLE_TEST_DATA_DIR="${CMAKE_CURRE
 target_compile_options(test_core PRIVATE ${TANGLE_WARNINGS})
 gtest_discover_tests(test_core DISCOVERY_MODE PRE_TEST)
 
+file(GLOB TANGLE_ANALYSIS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/analysis/*.cpp)
+add_executable(test_analysis ${TANGLE_ANALYSIS_TESTS})
+target_link_libraries(test_analysis PRIVATE tangle_core GTest::gtest_main)
+target_compile_options(test_analysis PRIVATE ${TANGLE_WARNINGS})
+gtest_discover_tests(test_analysis DISCOVERY_MODE PRE_TEST)
+
 file(GLOB TANGLE_MODEL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/models/*.cpp)
 if(TANGLE_MODEL_TESTS)
   add_executable(test_models ${TANGLE_MODEL_TESTS})
