@@ -36,7 +36,7 @@ file(GLOB TANGLE_CORE_SOURCES CONFIGURE_DEPENDS
   src/core/*.cpp src/scene/*.cpp src/io/*.cpp src/analysis/*.cpp)
 add_library(tangle_core STATIC ${TANGLE_CORE_SOURCES})
 target_include_directories(tangle_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(tangle_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX Threads::Threads)
+target_link_libraries(tangle_core PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus OpenMP::OpenMP_CXX Threads::Threads Ceres::ceres)
 target_compile_options(tangle_core PRIVATE ${TANGLE_WARNINGS})
 target_compile_definitions(tangle_core PUBLIC
   TANGLE_VERSION="${PROJECT_VERSION}"
