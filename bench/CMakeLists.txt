@@ -15,3 +15,8 @@ target_compile_options(bench_explicit PRIVATE ${TANGLE_WARNINGS})
 add_executable(bench_quasistatic bench_quasistatic.cpp)
 target_link_libraries(bench_quasistatic PRIVATE tangle_app benchmark::benchmark)
 target_compile_options(bench_quasistatic PRIVATE ${TANGLE_WARNINGS})
+
+# Analysis of one state: entanglement count, staple-force statistics with the Burr fit, chains.
+add_executable(bench_analysis bench_analysis.cpp)
+target_link_libraries(bench_analysis PRIVATE tangle_core benchmark::benchmark)
+target_compile_options(bench_analysis PRIVATE ${TANGLE_WARNINGS})
