@@ -36,7 +36,7 @@ std::vector<PrescribedGroup> prescribed_groups(const SceneSpec& scene, const Bui
   std::vector<PrescribedGroup> groups;
   for (const GroupSpec& g : scene.groups)
     groups.push_back({g.name, built.groups.at(g.name),
-                      g.motion == GroupSpec::Motion::Velocity ? g.velocity : Vec3::Zero(), g.ramp_time});
+                      Motion{g.motion == GroupSpec::Motion::Velocity ? g.velocity : Vec3::Zero(), g.ramp_time}});
   return groups;
 }
 

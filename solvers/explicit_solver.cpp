@@ -19,12 +19,6 @@ constexpr long kParallelSpheres = 4096;
 
 }  // namespace
 
-Vec3 PrescribedGroup::velocity_at(double t) const {
-  if (ramp_time <= 0 || t >= ramp_time) return velocity;
-  const double x = std::max(0.0, t / ramp_time);
-  return velocity * (x * x * (3 - 2 * x));
-}
-
 double ramp_integral(double t, double ramp_time) {
   if (ramp_time <= 0) return t;
   if (t >= ramp_time) return t - 0.5 * ramp_time;  // the ramp covers half its time
@@ -32,7 +26,9 @@ double ramp_integral(double t, double ramp_time) {
   return ramp_time * (x * x * x - 0.5 * x * x * x * x);
 }
 
-Vec3 PrescribedGroup::displacement_at(double t) const { return velocity * ramp_integral(t, ramp_time); }
+Vec3 Motion::displacement_at(double t) const {
+  return t > start ? Vec3(velocity * ramp_integral(t - start, ramp_time)) : Vec3::Zero();
+}
 
 std::vector<OptionProblem> ExplicitOptions::problems() const {
   std::vector<OptionProblem> p;
@@ -107,12 +103,48 @@ void ExplicitSolver::impose_prescribed() {
   Spheres& s = system_.spheres;
   for (const PrescribedGroup& g : groups_) {
     // Velocity over the coming step such that x(t + dt) = x(0) + displacement_at(t + dt).
-    const Vec3 v = (g.displacement_at(time_ + dt_) - g.displacement_at(time_)) / dt_;
+    const Vec3 v = (g.motion.displacement_at(time_ + dt_) - g.motion.displacement_at(time_)) / dt_;
     for (int i : g.spheres) {
       s.v[i] = v;
       s.omega[i].setZero();
     }
   }
+  // Boundaries likewise: the displacement of the coming step, moved with the spheres.
+  BoundaryTerm* term = model_.boundary_contacts();
+  boundary_steps_.resize(boundary_motions_.size());
+  for (std::size_t k = 0; k < boundary_motions_.size(); ++k) {
+    const auto& [index, motion] = boundary_motions_[k];
+    boundary_steps_[k] = motion.displacement_at(time_ + dt_) - motion.displacement_at(time_);
+    term->boundaries()[index]->velocity = boundary_steps_[k] / dt_;
+  }
+}
+
+void ExplicitSolver::move_boundaries() {
+  BoundaryTerm* term = model_.boundary_contacts();
+  for (std::size_t k = 0; k < boundary_motions_.size(); ++k)
+    term->boundaries()[boundary_motions_[k].first]->translate(boundary_steps_[k]);
+}
+
+void ExplicitSolver::set_group_motion(const std::string& name, const Vec3& velocity, double ramp_time) {
+  TANGLE_CHECK(velocity.allFinite() && ramp_time >= 0, "group motion needs a finite velocity and ramp time");
+  for (PrescribedGroup& g : groups_)
+    if (g.name == name) g.motion = Motion{velocity, ramp_time, time_};
+  group(name);  // names a missing group
+  impose_prescribed();
+}
+
+void ExplicitSolver::set_boundary_motion(std::size_t index, const Vec3& velocity, double ramp_time) {
+  BoundaryTerm* term = model_.boundary_contacts();
+  TANGLE_CHECK(term && index < term->boundaries().size(), "no boundary " + std::to_string(index) + " to move");
+  TANGLE_CHECK(velocity.allFinite() && ramp_time >= 0, "boundary motion needs a finite velocity and ramp time");
+  const Motion motion{velocity, ramp_time, time_};
+  auto it = std::find_if(boundary_motions_.begin(), boundary_motions_.end(),
+                         [&](const auto& m) { return m.first == index; });
+  if (it == boundary_motions_.end())
+    boundary_motions_.emplace_back(index, motion);
+  else
+    it->second = motion;
+  impose_prescribed();
 }
 
 void ExplicitSolver::compute_forces() {
@@ -148,6 +180,7 @@ void ExplicitSolver::step() {
   }
   time_ += dt_;
   ++steps_;
+  move_boundaries();
   compute_forces();
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (long i = 0; i < n; ++i) {

@@ -32,17 +32,23 @@ ExplicitOptions explicit_options(const ValueTable& solver);
 /// (velocity S(t / ramp_time), S(x) = 3x^2 - 2x^3; ramp_time 0: at once) [m per m/s].
 double ramp_integral(double t, double ramp_time);
 
-/// Spheres whose 6 dofs are prescribed: rigid translation at `velocity` (zero = clamp), no
-/// rotation. With a ramp, the velocity grows smoothly from 0 to `velocity` over `ramp_time`
-/// (v(t) = velocity S(t / ramp_time), S(x) = 3x^2 - 2x^3), so the start sends no shock wave.
+/// A rigid translation without rotation, from time `start` at `velocity` (zero = held in
+/// place). With a ramp the velocity grows smoothly from 0 to `velocity` over `ramp_time`
+/// (v(t) = velocity S((t - start) / ramp_time), S(x) = 3x^2 - 2x^3), so the start sends no
+/// shock wave.
+struct Motion {
+  Vec3 velocity = Vec3::Zero();  ///< [m/s]
+  double ramp_time = 0;          ///< [s]
+  double start = 0;              ///< [s]
+  /// Displacement from `start` to t [m] (zero before start).
+  Vec3 displacement_at(double t) const;
+};
+
+/// Spheres whose 6 dofs are prescribed by a motion.
 struct PrescribedGroup {
   std::string name;
   std::vector<int> spheres;
-  Vec3 velocity = Vec3::Zero();  ///< [m/s]
-  double ramp_time = 0;          ///< [s]
-  Vec3 velocity_at(double t) const;
-  /// Displacement of the group from t = 0 to t [m].
-  Vec3 displacement_at(double t) const;
+  Motion motion;
 };
 
 /// Estimate of the largest stable Verlet time step [s]: min over bonds of sqrt(m/k) for the
@@ -75,6 +81,14 @@ class ExplicitSolver {
   const PrescribedGroup& group(const std::string& name) const;
   /// External force on sphere i [N], added to the model's forces from the next step on.
   void set_external_force(int sphere, const Vec3& force);
+  /// From now on the group moves at `velocity`, reached over ramp_time [s] from its present
+  /// velocity of zero (a group changes motion only from rest, e.g. between the stages of a
+  /// protocol).
+  void set_group_motion(const std::string& group, const Vec3& velocity, double ramp_time);
+  /// From now on the model's boundary `index` moves at `velocity` reached over ramp_time [s]
+  /// (zero velocity: it stops), translated with the spheres at every step; its `velocity`
+  /// is that of the step (damping and friction see it).
+  void set_boundary_motion(std::size_t index, const Vec3& velocity, double ramp_time);
 
   double kinetic_energy() const;  ///< translational + rotational [J]
   /// Potential energy of the conservative terms [J] (meaningful without friction).
@@ -83,10 +97,13 @@ class ExplicitSolver {
  private:
   void compute_forces();
   void impose_prescribed();
+  void move_boundaries();
 
   System& system_;
   Model& model_;
   std::vector<PrescribedGroup> groups_;
+  std::vector<std::pair<std::size_t, Motion>> boundary_motions_;  // (boundary index, motion)
+  std::vector<Vec3> boundary_steps_;  // displacement of each moving boundary over the coming step
   ExplicitOptions options_;
   std::vector<char> prescribed_;
   std::vector<Vec3> f_, tau_, external_;

@@ -89,6 +89,57 @@ TEST(Explicit, CollisionReproducesRestitution) {
   test::expect_within_tolerance(validation::collision_restitution("hertz", 1.0));
 }
 
+// A rod boundary driven at v (reached over a ramp) follows the ramp's closed form, carries the
+// step's velocity, and pushes a free straight wire: the wire's momentum grows by the time
+// integral of the rod's reaction (velocity Verlet's trapezoid), which checks the reaction
+// against Newton's second law rather than against the contact sums that make it.
+TEST(Explicit, DrivenBoundaryFollowsItsMotionAndItsReactionIsTheMomentumGiven) {
+  ShapeSpec wire;
+  wire.name = "wire";
+  wire.kind = "rod";
+  wire.values.set("length", 4e-3);
+  wire.sphere_diameter = wire.spacing = 0.45e-3;
+  wire.section.width = 0.48e-3;
+  wire.section.thickness = 0.43e-3;
+  wire.material = "steel";
+  SceneSpec scene = scene_with_shape(wire);
+  place(scene, "W", "wire", Vec3::Zero());  // along x from 0 to 4 mm
+  BuiltScene built = build_scene(scene);
+  ModelSpec spec;
+  spec.friction = 0.3;
+  spec.rods.push_back({"pusher", 2e-3, 0.75e-3, 0.5e-3});  // beside the wire's middle, 0.025 mm away
+  Model model(built.system, spec);
+  ExplicitSolver solver(built.system, model, {}, ExplicitOptions{});
+  const Vec3 v(0, -0.5, 0);
+  const double ramp = 2e-5;
+  solver.set_boundary_motion(0, v, ramp);
+  const Boundary& rod = *model.boundary_contacts()->boundaries()[0];
+  const Vec3 start = rod.position();
+  auto momentum = [&] {
+    Vec3 p = Vec3::Zero();
+    for (std::size_t i = 0; i < built.system.spheres.size(); ++i)
+      p += built.system.spheres.mass[i] * built.system.spheres.v[i];
+    return p;
+  };
+  const Vec3 p0 = momentum();
+  Vec3 impulse = 0.5 * solver.time_step() * model.boundary_contacts()->reaction(0);
+  int touching = 0;
+  for (int k = 0; k < 4000; ++k) {
+    solver.step();
+    const Vec3& r = model.boundary_contacts()->reaction(0);
+    impulse += (k == 3999 ? 0.5 : 1.0) * solver.time_step() * r;
+    touching += r.norm() > 0;
+  }
+  const double t = solver.time();
+  ASSERT_GT(t, ramp);
+  EXPECT_NEAR((rod.position() - start - v * (t - 0.5 * ramp)).norm(), 0, 1e-12);
+  EXPECT_NEAR((rod.velocity - v).norm(), 0, 1e-9);
+  ASSERT_GT(touching, 100) << "the rod must reach the wire";
+  const Vec3 gained = momentum() - p0;
+  EXPECT_LT(gained.y(), 0) << "pushed along the rod's motion";
+  EXPECT_NEAR((gained - impulse).norm(), 0, 1e-9 * impulse.norm());
+}
+
 // A cantilever rod under a small tip load, with Cundall damping, comes to rest at the
 // deflection of the linear static problem K u = f of the same model.
 TEST(Explicit, LocalDampingSettlesToStaticDeflection) {
@@ -177,7 +228,7 @@ TEST(Explicit, FreeMomentumChangesOnlyThroughTheClamps) {
   scale_masses(built.system.spheres, scene.table("solver")->number("mass_scale"));
   Model model(built.system, model_spec(scene));
   std::vector<PrescribedGroup> groups;
-  for (const GroupSpec& g : scene.groups) groups.push_back({g.name, built.groups.at(g.name), g.velocity, g.ramp_time});
+  for (const GroupSpec& g : scene.groups) groups.push_back({g.name, built.groups.at(g.name), {g.velocity, g.ramp_time}});
   ExplicitSolver solver(built.system, model, groups, ExplicitOptions{});
   std::vector<char> clamped(built.system.spheres.size(), 0);
   for (const auto& g : groups)
