@@ -55,21 +55,58 @@ double CsvRows::number(std::size_t row, const std::string& name) const {
 }
 
 CsvRows read_csv(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   std::string line;
-  if (!in || !std::getline(in, line)) throw InvariantError("cannot read the CSV file " + path);
+  if (!in || !std::getline(in, line) || in.eof()) throw InvariantError("cannot read the CSV file " + path);
   CsvRows t;
   t.columns = split_line(line);
-  while (std::getline(in, line))
+  // A line ended by the end of the file instead of a newline is partial: a stopped run.
+  while (std::getline(in, line) && !in.eof())
     if (!line.empty()) t.rows.push_back(split_line(line));
   return t;
 }
 
 std::string format_number(double value) { return round_trip_text(value); }
 
-CsvTable::CsvTable(std::string path, std::vector<std::string> columns)
-    : path_(std::move(path)), columns_(std::move(columns)) {
+CsvTable::CsvTable(std::string path, std::vector<std::string> columns, CsvWrite mode)
+    : path_(std::move(path)), columns_(std::move(columns)), mode_(mode) {
   TANGLE_CHECK(!columns_.empty(), "a CSV table needs columns");
+  if (mode_ == CsvWrite::Streamed) {
+    write_file_atomically(path_, header());
+    stream_.reset(std::fopen(path_.c_str(), "ab"));
+    TANGLE_CHECK(stream_ != nullptr, "cannot append to " + path_);
+  }
+}
+
+CsvTable CsvTable::continued(std::string path, std::vector<std::string> columns, std::size_t rows) {
+  const CsvRows old = read_csv(path);
+  CsvTable table(std::move(path), std::move(columns), CsvWrite::Atomic);
+  TANGLE_CHECK(old.columns == table.columns_, "the columns of " + table.path_ + " differ from the run's");
+  TANGLE_CHECK(old.rows.size() >= rows, table.path_ + " holds fewer rows than the state it continues");
+  for (std::size_t r = 0; r < rows; ++r) table.add_text_row(old.rows[r]);
+  table.flush();
+  table.mode_ = CsvWrite::Streamed;
+  table.rows_.clear();
+  table.stream_.reset(std::fopen(table.path_.c_str(), "ab"));
+  TANGLE_CHECK(table.stream_ != nullptr, "cannot append to " + table.path_);
+  return table;
+}
+
+std::string CsvTable::header() const {
+  std::string text;
+  for (std::size_t c = 0; c < columns_.size(); ++c) text += (c ? "," : "") + quoted(columns_[c]);
+  return text + '\n';
+}
+
+void CsvTable::append(std::string row) {
+  ++count_;
+  if (mode_ == CsvWrite::Atomic) {
+    rows_.push_back(std::move(row));
+    return;
+  }
+  row += '\n';
+  TANGLE_CHECK(std::fwrite(row.data(), 1, row.size(), stream_.get()) == row.size() && std::fflush(stream_.get()) == 0,
+               "cannot append to " + path_);
 }
 
 void CsvTable::add_row(const std::vector<double>& values) {
@@ -78,11 +115,11 @@ void CsvTable::add_row(const std::vector<double>& values) {
   for (std::size_t c = 0; c < values.size(); ++c) {
     if (!std::isfinite(values[c]))
       throw InvariantError("non-finite value in column '" + columns_[c] + "' of " + path_ + " (row " +
-                           std::to_string(rows_.size() + 1) + ")");
+                           std::to_string(count_ + 1) + ")");
     if (c) row += ',';
     row += format_number(values[c]);
   }
-  rows_.push_back(std::move(row));
+  append(std::move(row));
 }
 
 void CsvTable::add_text_row(const std::vector<std::string>& cells) {
@@ -92,13 +129,15 @@ void CsvTable::add_text_row(const std::vector<std::string>& cells) {
     if (c) row += ',';
     row += quoted(cells[c]);
   }
-  rows_.push_back(std::move(row));
+  append(std::move(row));
 }
 
 void CsvTable::flush() const {
-  std::string text;
-  for (std::size_t c = 0; c < columns_.size(); ++c) text += (c ? "," : "") + quoted(columns_[c]);
-  text += '\n';
+  if (mode_ == CsvWrite::Streamed) {
+    std::fflush(stream_.get());
+    return;
+  }
+  std::string text = header();
   for (const std::string& row : rows_) text += row + '\n';
   write_file_atomically(path_, text);
 }

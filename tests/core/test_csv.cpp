@@ -57,3 +57,44 @@ TEST(Csv, NumbersReadBackExactlyInTheirShortestForm) {
 
 }  // namespace
 }  // namespace tangle
+
+namespace tangle {
+namespace {
+
+std::string temp_csv(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("tangle_csv_" + name + ".csv")).string();
+}
+
+// Each streamed row is on disk as soon as it is added; a last line cut by a stopped run is
+// dropped on reading, and a continued table keeps exactly the rows it is told to.
+TEST(Csv, StreamedRowsAreOnDiskAndACutLastLineIsDropped) {
+  const std::string path = temp_csv("streamed");
+  {
+    CsvTable t(path, {"a", "b"}, CsvWrite::Streamed);
+    t.add_row({1, 2});
+    t.add_row({3, 4});
+    const CsvRows now = read_csv(path);  // before the table is closed or flushed
+    ASSERT_EQ(now.rows.size(), 2u);
+    EXPECT_EQ(now.number(1, "b"), 4.0);
+  }
+  {
+    std::FILE* f = std::fopen(path.c_str(), "ab");
+    std::fputs("5,6", f);  // a row cut before its newline
+    std::fclose(f);
+  }
+  EXPECT_EQ(read_csv(path).rows.size(), 2u);
+  {
+    CsvTable t = CsvTable::continued(path, {"a", "b"}, 1);
+    EXPECT_EQ(t.rows(), 1u);
+    t.add_row({7, 8});
+  }
+  const CsvRows back = read_csv(path);
+  ASSERT_EQ(back.rows.size(), 2u);
+  EXPECT_EQ(back.number(0, "a"), 1.0);
+  EXPECT_EQ(back.number(1, "a"), 7.0);
+  EXPECT_THROW(CsvTable::continued(path, {"a", "c"}, 1), InvariantError);
+  EXPECT_THROW(CsvTable::continued(path, {"a", "b"}, 3), InvariantError);
+}
+
+}  // namespace
+}  // namespace tangle
