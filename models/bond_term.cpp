@@ -3,6 +3,7 @@
 #include <limits>
 
 #include "models/bond.hpp"
+#include "src/core/errors.hpp"
 
 namespace tangle {
 namespace {
@@ -86,5 +87,19 @@ void BondTerm::commit_increment(const Spheres& s, const IncrementStart&) {
 std::unique_ptr<TermState> BondTerm::save() const { return std::make_unique<BondState>(plastic_); }
 
 void BondTerm::restore(const TermState& state) { plastic_ = static_cast<const BondState&>(state).plastic; }
+
+void BondTerm::write_state(StateWriter& out) const {
+  out.section("bonds");
+  out.put(plastic_);
+}
+
+void BondTerm::read_state(StateReader& in) {
+  in.section("bonds");
+  std::vector<Vec3> plastic = in.get_vec3s();
+  if (plastic.size() != plastic_.size())
+    throw InputError("state file " + in.path() + ": " + std::to_string(plastic.size()) + " bonds, this system has " +
+                     std::to_string(plastic_.size()));
+  plastic_ = std::move(plastic);
+}
 
 }  // namespace tangle

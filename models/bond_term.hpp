@@ -29,6 +29,8 @@ class BondTerm : public Term {
 
   /// Committed plastic bending rotation of each bond (i's body frame) [rad].
   const std::vector<Vec3>& plastic_rotations() const { return plastic_; }
+  void write_state(StateWriter& out) const override;
+  void read_state(StateReader& in) override;
 
  private:
   /// What a bond Hessian depends on besides the (fixed) bond.

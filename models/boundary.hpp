@@ -38,6 +38,8 @@ class Boundary {
   virtual void translate(const Vec3& d) = 0;
   /// A point moving with the boundary (how far it has moved tells when to search contacts again) [m].
   virtual Vec3 position() const = 0;
+  /// Puts the boundary where position() was p (a checkpoint read back).
+  virtual void set_position(const Vec3& p) = 0;
   virtual std::unique_ptr<Boundary> clone() const = 0;
 
   bool active = true;             ///< an inactive (removed) boundary touches nothing
@@ -60,6 +62,7 @@ class Wall : public Boundary {
   double effective_diameter(double r) const override { return 4 * r; }
   void translate(const Vec3& d) override { point_ += d; }
   Vec3 position() const override { return point_; }
+  void set_position(const Vec3& p) override { point_ = p; }
   std::unique_ptr<Boundary> clone() const override { return std::make_unique<Wall>(*this); }
   const Vec3& point() const { return point_; }
   const Vec3& normal() const { return normal_; }
@@ -84,6 +87,7 @@ class Rod : public Boundary {
   double effective_diameter(double r) const override { return tangle::effective_diameter(r, radius_); }
   void translate(const Vec3& d) override { axis_ += Vec3(d.x(), d.y(), 0); }
   Vec3 position() const override { return axis_; }
+  void set_position(const Vec3& p) override { axis_ = Vec3(p.x(), p.y(), 0); }
   std::unique_ptr<Boundary> clone() const override { return std::make_unique<Rod>(*this); }
   Vec3 axis() const { return axis_; }  ///< the axis point at z = 0
   double radius() const { return radius_; }

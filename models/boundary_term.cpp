@@ -292,4 +292,63 @@ const BoundaryContactHistory* BoundaryTerm::contact(int sphere, std::size_t boun
   return nullptr;
 }
 
+void BoundaryTerm::write_state(StateWriter& out) const {
+  out.section("boundary contacts");
+  out.put(static_cast<std::int64_t>(boundaries_.size()));
+  for (const auto& b : boundaries_) {
+    out.put(b->name());
+    out.put(b->position());
+    out.put(b->velocity);
+    out.put(static_cast<std::int64_t>(b->active));
+  }
+  out.put(first_);
+  out.put(boundary_);
+  std::vector<Vec3> xi, n;
+  std::vector<double> fn;
+  for (const BoundaryContactHistory& h : history_) {
+    xi.push_back(h.xi);
+    fn.push_back(h.fn);
+    n.push_back(h.n);
+  }
+  out.put(xi);
+  out.put(fn);
+  out.put(n);
+  out.put(x_at_search_);
+  out.put(boundary_at_search_);
+  out.put(reaction_);
+}
+
+void BoundaryTerm::read_state(StateReader& in) {
+  in.section("boundary contacts");
+  auto damaged = [&](const std::string& what) {
+    return InputError("state file " + in.path() + ": " + what + " (a state of another scene, or damaged)");
+  };
+  if (in.get_int() != static_cast<std::int64_t>(boundaries_.size())) throw damaged("another number of boundaries");
+  for (const auto& b : boundaries_) {
+    if (in.get_string() != b->name()) throw damaged("another boundary in place of '" + b->name() + "'");
+    b->set_position(in.get_vec3());
+    b->velocity = in.get_vec3();
+    b->active = in.get_int() != 0;
+  }
+  std::vector<int> first = in.get_int32s(), boundary = in.get_int32s();
+  std::vector<Vec3> xi = in.get_vec3s();
+  std::vector<double> fn = in.get_doubles();
+  std::vector<Vec3> n = in.get_vec3s();
+  std::vector<Vec3> x_at_search = in.get_vec3s(), boundary_at_search = in.get_vec3s(), reaction = in.get_vec3s();
+  const std::size_t candidates = boundary.size();
+  if (first.size() != system_.spheres.size() + 1 || xi.size() != candidates || fn.size() != candidates ||
+      n.size() != candidates || reaction.size() != boundaries_.size() ||
+      boundary_at_search.size() != boundaries_.size() || x_at_search.size() != system_.spheres.size())
+    throw damaged("contact candidates that do not fit this system");
+  for (int b : boundary)
+    if (b < 0 || b >= static_cast<int>(boundaries_.size())) throw damaged("a candidate of a missing boundary");
+  history_.resize(candidates);
+  for (std::size_t c = 0; c < candidates; ++c) history_[c] = {xi[c], fn[c], n[c]};
+  first_ = std::move(first);
+  boundary_ = std::move(boundary);
+  x_at_search_ = std::move(x_at_search);
+  boundary_at_search_ = std::move(boundary_at_search);
+  reaction_ = std::move(reaction);
+}
+
 }  // namespace tangle

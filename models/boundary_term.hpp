@@ -54,6 +54,9 @@ class BoundaryTerm : public Term {
   /// The candidates and their history (not the boundaries' poses: whoever moves them moves them back).
   std::unique_ptr<TermState> save() const override;
   void restore(const TermState& state) override;
+  /// With the boundaries' positions, velocities and activity, and the last reactions.
+  void write_state(StateWriter& out) const override;
+  void read_state(StateReader& in) override;
 
   /// The boundaries: move them (translate, velocity) or deactivate them during a run; do not
   /// reorder them (the history is indexed by position).

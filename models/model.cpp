@@ -378,6 +378,33 @@ ModelState Model::save() const {
   return state;
 }
 
+void Model::write_state(StateWriter& out) const {
+  out.section("model");
+  out.put(static_cast<std::int64_t>(terms_.size()));
+  for (const auto& term : terms_) {
+    std::string names;
+    for (const std::string& n : term->names()) names += n + " ";
+    out.put(names);
+    term->write_state(out);
+  }
+}
+
+void Model::read_state(StateReader& in) {
+  in.section("model");
+  const std::int64_t count = in.get_int();
+  if (count != static_cast<std::int64_t>(terms_.size()))
+    throw InputError("state file " + in.path() + ": written by a model of " + std::to_string(count) +
+                     " terms, this one has " + std::to_string(terms_.size()));
+  for (const auto& term : terms_) {
+    std::string names;
+    for (const std::string& n : term->names()) names += n + " ";
+    const std::string saved = in.get_string();
+    if (saved != names)
+      throw InputError("state file " + in.path() + ": a term '" + saved + "' where this model has '" + names + "'");
+    term->read_state(in);
+  }
+}
+
 void Model::restore(const ModelState& state) {
   TANGLE_CHECK(state.terms_.size() == terms_.size(), "a state saved from another model");
   for (std::size_t k = 0; k < terms_.size(); ++k)

@@ -129,6 +129,10 @@ class Model {
   /// The terms' history, contact candidates and increment start, to roll an attempt back.
   ModelState save() const;
   void restore(const ModelState& state);
+  /// The terms' history and contact candidates to a state file and back, term by term under
+  /// their names (a resumed run continues bit for bit; InputError for a state of another model).
+  void write_state(StateWriter& out) const;
+  void read_state(StateReader& in);
 
   /// Always-on check of a state during a run: finite x, q (unit), v, omega; throws
   /// InvariantError naming the particle and sphere (the system given to the constructor is

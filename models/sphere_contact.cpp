@@ -30,6 +30,17 @@ void ContactHistory::rebind(const PairList& pairs) {
   n = std::move(new_n);
 }
 
+void ContactHistory::restore(const PairList& pairs, std::vector<Vec3> xi_saved, std::vector<double> fn_saved,
+                             std::vector<Vec3> n_saved) {
+  TANGLE_CHECK(xi_saved.size() == pairs.size() && fn_saved.size() == pairs.size() && n_saved.size() == pairs.size(),
+               "a saved contact history must have one entry per pair");
+  keys_.resize(pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) keys_[k] = ContactExclusions::key(pairs[k].first, pairs[k].second);
+  xi = std::move(xi_saved);
+  fn = std::move(fn_saved);
+  n = std::move(n_saved);
+}
+
 namespace {
 
 struct SphereContactState : TermState {
@@ -270,6 +281,35 @@ void SphereContactTerm::restore(const TermState& state) {
   const auto& saved = static_cast<const SphereContactState&>(state);
   neighbours_ = saved.neighbours;
   history_ = saved.history;
+}
+
+void SphereContactTerm::write_state(StateWriter& out) const {
+  out.section("sphere contacts");
+  out.put(neighbours_.pairs());
+  out.put(neighbours_.positions_at_build());
+  out.put(static_cast<std::int64_t>(neighbours_.builds()));
+  out.put(history_.xi);
+  out.put(history_.fn);
+  out.put(history_.n);
+}
+
+void SphereContactTerm::read_state(StateReader& in) {
+  in.section("sphere contacts");
+  PairList pairs = in.get_pairs();
+  std::vector<Vec3> at_build = in.get_vec3s();
+  const long builds = static_cast<long>(in.get_int());
+  std::vector<Vec3> xi = in.get_vec3s();
+  std::vector<double> fn = in.get_doubles();
+  std::vector<Vec3> n = in.get_vec3s();
+  const int spheres = static_cast<int>(system_.spheres.size());
+  for (const auto& [i, j] : pairs)
+    if (!(0 <= i && i < j && j < spheres))
+      throw InputError("state file " + in.path() + ": a contact pair names a sphere this system does not have");
+  if (at_build.size() != system_.spheres.size() || xi.size() != pairs.size() || fn.size() != pairs.size() ||
+      n.size() != pairs.size())
+    throw InputError("state file " + in.path() + ": the contact history does not fit this system");
+  history_.restore(pairs, std::move(xi), std::move(fn), std::move(n));
+  neighbours_.restore(std::move(pairs), std::move(at_build), builds);
 }
 
 }  // namespace tangle

@@ -25,6 +25,8 @@ class ContactHistory {
   /// Re-index to a new pair list: pairs already present keep their history, new ones start
   /// from xi = 0, fn = 0.
   void rebind(const PairList& pairs);
+  /// Takes a saved history of the pair list `pairs` as it was.
+  void restore(const PairList& pairs, std::vector<Vec3> xi, std::vector<double> fn, std::vector<Vec3> n);
   std::size_t size() const { return keys_.size(); }
 
   std::vector<Vec3> xi;    ///< spring [m]: explicit = current; quasi-static = committed xi_0
@@ -72,6 +74,8 @@ class SphereContactTerm : public Term {
 
   std::unique_ptr<TermState> save() const override;
   void restore(const TermState& state) override;
+  void write_state(StateWriter& out) const override;
+  void read_state(StateReader& in) override;
 
   const PairList& pairs() const { return neighbours_.pairs(); }
   const NeighbourList& neighbours() const { return neighbours_; }

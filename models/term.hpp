@@ -18,6 +18,7 @@
 
 #include "models/assembly.hpp"
 #include "src/core/state.hpp"
+#include "src/io/state_file.hpp"
 
 namespace tangle {
 
@@ -107,10 +108,14 @@ class Term {
   /// Largest contact overlap at s [m].
   virtual double max_overlap(const Spheres&) const { return 0; }
 
-  // ---- rollback ---------------------------------------------------------------------------
+  // ---- rollback and checkpoints -------------------------------------------------------------
   /// Its history and contact candidates (null: it keeps none).
   virtual std::unique_ptr<TermState> save() const { return nullptr; }
   virtual void restore(const TermState&) {}
+  /// The same, and what the explicit path's next step needs of it, to a state file and back
+  /// (a resumed run continues bit for bit). Reading checks the sizes against the system.
+  virtual void write_state(StateWriter&) const {}
+  virtual void read_state(StateReader&) {}
 };
 
 }  // namespace tangle

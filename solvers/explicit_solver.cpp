@@ -218,4 +218,79 @@ double ExplicitSolver::kinetic_energy() const {
 
 double ExplicitSolver::potential_energy() const { return model_.energy(system_.spheres); }
 
+namespace {
+void put_motion(StateWriter& out, const Motion& m) {
+  out.put(m.velocity);
+  out.put(m.ramp_time);
+  out.put(m.start);
+}
+Motion get_motion(StateReader& in) {
+  Motion m;
+  m.velocity = in.get_vec3();
+  m.ramp_time = in.get_double();
+  m.start = in.get_double();
+  return m;
+}
+}  // namespace
+
+void ExplicitSolver::write_state(StateWriter& out) const {
+  out.section("explicit solver");
+  out.put(dt_);
+  out.put(time_);
+  out.put(static_cast<std::int64_t>(steps_));
+  out.put(f_);
+  out.put(tau_);
+  out.put(external_);
+  out.put(static_cast<std::int64_t>(stats_.active_contacts));
+  out.put(stats_.max_overlap);
+  out.put(static_cast<std::int64_t>(groups_.size()));
+  for (const PrescribedGroup& g : groups_) {
+    out.put(g.name);
+    put_motion(out, g.motion);
+  }
+  out.put(static_cast<std::int64_t>(boundary_motions_.size()));
+  for (const auto& [index, motion] : boundary_motions_) {
+    out.put(static_cast<std::int64_t>(index));
+    put_motion(out, motion);
+  }
+  out.put(boundary_steps_);
+}
+
+void ExplicitSolver::read_state(StateReader& in) {
+  in.section("explicit solver");
+  const double dt = in.get_double();
+  if (dt != dt_)
+    throw InputError("state file " + in.path() + ": written with the time step " + number_text(dt, 17) +
+                     " s, this run's is " + number_text(dt_, 17) + " s (resume with the scene and settings of the run)");
+  time_ = in.get_double();
+  steps_ = static_cast<long>(in.get_int());
+  std::vector<Vec3> f = in.get_vec3s(), tau = in.get_vec3s(), external = in.get_vec3s();
+  if (f.size() != f_.size() || tau.size() != tau_.size() || external.size() != external_.size())
+    throw InputError("state file " + in.path() + ": the forces do not fit this system");
+  f_ = std::move(f);
+  tau_ = std::move(tau);
+  external_ = std::move(external);
+  stats_.active_contacts = static_cast<int>(in.get_int());
+  stats_.max_overlap = in.get_double();
+  const std::int64_t groups = in.get_int();
+  if (groups != static_cast<std::int64_t>(groups_.size()))
+    throw InputError("state file " + in.path() + ": another set of prescribed groups");
+  for (PrescribedGroup& g : groups_) {
+    if (in.get_string() != g.name) throw InputError("state file " + in.path() + ": another set of prescribed groups");
+    g.motion = get_motion(in);
+  }
+  const std::int64_t moving = in.get_int();
+  const BoundaryTerm* term = model_.boundary_contacts();
+  boundary_motions_.clear();
+  for (std::int64_t k = 0; k < moving; ++k) {
+    const std::int64_t index = in.get_int();
+    if (!term || index < 0 || index >= static_cast<std::int64_t>(term->boundaries().size()))
+      throw InputError("state file " + in.path() + ": moves a boundary this model does not have");
+    boundary_motions_.emplace_back(static_cast<std::size_t>(index), get_motion(in));
+  }
+  boundary_steps_ = in.get_vec3s();
+  if (boundary_steps_.size() != boundary_motions_.size())
+    throw InputError("state file " + in.path() + ": damaged boundary motions");
+}
+
 }  // namespace tangle

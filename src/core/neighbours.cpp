@@ -104,4 +104,10 @@ std::vector<SpherePair> brute_force_pairs(const System& system, double skin, boo
   return pairs;
 }
 
+void NeighbourList::restore(std::vector<SpherePair> pairs, std::vector<Vec3> positions_at_build, long builds) {
+  pairs_ = std::move(pairs);
+  x_at_build_ = std::move(positions_at_build);
+  builds_ = builds;
+}
+
 }  // namespace tangle

@@ -29,6 +29,10 @@ class NeighbourList {
   const std::vector<SpherePair>& pairs() const { return pairs_; }
   double skin() const { return skin_; }
   long builds() const { return builds_; }
+  /// The positions at the last build (the rebuild criterion's reference).
+  const std::vector<Vec3>& positions_at_build() const { return x_at_build_; }
+  /// Takes the list of a saved run as it was: its pairs, build positions and build count.
+  void restore(std::vector<SpherePair> pairs, std::vector<Vec3> positions_at_build, long builds);
 
  private:
   double skin_;
