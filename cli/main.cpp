@@ -1,10 +1,12 @@
 // The tangle command line: parsing and dispatch only.
 //   tangle check SCENE.toml [--set KEY=VALUE ...]
-//   tangle run [SCENE.toml] [--out DIR] [--set KEY=VALUE ...]
+//   tangle run [SCENE.toml] [--out DIR] [--clean] [--from STATE] [--set KEY=VALUE ...]
+//   tangle run --resume DIR
 //   tangle sweep SCENE.toml --param NAME=v1,v2,... [--param ...] [--jobs N] [--out DIR] [--set ...]
 //   tangle validate [--quick | --full] [--study NAME ...] [--out DIR] [--time-limit S]
 //   tangle keys
-// Exit codes: 0 ok, 1 run failure, 2 bad input (scene or command line).
+// Exit codes: 0 ok, 1 run failure, 2 bad input (scene or command line), 3 stopped by a signal
+// after writing a checkpoint.
 #include <exception>
 #include <iostream>
 #include <sstream>
@@ -20,6 +22,7 @@
 #include "protocols/run.hpp"
 #include "protocols/scene.hpp"
 #include "src/core/errors.hpp"
+#include "src/io/stop_request.hpp"
 #include "src/scene/default_scene.hpp"
 #include "validation/validate.hpp"
 
@@ -44,11 +47,24 @@ int check(const std::string& scene_file, const std::vector<std::string>& sets) {
   return kExitOk;
 }
 
-int run(const std::string& scene_file, const std::string& out_dir, const std::vector<std::string>& sets) {
-  const tangle::SceneSpec scene = scene_file.empty()
-                                      ? tangle::load_scene_text(tangle::default_scene_text(), "<default>", sets)
-                                      : tangle::load_scene_file(scene_file, sets);
-  return tangle::run_job(scene, out_dir.empty() ? scene.output.directory : out_dir);
+struct RunArguments {
+  std::string scene_file, out_dir, from, resume;
+  std::vector<std::string> sets;
+  bool clean = false;
+};
+
+int run(const RunArguments& a) {
+  tangle::catch_stop_signals();
+  if (!a.resume.empty()) {
+    // The run's own scene, as it resolved it, and its latest checkpoint.
+    const tangle::SceneSpec scene = tangle::load_scene_file(a.resume + "/scene.resolved.toml", {});
+    return tangle::run_job(scene, a.resume, {tangle::OutputFolder::Resume, a.resume + "/checkpoint.state"});
+  }
+  const tangle::SceneSpec scene = a.scene_file.empty()
+                                      ? tangle::load_scene_text(tangle::default_scene_text(), "<default>", a.sets)
+                                      : tangle::load_scene_file(a.scene_file, a.sets);
+  const tangle::RunStart start{a.clean ? tangle::OutputFolder::Clean : tangle::OutputFolder::Fresh, a.from};
+  return tangle::run_job(scene, a.out_dir.empty() ? scene.output.directory : a.out_dir, start);
 }
 
 std::string own_executable(const char* argv0) {
@@ -66,7 +82,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", version, "Print the version of tangle and of the libraries it uses");
   app.require_subcommand(1);
 
-  std::string scene_file, out_dir;
+  std::string scene_file;
   std::vector<std::string> sets;
   const std::string set_help = "Override a scene key, KEY=VALUE (VALUE is TOML; a bare word is a string); repeatable";
 
@@ -74,10 +90,19 @@ int main(int argc, char** argv) {
   check_cmd->add_option("scene", scene_file, "Scene file (TOML)")->required();
   check_cmd->add_option("--set", sets, set_help)->allow_extra_args(false);
 
+  RunArguments run_args;
   CLI::App* run_cmd = app.add_subcommand("run", "Run a scene (the embedded default scene without a file)");
-  run_cmd->add_option("scene", scene_file, "Scene file (TOML); omitted: the default scene");
-  run_cmd->add_option("--out", out_dir, "Output directory (default: the scene's output.directory)");
-  run_cmd->add_option("--set", sets, set_help)->allow_extra_args(false);
+  CLI::Option* scene_option = run_cmd->add_option("scene", run_args.scene_file, "Scene file (TOML); omitted: the default scene");
+  run_cmd->add_option("--out", run_args.out_dir, "Output directory (default: the scene's output.directory)");
+  run_cmd->add_option("--set", run_args.sets, set_help)->allow_extra_args(false);
+  run_cmd->add_flag("--clean", run_args.clean, "Remove a previous run's outputs from the output directory first");
+  run_cmd->add_option("--from", run_args.from, "Start from a state file of another run (e.g. DIR/poured.state)");
+  run_cmd->add_option("--resume", run_args.resume, "Resume the stopped run in DIR from its checkpoint")
+      ->excludes(scene_option)
+      ->excludes("--out")
+      ->excludes("--set")
+      ->excludes("--clean")
+      ->excludes("--from");
 
   tangle::SweepRequest sweep;
   CLI::App* sweep_cmd = app.add_subcommand("sweep", "Run a scene over combinations of parameter values, in parallel");
@@ -120,7 +145,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*check_cmd) return check(scene_file, sets);
-    if (*run_cmd) return run(scene_file, out_dir, sets);
+    if (*run_cmd) return run(run_args);
     if (*validate_cmd) {
       validate.quick = !full;
       validate.executable = own_executable(argv[0]);

@@ -76,7 +76,7 @@ struct Case {
 };
 
 pid_t launch(const SweepRequest& r, const Case& c) {
-  std::vector<std::string> args = {r.executable, "run", r.scene_file, "--out", c.dir};
+  std::vector<std::string> args = {r.executable, "run", r.scene_file, "--clean", "--out", c.dir};
   for (const std::string& s : c.sets) {
     args.push_back("--set");
     args.push_back(s);

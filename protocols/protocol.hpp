@@ -54,6 +54,8 @@ class Protocol {
   virtual std::vector<std::pair<std::string, std::string>> sweep_aliases(const SceneSpec& scene) const = 0;
   /// What a sweep reads of one case; an empty file: nothing (the sweep keeps the exit status).
   virtual SweepSummary sweep_summary() const = 0;
+  /// Whether it writes checkpoints and can start from a state file (--resume, --from).
+  virtual bool starts_from_states() const { return false; }
 };
 
 /// The table of protocols; the run without a protocol is the last row.

@@ -48,15 +48,17 @@ std::string joined_terms(const Model& model) {
 
 }  // namespace
 
-RunSetup::RunSetup(const SceneSpec& s, const std::string& dir)
+RunSetup::RunSetup(const SceneSpec& s, const std::string& dir, const RunStart& how)
     : scene(s),
       protocol(protocol_of(s)),
       load(protocol.load(s)),
-      out_dir((ensure_directory(dir), dir)),
-      log(dir + "/run.log"),
-      wall_start(wall_seconds()) {
-  log.info("tangle " TANGLE_VERSION ": scene '" + scene.name + "' from " + scene.source);
-  write_file_atomically(path("scene.resolved.toml"), scene.resolved_toml);
+      out_dir((prepare_output_folder(dir, how.folder), dir)),
+      log(dir + "/run.log", true, how.folder == OutputFolder::Resume),
+      wall_start(wall_seconds()),
+      start(how) {
+  log.info("tangle " TANGLE_VERSION ": scene '" + scene.name + "' from " + scene.source +
+           (resuming() ? ", resumed from " + start.state : start.state.empty() ? "" : ", from the state " + start.state));
+  if (!resuming()) write_file_atomically(path("scene.resolved.toml"), scene.resolved_toml);
   const ModelSpec model_spec = model_of(scene);
   built = build_scene(scene);
   const System& sys = built.system;
@@ -118,8 +120,13 @@ void RunSetup::plot(const std::string& csv, const std::string& png, const std::s
     log.warn("plot " + png + " not drawn: " + problem);
 }
 
-int run_job(const SceneSpec& scene, const std::string& out_dir) {
-  RunSetup run(scene, out_dir);
+int run_job(const SceneSpec& scene, const std::string& out_dir, const RunStart& start) {
+  const Protocol& protocol = protocol_of(scene);
+  if (!start.state.empty() && !protocol.starts_from_states())
+    throw InputError("the " + (protocol.section().empty() ? std::string("run without a protocol")
+                                                          : "[" + protocol.section() + "] protocol") +
+                     " writes no checkpoints and cannot start from the state " + start.state);
+  RunSetup run(scene, out_dir, start);
   return run.protocol.run(run);
 }
 

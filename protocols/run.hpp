@@ -2,14 +2,24 @@
 // Running a loaded scene (protocols/scene.hpp): the entry point of `tangle run` and `tangle check`.
 #include <string>
 
+#include "src/io/output_folder.hpp"
 #include "src/scene/scene.hpp"
 
 namespace tangle {
 
+/// How a run starts: in a fresh output folder (or one cleaned first), or from a state file —
+/// a checkpoint of this very run to resume, or a state of another run to continue from (a
+/// poured pile pulled anew).
+struct RunStart {
+  OutputFolder folder = OutputFolder::Fresh;
+  std::string state;  ///< state file to start from; empty: the protocol's own start
+};
+
 /// Runs the scene's protocol on its solution path and writes its results under out_dir.
-/// Returns the process exit code (0 on success). Throws InputError for a scene it cannot run as
-/// asked, any other exception for a failed run.
-int run_job(const SceneSpec& scene, const std::string& out_dir);
+/// Returns the process exit code (0 on success, kExitInterrupted when stopped by a signal
+/// after writing a checkpoint). Throws InputError for a scene it cannot run as asked, any
+/// other exception for a failed run.
+int run_job(const SceneSpec& scene, const std::string& out_dir, const RunStart& start = {});
 
 /// What `tangle check` reports of a scene it could build.
 struct CheckedScene {

@@ -9,6 +9,7 @@
 
 #include "models/model.hpp"
 #include "protocols/protocol.hpp"
+#include "protocols/run.hpp"
 #include "solvers/explicit_solver.hpp"
 #include "solvers/quasistatic_solver.hpp"
 #include "src/build/builder.hpp"
@@ -28,10 +29,13 @@ struct RunSetup {
   std::unique_ptr<ExplicitSolver> solver;            ///< explicit path, or null
   std::unique_ptr<QuasiStaticSolver> quasistatic;    ///< quasi-static path, or null
   double wall_start = 0;
+  RunStart start;  ///< how the run starts (a state to resume or continue from)
 
-  /// Creates out_dir, opens OUT/run.log, writes OUT/scene.resolved.toml, builds the scene,
-  /// applies mass scaling, assembles the model and the solver of solver.kind; logs each step.
-  RunSetup(const SceneSpec& scene, const std::string& out_dir);
+  /// Prepares out_dir (protocols/run.hpp RunStart), opens OUT/run.log (appended to when
+  /// resuming), writes OUT/scene.resolved.toml, builds the scene, applies mass scaling,
+  /// assembles the model and the solver of solver.kind; logs each step.
+  RunSetup(const SceneSpec& scene, const std::string& out_dir, const RunStart& start = {});
+  bool resuming() const { return start.folder == OutputFolder::Resume; }
 
   std::string path(const std::string& file) const { return out_dir + "/" + file; }
   /// Always-on checks after a stretch of steps: a finite state, and no contact overlap beyond

@@ -128,7 +128,7 @@ PairRun& PairRunner::add(const std::string& key, const std::vector<std::string>&
 }
 
 RunningProcess PairRunner::start(const PairRun& r) const {
-  std::vector<std::string> args = {executable_, "run", "--out", r.dir};
+  std::vector<std::string> args = {executable_, "run", "--clean", "--out", r.dir};
   for (const std::string& s : with_quiet_outputs(r.sets)) args.insert(args.end(), {"--set", s});
   RunningProcess p;
   p.start = wall_seconds();

@@ -23,9 +23,9 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
-RunLog::RunLog(const std::string& path, bool echo) : echo_(echo) {
+RunLog::RunLog(const std::string& path, bool echo, bool append) : echo_(echo) {
   if (!path.empty()) {
-    file_.open(path, std::ios::trunc);
+    file_.open(path, append ? std::ios::app : std::ios::trunc);
     if (!file_) throw InputError("cannot write the run log '" + path + "'");
   }
 }

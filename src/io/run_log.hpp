@@ -8,8 +8,9 @@ namespace tangle {
 
 class RunLog {
  public:
-  /// Opens (truncates) path; an empty path logs to standard error only.
-  explicit RunLog(const std::string& path, bool echo = true);
+  /// Opens path, truncated (or appended to: a resumed run); an empty path logs to standard
+  /// error only.
+  explicit RunLog(const std::string& path, bool echo = true, bool append = false);
   void info(const std::string& line);
   void warn(const std::string& line);
   /// A transient status line (progress): echoed, not written to the file.
