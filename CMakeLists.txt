@@ -58,6 +58,7 @@ function(tangle_embed_text function_name source)
 endfunction()
 tangle_embed_text(default_scene_text configs/pair_strength.toml)
 tangle_embed_text(plot_script_text scripts/plot_csv.py)
+tangle_embed_text(render_script_text scripts/render_snapshot.py)
 
 # One static library per layer; a layer without sources yet is an interface library.
 function(tangle_layer name)

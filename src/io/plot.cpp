@@ -9,7 +9,8 @@
 
 namespace tangle {
 
-const char* plot_script_text();  // generated from scripts/plot_csv.py
+const char* plot_script_text();    // generated from scripts/plot_csv.py
+const char* render_script_text();  // generated from scripts/render_snapshot.py
 
 namespace {
 
@@ -49,6 +50,12 @@ std::string draw_plot(const PlotRequest& r) {
   if (r.log_x) args.push_back("--logx");
   if (r.log_y) args.push_back("--logy");
   return run_script("plot", plot_script_text(), r.csv_path, r.png_path, args);
+}
+
+std::string render_snapshot(const RenderRequest& r) {
+  std::vector<std::string> args = {r.spheres_vtp, r.png_path, r.title, "--max-spheres", std::to_string(r.max_spheres)};
+  if (!r.boundaries_vtp.empty()) args.insert(args.end(), {"--boundaries", r.boundaries_vtp});
+  return run_script("render", render_script_text(), r.spheres_vtp, r.png_path, args);
 }
 
 }  // namespace tangle

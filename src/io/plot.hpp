@@ -1,6 +1,7 @@
 #pragma once
-// PNG plots of CSV columns, drawn by matplotlib through the Python interpreter found at
-// configure time (the plot script is compiled into the binary).
+// PNG plots of CSV columns and pictures of VTK snapshots, drawn by matplotlib through the
+// Python interpreter found at configure time (the scripts are compiled into the binary).
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -19,5 +20,19 @@ struct PlotRequest {
 /// Draws the plot. Returns an empty string on success, otherwise why it was not drawn
 /// (no matplotlib, script failure); a missing plot never fails a run.
 std::string draw_plot(const PlotRequest& request);
+
+/// A picture of one snapshot: an oblique and a top view of its spheres, as discs of their
+/// radius coloured by particle, and of its walls and rods.
+struct RenderRequest {
+  std::string spheres_vtp;     ///< a sphere snapshot (write_vtp, VtkSeries::add)
+  std::string boundaries_vtp;  ///< its boundaries (write_boundaries_vtp); empty: none drawn
+  std::string png_path;
+  std::string title;
+  std::size_t max_spheres = 250000;  ///< above this count an evenly spaced subset is drawn
+};
+
+/// Draws the picture. Returns an empty string on success, otherwise why it was not drawn
+/// (no matplotlib, script failure); a missing picture never fails a run.
+std::string render_snapshot(const RenderRequest& request);
 
 }  // namespace tangle
