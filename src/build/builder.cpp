@@ -10,15 +10,6 @@
 namespace tangle {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-Quat rotation_from_vector_deg(const Vec3& rotation_deg) {
-  const Vec3 r = rotation_deg * kPi / 180.0;
-  const double angle = r.norm();
-  if (angle == 0.0) return Quat::Identity();
-  return Quat(Eigen::AngleAxisd(angle, r / angle));
-}
-
 /// Unit normal of the bend at vertex k of the polyline (segments k-1 and k), or a zero
 /// vector where there is none (an end, or collinear segments).
 Vec3 bend_normal(const std::vector<Vec3>& p, std::size_t k) {
@@ -79,7 +70,7 @@ void build_particle(const SceneSpec& scene, const PlacementSpec& placement, Syst
   const std::vector<Vec3> polyline = backbone_polyline(shape);
   std::vector<int> vertices;
   const std::vector<Vec3> local = discretise(polyline, shape.spacing, vertices);
-  const Quat R = rotation_from_vector_deg(placement.rotation_deg);
+  const Quat R = placement_rotation(placement.rotation_deg);
   const std::vector<Vec3> axes = section_axes(polyline);
 
   Particle particle;
@@ -176,6 +167,19 @@ std::vector<Vec3> backbone_polyline(const ShapeSpec& shape) {
   const ShapeKind* kind = find_shape_kind(shape.kind);
   TANGLE_CHECK(kind != nullptr, "shape '" + shape.name + "' of an unknown kind '" + shape.kind + "'");
   return kind->backbone(shape.values);
+}
+
+std::vector<Vec3> sphere_centres(const ShapeSpec& shape) {
+  std::vector<int> vertices;
+  return discretise(backbone_polyline(shape), shape.spacing, vertices);
+}
+
+Quat placement_rotation(const Vec3& rotation_deg) {
+  constexpr double kPi = 3.14159265358979323846;
+  const Vec3 r = rotation_deg * kPi / 180.0;
+  const double angle = r.norm();
+  if (angle == 0.0) return Quat::Identity();
+  return Quat(Eigen::AngleAxisd(angle, r / angle));
 }
 
 BuiltScene build_scene(const SceneSpec& scene) {

@@ -13,6 +13,13 @@ namespace tangle {
 /// Backbone polyline of a shape, in the particle frame [m] (its kind's, src/scene/shapes.hpp).
 std::vector<Vec3> backbone_polyline(const ShapeSpec& shape);
 
+/// Sphere centres of a shape in the particle frame [m], as the builder places them: one on
+/// every backbone vertex and evenly along each segment at spacing <= s (docs/design.md §2).
+std::vector<Vec3> sphere_centres(const ShapeSpec& shape);
+
+/// Orientation of a placement from its rotation vector [deg], as the builder applies it.
+Quat placement_rotation(const Vec3& rotation_deg);
+
 /// The built scene: the mechanical system plus the sphere indices of each named group.
 struct BuiltScene {
   System system;
