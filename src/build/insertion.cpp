@@ -186,4 +186,40 @@ std::vector<PlacementSpec> insert_particles(const ShapeSpec& shape, const Insert
   return placements;
 }
 
+double pile_height(const Spheres& spheres, const Box& container, double fraction) {
+  if (!(fraction > 0 && fraction <= 1))
+    throw InputError("pile height at a fraction " + number_text(fraction) + ": give a fraction in (0, 1]");
+  TANGLE_CHECK(spheres.size() > 0, "the height of a pile of no spheres");
+  std::vector<double> tops(spheres.size());
+  for (std::size_t i = 0; i < spheres.size(); ++i) tops[i] = spheres.x[i].z() + spheres.radius[i] - container.min.z();
+  // The count of spheres that must lie below; the small subtraction absorbs the rounding of
+  // fraction * n where it is a whole number.
+  const double n = static_cast<double>(tops.size());
+  const auto below = static_cast<std::size_t>(std::max(1.0, std::ceil(fraction * n - 1e-6)));
+  std::nth_element(tops.begin(), tops.begin() + (below - 1), tops.end());
+  return tops[below - 1];
+}
+
+double wire_volume(const System& system, const SceneSpec& scene) {
+  double volume = 0;
+  for (const Particle& p : system.particles) {
+    const auto shape = scene.shapes.find(p.shape);
+    TANGLE_CHECK(shape != scene.shapes.end(), "particle '" + p.name + "' has a shape '" + p.shape +
+                                                  "' the scene does not define");
+    double length = 0;
+    for (int b = p.first_bond; b < p.first_bond + p.bond_count; ++b) length += system.bonds[b].r0;
+    volume += shape->second.section.area() * length;
+  }
+  return volume;
+}
+
+double packing_fraction(const System& system, const SceneSpec& scene, const Box& container, double fraction) {
+  const Vec3 extent = container.max - container.min;
+  if (!(extent.x() > 0 && extent.y() > 0))
+    throw InputError("container " + box_text(container) + " has no footprint: give a max above the min in x and y");
+  const double height = pile_height(system.spheres, container, fraction);
+  TANGLE_CHECK(height > 0, "a pile whose top lies below the container's floor");
+  return wire_volume(system, scene) / (extent.x() * extent.y() * height);
+}
+
 }  // namespace tangle

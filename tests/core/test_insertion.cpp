@@ -14,6 +14,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double d = 0.45e-3, r = 0.5 * d;
+constexpr double kArea = 0.48e-3 * 0.43e-3;  // the paper staple's wire section [m^2]
 
 SceneSpec scene_of(const ShapeSpec& shape, const std::vector<PlacementSpec>& placements) {
   SceneSpec scene = test::scene_with_shape(shape);
@@ -186,6 +187,86 @@ TEST(Insertion, PositionsAreUniformOverTheRegion) {
     const double sd = std::sqrt(sum2 / n - (sum / n) * (sum / n));
     EXPECT_NEAR(sd / (size[a] / std::sqrt(12.0)), 1, 0.05) << "axis " << a;
   }
+}
+
+ShapeSpec rod(double length) {
+  ShapeSpec shape = test::paper_staple(90);
+  shape.name = "rod";
+  shape.kind = "rod";
+  shape.values = ValueTable();
+  shape.values.set("length", length);
+  return shape;
+}
+
+/// Rods of `length` along x at the given heights z [m], one per height, 1 mm apart in y.
+SceneSpec rods_at(double length, const std::vector<double>& heights) {
+  std::vector<PlacementSpec> placements;
+  for (std::size_t k = 0; k < heights.size(); ++k) {
+    PlacementSpec p;
+    p.name = "rod" + std::to_string(k);
+    p.shape = "rod";
+    p.position = Vec3(0.01, 1e-3 * (k + 1), heights[k]);
+    placements.push_back(p);
+  }
+  return scene_of(rod(length), placements);
+}
+
+// Six 10 mm rods lying on the floor of a 20 x 10 mm container: the pile is one sphere
+// diameter high, so phi = 6 A L / (20 mm * 10 mm * d).
+TEST(Packing, FractionOfRodsLyingOnTheFloor) {
+  const double floor = 2e-3, L = 10e-3;
+  const Box container{Vec3(0, 0, floor), Vec3(0.02, 0.01, 0.03)};
+  const SceneSpec scene = rods_at(L, std::vector<double>(6, floor + r));
+  const System system = build_scene(scene).system;
+  EXPECT_NEAR(wire_volume(system, scene), 6 * kArea * L, 1e-12 * kArea * L);
+  EXPECT_NEAR(pile_height(system.spheres, container), d, 1e-15);
+  const double expected = 6 * kArea * L / (0.02 * 0.01 * d);  // 0.1376
+  EXPECT_NEAR(packing_fraction(system, scene, container), expected, 1e-12);
+  EXPECT_NEAR(expected, 0.1376, 1e-12);
+}
+
+TEST(Packing, WireVolumeOfStaplesIsSectionTimesBackbone) {
+  const double l = 12.27e-3, w = 5.78e-3;
+  const SceneSpec scene = test::random_staples(5, 0.05, 60, 3);
+  const System system = build_scene(scene).system;
+  EXPECT_NEAR(wire_volume(system, scene), 5 * kArea * (l + 2 * w), 1e-12 * kArea * l);
+}
+
+// Nineteen rods on the floor and one far above: the top rod holds 5 % of the spheres, so at
+// the fraction 0.95 the pile is the floor layer, one diameter high; a second rod above
+// raises it to their top.
+TEST(Packing, PileHeightIgnoresAFewSpheresAbove) {
+  const double floor = -1e-3, above = 0.02;
+  const Box container{Vec3(0, 0, floor), Vec3(0.02, 0.03, 0.05)};
+  std::vector<double> heights(19, floor + r);
+  heights.push_back(above);
+  const Spheres one_above = build_scene(rods_at(10e-3, heights)).system.spheres;
+  EXPECT_NEAR(pile_height(one_above, container), d, 1e-15);
+  EXPECT_NEAR(pile_height(one_above, container, 1.0), above + r - floor, 1e-15);
+  heights[0] = above;
+  const Spheres two_above = build_scene(rods_at(10e-3, heights)).system.spheres;
+  EXPECT_NEAR(pile_height(two_above, container), above + r - floor, 1e-15);
+}
+
+/// Spheres of `layers` rods (24 spheres each) stacked one diameter apart on the floor at z.
+Spheres stacked_rods(int layers, double floor) {
+  std::vector<double> heights;
+  for (int layer = 0; layer < layers; ++layer) heights.push_back(floor + r + layer * d);
+  return build_scene(rods_at(10e-3, heights)).system.spheres;
+}
+
+// Twenty layers: 95 % of the spheres lie in the lowest 19 layers, whose top is 19 d above the
+// floor. Twenty-five layers at the fraction 0.28: 0.28 * 600 spheres rounds to just above
+// 168, the spheres of 7 layers, which must still give 7 layers.
+TEST(Packing, PileHeightOfStackedLayers) {
+  const double floor = 0.01;
+  const Box container{Vec3(0, 0, floor), Vec3(0.02, 0.03, 0.05)};
+  const Spheres twenty = stacked_rods(20, floor);
+  EXPECT_NEAR(pile_height(twenty, container), 19 * d, 1e-15);
+  EXPECT_NEAR(pile_height(twenty, container, 1.0), 20 * d, 1e-15);
+  EXPECT_NEAR(pile_height(twenty, container, 0.5), 10 * d, 1e-15);
+  EXPECT_THROW(pile_height(twenty, container, 0.0), InputError);
+  EXPECT_NEAR(pile_height(stacked_rods(25, floor), container, 0.28), 7 * d, 1e-15);
 }
 
 }  // namespace
