@@ -20,3 +20,8 @@ target_compile_options(bench_quasistatic PRIVATE ${TANGLE_WARNINGS})
 add_executable(bench_analysis bench_analysis.cpp)
 target_link_libraries(bench_analysis PRIVATE tangle_protocols benchmark::benchmark)
 target_compile_options(bench_analysis PRIVATE ${TANGLE_WARNINGS})
+
+# Random sequential insertion of 2000 staples into the bundle test's box, with its packing fraction.
+add_executable(bench_insertion bench_insertion.cpp)
+target_link_libraries(bench_insertion PRIVATE tangle_protocols benchmark::benchmark)
+target_compile_options(bench_insertion PRIVATE ${TANGLE_WARNINGS})
