@@ -125,6 +125,13 @@ void ExplicitSolver::move_boundaries() {
     term->boundaries()[boundary_motions_[k].first]->translate(boundary_steps_[k]);
 }
 
+void ExplicitSolver::set_local_damping(double alpha) {
+  ExplicitOptions o = options_;
+  o.local_damping = alpha;
+  o.validate();
+  options_ = o;
+}
+
 void ExplicitSolver::set_group_motion(const std::string& name, const Vec3& velocity, double ramp_time) {
   TANGLE_CHECK(velocity.allFinite() && ramp_time >= 0, "group motion needs a finite velocity and ramp time");
   for (PrescribedGroup& g : groups_)

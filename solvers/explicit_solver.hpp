@@ -81,6 +81,10 @@ class ExplicitSolver {
   const PrescribedGroup& group(const std::string& name) const;
   /// External force on sphere i [N], added to the model's forces from the next step on.
   void set_external_force(int sphere, const Vec3& force);
+  /// Cundall local damping alpha from the next step on (a protocol's stages may differ);
+  /// InputError outside the key's bounds, naming solver.local_damping.
+  void set_local_damping(double alpha);
+  double local_damping() const { return options_.local_damping; }
   /// From now on the group moves at `velocity`, reached over ramp_time [s] from its present
   /// velocity of zero (a group changes motion only from rest, e.g. between the stages of a
   /// protocol).

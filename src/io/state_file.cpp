@@ -179,11 +179,10 @@ std::uint64_t fingerprint(const System& system) {
     for (std::size_t k = 0; k < n; ++k) h = (h ^ p[k]) * 1099511628211ull;
   };
   const Spheres& s = system.spheres;
-  for (const std::vector<double>* v : {&s.radius, &s.mass, &s.inertia}) {
-    const std::size_t n = v->size();
-    mix(&n, sizeof n);
-    mix(v->data(), n * sizeof(double));
-  }
+  const std::size_t n = s.size();
+  mix(&n, sizeof n);
+  mix(s.radius.data(), n * sizeof(double));
+  mix(s.particle.data(), n * sizeof(int));
   for (const Bond& b : system.bonds) {
     mix(&b.i, sizeof b.i);
     mix(&b.j, sizeof b.j);

@@ -69,8 +69,9 @@ class StateReader {
   std::size_t at_ = 0;
 };
 
-/// A fingerprint of a system (sphere radii, masses and inertias, bonds and their rest
-/// lengths): a state is refused by a system with another fingerprint.
+/// A fingerprint of a system's geometry (sphere radii and particles, bonds and their rest
+/// lengths): a state is refused by a system with another fingerprint. Masses are left out, so
+/// a pile poured at one mass scaling can be pulled at another.
 std::uint64_t fingerprint(const System& system);
 
 /// The system's fingerprint and its spheres' poses and velocities.

@@ -200,6 +200,11 @@ VtkSnapshotFiles VtkSeries::add(double time, const System& system, const std::ve
   return {directory_ + "/" + entry.spheres, entry.boundaries.empty() ? "" : directory_ + "/" + entry.boundaries};
 }
 
+void VtkSeries::restore(std::vector<Entry> entries) {
+  entries_ = std::move(entries);
+  write_collection();
+}
+
 void VtkSeries::write_collection() const {
   std::ostringstream pvd;
   pvd << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";

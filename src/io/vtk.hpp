@@ -68,11 +68,16 @@ class VtkSeries {
                        const VtkBoundaries& boundaries = {});
   std::size_t size() const { return entries_.size(); }
 
- private:
+  /// A snapshot of the collection: its time and file names within the directory.
   struct Entry {
     double time;
-    std::string spheres, boundaries;  // file names within the directory
+    std::string spheres, boundaries;
   };
+  const std::vector<Entry>& entries() const { return entries_; }
+  /// Continues a collection (a resumed run): the entries it held, the next snapshot numbered after them.
+  void restore(std::vector<Entry> entries);
+
+ private:
   void write_collection() const;
 
   std::string directory_, stem_;
