@@ -1,6 +1,7 @@
 #include "models/boundary.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "src/core/errors.hpp"
 
@@ -22,20 +23,32 @@ BoundaryContact Wall::contact(const Vec3& x, double r) const {
   return c;
 }
 
-Rod::Rod(std::string name, double x, double y, double radius)
-    : Boundary(std::move(name)), axis_(x, y, 0), radius_(radius) {
+Rod::Rod(std::string name, double x, double y, double radius, double bottom)
+    : Boundary(std::move(name)), axis_(x, y, 0), radius_(radius), bottom_(bottom) {
   if (!(std::isfinite(radius) && radius > 0 && std::isfinite(x) && std::isfinite(y)))
     throw InputError("rod '" + this->name() + "': needs a finite position and a positive radius");
+  if (!(bottom < std::numeric_limits<double>::infinity()))
+    throw InputError("rod '" + this->name() + "': its bottom must be finite (or -infinity: no end below)");
 }
 
-double Rod::overlap(const Vec3& x, double r) const { return r + radius_ - horizontal_offset(x).norm(); }
+double Rod::overlap(const Vec3& x, double r) const {
+  const double distance = below_tip(x) ? (x - position()).norm() : horizontal_offset(x).norm();
+  return r + radius_ - distance;
+}
 
 BoundaryContact Rod::contact(const Vec3& x, double r) const {
   BoundaryContact b;
-  b.origin = axis_;
+  b.origin = position();
   b.projector = Mat3::Identity();
-  b.projector(2, 2) = 0;
   b.velocity = velocity;
+  if (below_tip(x)) {
+    const Vec3 e = x - b.origin;
+    const double distance = e.norm();  // > 0: x lies below the tip
+    b.n = e / distance;
+    b.delta = r + radius_ - distance;
+    return b;
+  }
+  b.projector(2, 2) = 0;
   const Vec3 h = horizontal_offset(x);
   const double rho = h.norm();
   b.n = rho > 0 ? Vec3(h / rho) : Vec3::UnitX();
@@ -44,6 +57,12 @@ BoundaryContact Rod::contact(const Vec3& x, double r) const {
 }
 
 Mat3 Rod::normal_derivative(const Vec3& x) const {
+  if (below_tip(x)) {
+    const Vec3 e = x - position();
+    const double distance = e.norm();
+    const Vec3 n = e / distance;
+    return (Mat3::Identity() - n * n.transpose()) / distance;
+  }
   const Vec3 h = horizontal_offset(x);
   const double rho = h.norm();
   if (!(rho > 0)) return Mat3::Zero();

@@ -9,6 +9,8 @@
 //
 // The normal contact of any boundary, with F_n = F(delta) of the normal law:
 //   E = E(delta),   dE/dx = -F_n n,   d2E/dx2 = F_n' n n^T - F_n dn/dx   [J, N, N/m].
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -68,30 +70,47 @@ class Wall : public Boundary {
   Vec3 point_, normal_;
 };
 
-/// A vertical cylinder (axis along z through (x, y)) of radius R_c, the claws: with h the
-/// horizontal offset of the sphere centre from the axis, rho = |h|, u = h / rho:
-/// delta = r + R_c - rho, n = u (e_x on the axis, where it is undefined),
-/// dn/dx = (P_h - u u^T) / rho with P_h = diag(1, 1, 0), d_eff = 2 d D / (d + D), D = 2 R_c
-/// (the rod as a sphere of its diameter across its axis, the stiffer principal direction).
-/// Friction: reference point (x, y, 0), projector P_h.
+/// A vertical rod of radius R_c, the claws: a cylinder with axis along z through (x, y),
+/// without end above and, below, either without end too or ending in a hemisphere of radius
+/// R_c centred at the tip p_t = (x, y, z_b) (lowered into a pile, it can then push down on it).
+/// Side (sphere centre x at or above the tip): with h the horizontal offset of x from the
+/// axis, rho = |h|, u = h / rho: delta = r + R_c - rho, n = u (e_x on the axis, where it is
+/// undefined), dn/dx = (P_h - u u^T) / rho with P_h = diag(1, 1, 0); friction projector P_h.
+/// End (x below the tip): with e = x - p_t: delta = r + R_c - |e|, n = e / |e|,
+/// dn/dx = (I - n n^T) / |e|; friction projector I. At z = z_b both give the same delta and n
+/// (the energy is C1 there; dn/dx gains e_z e_z^T / rho below).
+/// d_eff = 2 d D / (d + D), D = 2 R_c (the rod as a sphere of its diameter across its axis,
+/// the stiffer principal direction; on the end, exactly a sphere of diameter D).
+/// Friction reference point: the tip, or (x, y, 0) for a rod without end below.
 class Rod : public Boundary {
  public:
-  Rod(std::string name, double x, double y, double radius);  ///< InputError unless finite, radius > 0
+  /// bottom = z_b [m], -infinity for a rod without end below. InputError unless x, y, radius
+  /// are finite, radius > 0 and bottom < infinity.
+  Rod(std::string name, double x, double y, double radius, double bottom = -std::numeric_limits<double>::infinity());
   const char* kind() const override { return "rod"; }
   BoundaryContact contact(const Vec3& x, double r) const override;
   double overlap(const Vec3& x, double r) const override;
   Mat3 normal_derivative(const Vec3& x) const override;
   double effective_diameter(double r) const override { return tangle::effective_diameter(r, radius_); }
-  void translate(const Vec3& d) override { axis_ += Vec3(d.x(), d.y(), 0); }
-  Vec3 position() const override { return axis_; }
+  /// Moves the axis by (d_x, d_y) and the tip by d (moving along its axis leaves a rod without
+  /// end below as it is).
+  void translate(const Vec3& d) override {
+    axis_ += Vec3(d.x(), d.y(), 0);
+    bottom_ += d.z();
+  }
+  /// The friction reference point: the tip, or the axis point at z = 0 without end below [m].
+  Vec3 position() const override { return std::isfinite(bottom_) ? Vec3(axis_.x(), axis_.y(), bottom_) : axis_; }
   std::unique_ptr<Boundary> clone() const override { return std::make_unique<Rod>(*this); }
   Vec3 axis() const { return axis_; }  ///< the axis point at z = 0
   double radius() const { return radius_; }
+  double bottom() const { return bottom_; }  ///< z_b of the tip [m]; -infinity: no end below
 
  private:
   Vec3 horizontal_offset(const Vec3& x) const { return Vec3(x.x() - axis_.x(), x.y() - axis_.y(), 0); }
+  bool below_tip(const Vec3& x) const { return x.z() < bottom_; }
   Vec3 axis_;  // (x, y, 0)
   double radius_;
+  double bottom_;
 };
 
 // ---- normal contact of a sphere (radius r at x) with a boundary --------------------------

@@ -1,7 +1,8 @@
 // The explicit (history) and quasi-static (Huber incremental potential) friction laws give
 // the same force history over many small steps: loading to slip, reversal, slip back; the
 // contact normal tilts and the overlap varies along the way, and sphere b rolls. Likewise for
-// a sphere on a moving wall and around a moving rod.
+// a sphere on a moving wall, around a moving rod, and on the side and under the end of a rod
+// with an end moving horizontally and vertically.
 #include <gtest/gtest.h>
 
 #include "models/boundary.hpp"
@@ -190,17 +191,32 @@ Pose on_wall(double t, double xc) {
           exp_map(Vec3(0.3 * u / kR, -0.1 * u / kR, 0.05 * t))};
 }
 
-/// Rod translating in x; the sphere rolls 0.3 rad around it (so the normal turns by 0.3 rad;
-/// the spin ignores the overlap, which leaves a horizontal slip of about xi_c), slides up and
-/// down along it and rolls about a horizontal axis; overlap varies by +-20 %.
+/// Rod translating in x, and one with an end translating in x and down; the sphere, 1 mm
+/// above the tip of the one with an end, rolls 0.3 rad around it (so the normal turns by 0.3
+/// rad; the spin ignores the overlap, which leaves a horizontal slip of about xi_c), slides up
+/// and down along it and rolls about a horizontal axis; overlap varies by +-20 %.
 Rod rod_at(double t, double xc) { return Rod("rod", 2e-3 + t * 20 * xc, -1e-3, 0.5e-3); }
+Rod rod_with_end_at(double t, double xc) { return Rod("rod", 2e-3 + t * 20 * xc, -1e-3, 0.5e-3, -1e-3 - t * 10 * xc); }
+template <Rod (*at)(double, double)>
 Pose around_rod(double t, double xc) {
-  const Rod c = rod_at(t, xc);
+  const Rod c = at(t, xc);
   const double phi = 0.3 * t, delta = 0.05 * kD * (1 + 0.2 * std::sin(6 * t));
   const Vec3 u(std::cos(phi), std::sin(phi), 0);
   const double spin = phi * (kR + c.radius()) / kR;  // rolling on the rod: omega_z = phi' rho / r
-  return {c.axis() + Vec3(0, 0, 1e-3 + slide(t, xc)) + (kR + c.radius() - delta) * u,
+  return {c.position() + Vec3(0, 0, 1e-3 + slide(t, xc)) + (kR + c.radius() - delta) * u,
           exp_map(Vec3(0, 0, spin)) * exp_map(Vec3(0.2 * slide(t, xc) / kR, 0, 0))};
+}
+
+/// Under the end of the rod with an end: the sphere rolls 0.3 rad along a meridian of the end
+/// (so the normal turns by 0.3 rad; the roll ignores the overlap, which leaves a slip of about
+/// xi_c), slides sideways to and fro across it; overlap varies by +-20 %.
+Pose under_rod_end(double t, double xc) {
+  const Rod c = rod_with_end_at(t, xc);
+  const double theta = 0.4 + 0.3 * t, delta = 0.05 * kD * (1 + 0.2 * std::sin(6 * t));
+  const double reach = kR + c.radius() - delta, phi = slide(t, xc) / (reach * std::sin(theta));
+  const Vec3 w(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), -std::cos(theta));
+  const double roll = -theta * (kR + c.radius()) / kR;  // rolling on the end: omega = -theta' (r + R_c) / r e_y
+  return {c.position() + reach * w, exp_map(Vec3(0, roll, 0))};
 }
 
 /// Explicit law step by step vs the quasi-static law over increments of 1 and 10 steps: the
@@ -276,7 +292,12 @@ TEST(FrictionLaws, ExplicitAndQuasiStaticAgreeAroundAMovingRod) {
   // The normal turns by 1e-3 rad per 10-step increment while the contact slips across it: the
   // increment's slip, summed in the world frame, then differs in direction from the step-by-
   // step transport at first order in that angle.
-  boundary_laws_agree<Rod>("rod", rod_at, around_rod, effective_diameter(kR, 0.5e-3), 2e-4, 5e-3);
+  boundary_laws_agree<Rod>("rod", rod_at, around_rod<rod_at>, effective_diameter(kR, 0.5e-3), 2e-4, 5e-3);
+  // A rod with an end moving down as well: on its side, and under its end (where the normal
+  // turns in a vertical plane).
+  boundary_laws_agree<Rod>("rod with an end, side", rod_with_end_at, around_rod<rod_with_end_at>,
+                           effective_diameter(kR, 0.5e-3), 2e-4, 5e-3);
+  boundary_laws_agree<Rod>("rod end", rod_with_end_at, under_rod_end, effective_diameter(kR, 0.5e-3), 2e-4, 5e-3);
 }
 
 }  // namespace

@@ -670,6 +670,29 @@ TEST(ModelBoundaries, QuasiStaticRodFrictionCommitsTheReturnMappedSpring) {
   EXPECT_EQ(b.contact(0, 0)->xi, Vec3::Zero());
 }
 
+/// Where the end meets the side, at the height of the tip, the overlap and the normal are
+/// continuous: below it by eps, |x - p_t| = sqrt(rho^2 + eps^2) and n tilts by atan(eps / rho);
+/// dn/dx gains the end's curvature along z, e_z e_z^T / rho.
+TEST(ModelClosedForms, RodEndMeetsTheSideContinuously) {
+  const Rod rod("claw", 1e-3, -2e-3, 0.5e-3, 4e-3);
+  const double rho = kR + rod.radius() - 0.03 * kD;
+  const Vec3 at_tip_height = rod.position() + rho * Vec3(0.6, 0.8, 0);
+  const BoundaryContact side = rod.contact(at_tip_height, kR);
+  EXPECT_NEAR(side.delta, 0.03 * kD, 1e-15);
+  EXPECT_EQ(side.projector(2, 2), 0.0);  // the side
+  const Mat3 ez = Vec3::UnitZ() * Vec3::UnitZ().transpose();
+  for (double eps : {1e-2 * kD, 1e-4 * kD, 1e-6 * kD}) {
+    SCOPED_TRACE(eps);
+    const Vec3 below = at_tip_height - eps * Vec3::UnitZ();
+    const BoundaryContact end = rod.contact(below, kR);
+    EXPECT_EQ(end.projector, Mat3::Identity());  // the end
+    EXPECT_NEAR(side.delta - end.delta, std::hypot(rho, eps) - rho, 1e-15);
+    EXPECT_NEAR((end.n - side.n).norm(), 2 * std::sin(0.5 * std::atan(eps / rho)), 1e-12);
+    EXPECT_NEAR((rod.normal_derivative(below) - rod.normal_derivative(at_tip_height) - ez / rho).norm(), 0,
+                3 * eps / (rho * rho));
+  }
+}
+
 TEST(ModelForces, BoundaryFrictionDeterministicForAGivenThreadCount) {
   const System sys = packing(600);
   ModelSpec sc = bare_scene(0.3);

@@ -268,6 +268,62 @@ TEST(RodDerivatives, ObjectivityAboutTheAxisDirection) {
   check_objectivity(a, b, Q);
 }
 
+/// kRod with an end: the centre of its lower hemisphere, the tip, at z = 3 mm.
+const Rod kRodWithEnd("rod with an end", 0.02, -0.01, 0.5e-3, 3e-3);
+/// From the tip to a sphere under it, 32 degrees off the downward vertical.
+const Vec3 kBelowTip = Vec3(0.3, -0.4, -0.8).normalized();
+
+/// A sphere under the tip of `c`, along kBelowTip, at overlap delta with its end.
+Stencil rod_end_stencil(const std::string& name, const Rod& c, double delta, double L) {
+  return boundary_stencil(name, c, c.position() + (0.5 * kD + c.radius() - delta) * kBelowTip, L);
+}
+
+TEST(RodDerivatives, EndRegimes) {
+  HarnessOptions apart;
+  apart.must_load = false;
+  check_derivatives(rod_end_stencil("rod end separated", kRodWithEnd, -0.01 * kD, kD), apart);
+  check_derivatives(rod_end_stencil("rod end touching", kRodWithEnd, 1e-6 * kD, 1e-6 * kD), touching_options());
+  check_derivatives(rod_end_stencil("rod end deep", kRodWithEnd, 0.2 * kD, kD));
+}
+
+TEST(RodDerivatives, SideJustAboveTheEnd) {
+  // 1 % of d above the tip: the side of the rod, the same bits as the rod without end
+  auto side = [](const std::string& name, const Rod& c, double delta, double L) {
+    const Vec3 above_tip(c.axis().x(), c.axis().y(), kRodWithEnd.bottom() + 0.01 * kD);
+    return boundary_stencil(name, c, above_tip + (0.5 * kD + c.radius() - delta) * Vec3(0.6, -0.8, 0), L);
+  };
+  check_derivatives(side("rod side above the end, touching", kRodWithEnd, 1e-6 * kD, 1e-6 * kD), touching_options());
+  check_derivatives(side("rod side above the end, deep", kRodWithEnd, 0.2 * kD, kD));
+  const Stencil with_end = side("with an end", kRodWithEnd, 0.05 * kD, kD);
+  const Stencil without = side("without", kRod, 0.05 * kD, kD);
+  EXPECT_EQ(with_end.energy(with_end.state), without.energy(without.state));
+  EXPECT_EQ(with_end.gradient(with_end.state), without.gradient(without.state));
+  EXPECT_EQ(with_end.hessian(with_end.state), without.hessian(without.state));
+}
+
+TEST(RodDerivatives, EndObjectivityAboutTheAxisDirection) {
+  const Mat3 Q = rotation(Vec3(0, 0, 1.3));  // rods are vertical: rotations about z
+  const Vec3 t(0.01, -0.02, 0.5);
+  const Vec3 tip = Q * kRodWithEnd.position() + t;
+  const Rod cm("moved", tip.x(), tip.y(), kRodWithEnd.radius(), tip.z());
+  const Stencil a = rod_end_stencil("rod end", kRodWithEnd, 0.05 * kD, kD);
+  Stencil b = rod_end_stencil("rod end", cm, 0.05 * kD, kD);
+  b.state = moved_state(a.state, Q, t);
+  check_objectivity(a, b, Q);
+}
+
+TEST(RodDerivatives, TranslateMovesTheEndInAllThreeDirections) {
+  const Vec3 d(1e-3, -2e-3, 3e-3);
+  Rod with_end = kRodWithEnd, without = kRod;
+  with_end.translate(d);
+  without.translate(d);
+  EXPECT_EQ(with_end.position(), kRodWithEnd.position() + d);
+  EXPECT_EQ(with_end.bottom(), kRodWithEnd.bottom() + d.z());
+  // along its axis a rod without end is the same rod: only the horizontal part moves it
+  EXPECT_EQ(without.position(), kRod.axis() + Vec3(d.x(), d.y(), 0));
+  EXPECT_EQ(without.bottom(), -std::numeric_limits<double>::infinity());
+}
+
 // ---- friction, quasi-static (Huber) form ----------------------------------------------------
 
 struct FrictionCase {
@@ -452,6 +508,36 @@ BoundaryFrictionCase<Rod> rod_case(double xi0, double slide, const Vec3& rod_mov
   return c;
 }
 
+/// Sphere pressed 5 % of d onto kRodWithEnd along the unit w from the point `above_tip` above
+/// the tip (zero and w downward: onto the end; w horizontal: onto the side); over the increment
+/// the rod moves by `rod_move`, in all three directions, and the sphere with it, sliding by
+/// `slide` along a tangent t1 (plus 0.3 of that along t2 = w x t1 and a little along w), and
+/// rolls by ~0.1 xi_c at the contact; the spring xi0 lies along t1.
+BoundaryFrictionCase<Rod> rod_with_end_case(double above_tip, const Vec3& w, double xi0, double slide,
+                                            const Vec3& rod_move) {
+  BoundaryFrictionCase<Rod> c{kRodWithEnd, kRodWithEnd, {}, {}};
+  c.now.translate(rod_move);
+  const double r = 0.5 * kD;
+  const Vec3 t1 = w.unitOrthogonal(), t2 = w.cross(t1);
+  const Vec3 xs = c.start.position() + Vec3(0, 0, above_tip) + (r + c.start.radius() - 0.05 * kD) * w;
+  c.sphere_start = {{xs}, {exp_map(Vec3(0.5, 0, 0))}};
+  c.sphere_now = c.sphere_start;
+  c.sphere_now.x[0] += rod_move + slide * (t1 + 0.3 * t2) + 0.002 * kD * w;
+  c.sphere_now.q[0] = (exp_map(Vec3(-0.0015, 0.001, 0.002)) * c.sphere_now.q[0]).normalized();  // ~0.1 xi_c
+  c.xi0 = xi0 * t1;
+  c.Fn = 1e5 * std::pow(0.05 * kD, 1.5) / std::sqrt(effective_diameter(r, c.start.radius()));
+  return c;
+}
+
+BoundaryFrictionCase<Rod> rod_end_case(double xi0, double slide, const Vec3& rod_move) {
+  return rod_with_end_case(0, kBelowTip, xi0, slide, rod_move);
+}
+
+/// On the side 5 % of d above the tip.
+BoundaryFrictionCase<Rod> rod_side_above_end_case(double xi0, double slide, const Vec3& rod_move) {
+  return rod_with_end_case(0.05 * kD, Vec3(0.6, -0.8, 0), xi0, slide, rod_move);
+}
+
 template <class B>
 bool slipping(const BoundaryFrictionCase<B>& c) {
   return friction_qs_slipping(increment_of(c), c.now.contact(c.sphere_now.x[0], 0.5 * kD).origin, Quat::Identity(),
@@ -485,6 +571,30 @@ TEST(WallFrictionDerivatives, StickSlipReversal) {
 
 TEST(RodFrictionDerivatives, StickSlipReversal) {
   stick_slip_reversal<Rod>("rod", rod_case, 3 * kXc * Vec3(1.0, 0.4, 0));
+}
+
+TEST(RodFrictionDerivatives, EndStickSlipReversal) {
+  stick_slip_reversal<Rod>("rod end", rod_end_case, 3 * kXc * Vec3(1.0, 0.4, -0.8));
+}
+
+TEST(RodFrictionDerivatives, SideAboveTheEndStickSlipReversal) {
+  stick_slip_reversal<Rod>("rod side above the end", rod_side_above_end_case, 3 * kXc * Vec3(0.3, -0.5, 1.0));
+}
+
+/// A sphere carried rigidly with a rod with an end, on its end or on its side, does not slip
+/// when the rod moves vertically too: xi = xi0; left behind by the vertical motion, it slips.
+TEST(RodFrictionDerivatives, CarriedWithARodWithAnEndNoSlip) {
+  const Vec3 move = 5 * kXc * Vec3(0.3, 1.0, -1.0);
+  for (auto make : {rod_end_case, rod_side_above_end_case}) {
+    BoundaryFrictionCase<Rod> carried = make(0.5 * kXc, 0, move);
+    carried.sphere_now = carried.sphere_start;
+    carried.sphere_now.x[0] += move;  // exactly the rod's motion, no rolling
+    const Stencil c = boundary_friction_stencil("carried by the rod with an end", carried);
+    EXPECT_NEAR(c.energy(c.state), 0.5 * kLaw.k_t * carried.xi0.squaredNorm(), 1e-12 * kLaw.k_t * kXc * kXc);
+    BoundaryFrictionCase<Rod> behind = carried;
+    behind.sphere_now.x[0].z() -= move.z();
+    EXPECT_TRUE(slipping(behind));
+  }
 }
 
 /// A sphere carried rigidly with a moving boundary (no rotation) does not slip: xi = xi0.
