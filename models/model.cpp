@@ -74,7 +74,7 @@ std::unique_ptr<Term> make_gravity(const TermInputs& in) {
 std::unique_ptr<Term> make_boundaries(const TermInputs& in) {
   std::vector<std::unique_ptr<Boundary>> list;
   for (const WallSpec& w : in.spec.walls) list.push_back(std::make_unique<Wall>(w.name, w.point, w.normal));
-  for (const RodSpec& r : in.spec.rods) list.push_back(std::make_unique<Rod>(r.name, r.x, r.y, r.radius));
+  for (const RodSpec& r : in.spec.rods) list.push_back(std::make_unique<Rod>(r.name, r.x, r.y, r.radius, r.bottom));
   if (list.empty()) return nullptr;
   return std::make_unique<BoundaryTerm>(in.system, std::move(list), in.law, in.friction, in.damping_beta, in.skin);
 }

@@ -53,11 +53,16 @@ void add_model_keys(schema::Schema& s) {
          of_type(Type::Vec3, "walls", "point", "", "m", "A point of the wall's plane."),
          of_type(Type::Vec3, "walls", "normal", "", "-", "Normal pointing to the free side; not zero (normalised).")});
 
-  s.add({"rods", Layout::ArrayOfTables, false, "Vertical cylindrical rods (axis along z), one `[[rods]]` entry each."});
+  s.add({"rods", Layout::ArrayOfTables, false,
+         "Vertical cylindrical rods (axis along z), one `[[rods]]` entry each: without end above and, given a "
+         "`bottom`, ending below in a hemisphere."});
   s.add({named_by_index(of_type(Type::String, "rods", "name", "", "", "Unique name of the rod."), "rod"),
          flt("rods", "x", "", "m", "x of the rod's vertical axis."),
          flt("rods", "y", "", "m", "y of the rod's vertical axis."),
-         bounded(flt("rods", "radius", "0.5e-3", "m", "Radius of the rod."), open(0))});
+         bounded(flt("rods", "radius", "0.5e-3", "m", "Radius of the rod."), open(0)),
+         optional(flt("rods", "bottom", "", "m",
+                      "Height z of the centre of the rod's lower end, a hemisphere of the rod's radius."),
+                  "infinite below")});
 }
 
 ModelSpec model_spec(const SceneSpec& scene) {
@@ -76,7 +81,10 @@ ModelSpec model_spec(const SceneSpec& scene) {
     m.walls.push_back({w.text("name"), w.vec("point"), w.vec("normal")});
   }
   problems.throw_if_any();
-  for (const ValueTable& r : scene.entries("rods")) m.rods.push_back({r.text("name"), r.number("x"), r.number("y"), r.number("radius")});
+  for (const ValueTable& r : scene.entries("rods")) {
+    m.rods.push_back({r.text("name"), r.number("x"), r.number("y"), r.number("radius")});
+    if (r.has("bottom")) m.rods.back().bottom = r.number("bottom");
+  }
   return m;
 }
 

@@ -2,6 +2,7 @@
 // What the model of a scene is made of (docs/design.md §3): the contact law and friction, gravity
 // and the boundaries. Read from the scene's [contact], [gravity], [[walls]] and [[rods]] (whose
 // keys are declared here), or built by a protocol or a test; the defaults are the schema's.
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,6 +23,8 @@ struct RodSpec {
   std::string name;
   double x = 0, y = 0;  ///< axis position [m] (vertical axis)
   double radius = 0;    ///< [m]
+  /// z of the centre of the rounded lower end [m]; -infinity: no end below.
+  double bottom = -std::numeric_limits<double>::infinity();
 };
 
 struct ModelSpec {

@@ -1,5 +1,6 @@
 // The assembled Model: which terms a scene gets, hot-loop forces = minus the gradient,
-// determinism, global Hessian, dof reduction, closed forms, bad input, damping, plasticity.
+// determinism, global Hessian, dof reduction, closed forms, bad input, damping, plasticity,
+// boundaries.
 #include <gtest/gtest.h>
 
 #include <random>
@@ -8,6 +9,7 @@
 #include "models/damping.hpp"
 #include "models/dofs.hpp"
 #include "models/model.hpp"
+#include "protocols/scene.hpp"
 #include "src/core/errors.hpp"
 
 namespace tangle::test {
@@ -670,6 +672,33 @@ TEST(ModelBoundaries, QuasiStaticRodFrictionCommitsTheReturnMappedSpring) {
   EXPECT_EQ(b.contact(0, 0)->xi, Vec3::Zero());
 }
 
+/// A sphere under the end of a rod (RodSpec::bottom) at overlap delta: the Hertz force of a
+/// sphere of the rod's diameter D, F_n = K_n delta^(3/2) / sqrt(d_eff), d_eff = 2 d D / (d + D),
+/// along (x - p_t) / |x - p_t| from the tip p_t; and E = 2/5 K_n delta^(5/2) / sqrt(d_eff).
+TEST(ModelClosedForms, SphereUnderARodEnd) {
+  const double R = 0.5e-3, delta = 0.03 * kD;
+  const Vec3 tip(1e-3, -2e-3, 4e-3);
+  const double d_eff = 2 * kD * (2 * R) / (kD + 2 * R);
+  const double F = 1e5 * std::pow(delta, 1.5) / std::sqrt(d_eff);
+  const double E = 0.4 * 1e5 * std::pow(delta, 2.5) / std::sqrt(d_eff);
+  const Vec3 straight_down(0, 0, -1), slanted = Vec3(0.3, -0.4, -0.8).normalized(),
+             near_the_side = Vec3(1, 1, -0.1).normalized();
+  for (const Vec3& n : {straight_down, slanted, near_the_side}) {
+    SCOPED_TRACE(n.transpose());
+    const System sys = one_sphere(tip + (kR + R - delta) * n);
+    ModelSpec sc = bare_scene(0);
+    sc.normal_stiffness = 1e5;
+    sc.restitution = 1;
+    sc.rods.push_back({"claw", tip.x(), tip.y(), R, tip.z()});
+    Model m(sys, sc);
+    std::vector<Vec3> f, t;
+    m.accumulate_forces(sys.spheres, 1e-7, f, t);
+    EXPECT_NEAR((f[0] - F * n).norm(), 0, 1e-12 * F);
+    EXPECT_NEAR((m.gradient(sys.spheres).head<3>() + F * n).norm(), 0, 1e-12 * F);
+    EXPECT_NEAR(m.energy(sys.spheres), E, 1e-12 * E);
+  }
+}
+
 /// Where the end meets the side, at the height of the tip, the overlap and the normal are
 /// continuous: below it by eps, |x - p_t| = sqrt(rho^2 + eps^2) and n tilts by atan(eps / rho);
 /// dn/dx gains the end's curvature along z, e_z e_z^T / rho.
@@ -691,6 +720,58 @@ TEST(ModelClosedForms, RodEndMeetsTheSideContinuously) {
     EXPECT_NEAR((rod.normal_derivative(below) - rod.normal_derivative(at_tip_height) - ez / rho).norm(), 0,
                 3 * eps / (rho * rho));
   }
+}
+
+/// A rod with an end lowered onto a sphere: moved down by more than half the skin, its
+/// contacts are searched again and the sphere under it becomes a candidate. Moving a rod
+/// without end along its axis changes nothing.
+TEST(ModelBoundaries, LoweredRodEndIsSearchedAgain) {
+  const System sys = one_sphere(Vec3(0, 0, 0));
+  ModelSpec sc = bare_scene(0.3);
+  const double R = 0.5e-3, skin = 0.25 * kD;
+  sc.rods.push_back({"claw", 0.0, 0.0, R, kR + R + 1.5 * skin});
+  sc.rods.push_back({"beside", 3 * kD + R, 0.0, R});
+  Model m(sys, sc);
+  ASSERT_EQ(m.skin(), skin);
+  BoundaryTerm& b = *m.boundary_contacts();
+  EXPECT_EQ(b.candidate_count(), 0u);
+  b.boundaries()[1]->translate(Vec3(0, 0, -10 * skin));
+  EXPECT_FALSE(b.contacts_stale(sys.spheres));
+  b.boundaries()[0]->translate(Vec3(0, 0, -0.4 * skin));
+  EXPECT_FALSE(b.contacts_stale(sys.spheres));
+  b.boundaries()[0]->translate(Vec3(0, 0, -0.2 * skin));
+  ASSERT_TRUE(b.contacts_stale(sys.spheres));
+  b.find_contacts(sys.spheres);
+  EXPECT_NE(b.contact(0, 0), nullptr);
+  EXPECT_EQ(b.contact(0, 1), nullptr);
+}
+
+/// rods[].bottom: the height of the tip, absent for a rod without end.
+TEST(ModelBoundaries, RodBottomFromTheScene) {
+  const SceneSpec s = load_scene_text(R"(
+[materials.steel]
+young_modulus = 200e9
+poisson_ratio = 0.3
+density = 7850
+[shapes.staple]
+kind = "staple"
+[[particles]]
+shape = "staple"
+[[rods]]
+x = 0.05
+y = 0
+bottom = 2e-3
+[[rods]]
+x = -0.05
+y = 0
+[solver]
+duration = 1e-3
+)",
+                                      "s.toml");
+  const ModelSpec spec = model_spec(s);
+  ASSERT_EQ(spec.rods.size(), 2u);
+  EXPECT_EQ(spec.rods[0].bottom, 2e-3);
+  EXPECT_EQ(spec.rods[1].bottom, -std::numeric_limits<double>::infinity());
 }
 
 TEST(ModelForces, BoundaryFrictionDeterministicForAGivenThreadCount) {
