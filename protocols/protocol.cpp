@@ -3,12 +3,14 @@
 
 namespace tangle {
 
-const Protocol& pair_test_protocol();  // pair_test.cpp
-const Protocol& dynamics_protocol();   // dynamics.cpp
+const Protocol& pair_test_protocol();    // pair_test.cpp
+const Protocol& bundle_test_protocol();  // bundle_test.cpp
+const Protocol& dynamics_protocol();     // dynamics.cpp
 
 const std::vector<const Protocol*>& protocols() {
   static const std::vector<const Protocol*> table = {
       &pair_test_protocol(),
+      &bundle_test_protocol(),
       &dynamics_protocol(),
   };
   return table;

@@ -243,6 +243,7 @@ Motion get_motion(StateReader& in) {
 void ExplicitSolver::write_state(StateWriter& out) const {
   out.section("explicit solver");
   out.put(dt_);
+  out.put(options_.local_damping);
   out.put(time_);
   out.put(static_cast<std::int64_t>(steps_));
   out.put(f_);
@@ -269,6 +270,7 @@ void ExplicitSolver::read_state(StateReader& in) {
   if (dt != dt_)
     throw InputError("state file " + in.path() + ": written with the time step " + number_text(dt, 17) +
                      " s, this run's is " + number_text(dt_, 17) + " s (resume with the scene and settings of the run)");
+  set_local_damping(in.get_double());
   time_ = in.get_double();
   steps_ = static_cast<long>(in.get_int());
   std::vector<Vec3> f = in.get_vec3s(), tau = in.get_vec3s(), external = in.get_vec3s();

@@ -94,8 +94,8 @@ class ExplicitSolver {
   /// is that of the step (damping and friction see it).
   void set_boundary_motion(std::size_t index, const Vec3& velocity, double ramp_time);
 
-  /// What the next step needs beyond the spheres and the model: time, step count, the forces
-  /// of the current state, the motions of groups and boundaries. Reading continues the run bit
+  /// What the next step needs beyond the spheres and the model: time, step count, local
+  /// damping, the forces of the current state, the motions of groups and boundaries. Reading continues the run bit
   /// for bit; InputError when the state's time step or groups differ from this solver's.
   void write_state(StateWriter& out) const;
   void read_state(StateReader& in);

@@ -91,6 +91,9 @@ endforeach()
 file(GLOB TANGLE_APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(test_app ${TANGLE_APP_TESTS})
 target_link_libraries(test_app PRIVATE tangle_validation GTest::gtest_main)
+# The end-to-end tests of stopping and resuming run the tangle binary as a child process.
+target_compile_definitions(test_app PRIVATE TANGLE_EXECUTABLE="$<TARGET_FILE:tangle>")
+add_dependencies(test_app tangle)
 target_compile_options(test_app PRIVATE ${TANGLE_WARNINGS})
 gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "-Validation*:Long*")
 # Quick validation studies (label validation, each well under a minute) and full studies that

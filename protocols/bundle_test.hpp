@@ -1,0 +1,77 @@
+#pragma once
+// The bundle tensile test (docs/design.md §4.3): N staples poured into a box and settled under
+// gravity, two claws of vertical rods lowered into the pile and settled again, the side walls
+// removed, the claws pulled apart along x until the bundle fails. The protocol (bundle_test.cpp)
+// places the staples, walls and claws; the staged run (bundle_stages.cpp) drives them and
+// writes the series, the pictures and the checkpoints.
+#include <cstdint>
+#include <string>
+
+#include "src/build/insertion.hpp"
+#include "src/scene/scene.hpp"
+
+namespace tangle {
+
+struct RunSetup;
+
+/// The [bundle_test] section.
+struct BundleSpec {
+  std::string shape;
+  int count = 0;            ///< staples
+  std::uint64_t seed = 0;   ///< of the insertion
+  Vec3 box;                 ///< inner size of the box (x, y, height) [m]; floor at z = 0, centred on x = y = 0
+  bool rain = false;        ///< insert in a column above the box instead of in the box
+  double rain_height = 0;   ///< height of the rain column over the box height [-]
+  double gap = 0;           ///< least gap between staples at insertion, over d [-]
+  double weight_ratio = 0;  ///< E l^2 / (m g) [-]
+  double pour_damping = 0;  ///< Cundall alpha while pouring and settling [-]
+  double settle_energy = 0; ///< settled: mean kinetic energy per staple below this times W d [-]
+  double settle_force = 0;  ///< settled: largest net force on a staple below this times W [-]
+  double settle_time = 0;   ///< longest settling stage, in free-fall times of the box height [-]
+  int claw_rods = 0;        ///< rods per claw
+  double claw_radius = 0;   ///< [m]
+  double claw_separation = 0;  ///< distance between the two claws' rows, L0 [m]
+  double claw_speed = 0;    ///< speed at which the claws are lowered [m/s]
+  double claw_clearance = 0;   ///< height of the claws' tips above the floor at the end [m]
+  double pull_speed = 0;    ///< rate of the claw separation [m/s]
+  double pull_damping = 0;  ///< Cundall alpha while pulling [-]
+  double ramp_strain = 0;   ///< the pull speed is reached over this strain [-]
+  double sample_strain = 0; ///< strain between rows of the force series [-]
+  double max_strain = 0;    ///< the pull stops there at the latest [-]
+  double failure_fraction = 0;  ///< failed: force below this fraction of the peak ...
+  double failure_strain = 0;    ///< ... (or no load path between the claws) over this strain [-]
+  double snapshot_strain = 0;   ///< strain between snapshots of the pull [-]
+  double checkpoint_interval = 0;  ///< wall time between checkpoints [s]
+
+  explicit BundleSpec(const ValueTable& t);
+
+  /// The insertion region: the box, or the rain column above it [m].
+  Box insertion_region() const;
+  /// Height of the claws' tips when they start, above everything inserted [m].
+  double claw_start_height(double sphere_diameter) const;
+};
+
+/// Why a pull ended.
+enum class BundleFailure : std::int64_t { None = 0, ForceLost = 1, PathLost = 2 };
+
+/// The failure criterion of a pull, robust to its jagged force: the bundle holds while a chain
+/// of contacts joins the claws and the force is at least `fraction` of the peak so far; it has
+/// failed once it has not held over `window` of further strain, from the strain where it last
+/// stopped holding. Short dips and lost contacts that come back are no failure.
+struct FailureWatch {
+  double fraction = 0, window = 0;
+  double peak = 0, strain_at_peak = 0;  ///< the largest force so far [N] and its strain
+  double below_since = -1;              ///< strain since which the bundle has not held; -1: it holds
+  BundleFailure failure = BundleFailure::None;
+  double strain_at_failure = 0;
+  /// Records a row of the pull; returns whether the bundle has failed.
+  bool add(double strain, double force, bool connected);
+};
+
+/// The weight W of one staple that the weight ratio sets, E l^2 / ratio [N], and the crown l.
+double staple_weight(const SceneSpec& scene, const BundleSpec& b);
+
+/// Runs the stages (bundle_stages.cpp); returns the exit code.
+int run_bundle_stages(RunSetup& run, const BundleSpec& spec);
+
+}  // namespace tangle

@@ -1,0 +1,212 @@
+// The bundle tensile test end to end on a small pile: every stage, its outputs and states; a
+// run stopped by SIGTERM and resumed gives the uninterrupted run's series bit for bit; a pile
+// state is pulled again; bad layouts are refused; the failure criterion on constructed curves.
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "protocols/bundle_test.hpp"
+#include "protocols/run.hpp"
+#include "protocols/scene.hpp"
+#include "src/core/errors.hpp"
+#include "src/io/process.hpp"
+#include "src/io/stop_request.hpp"
+#include "tests/app/csv_table.hpp"
+
+namespace tangle {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Twelve heavy staples (weight ratio 1e7, stiffer contacts to carry it) in a small box, with
+// short settling stages and a short, fast pull: every stage in seconds.
+const char* kSmallPile = R"(
+[materials.steel]
+young_modulus = 200e9
+poisson_ratio = 0.3
+density = 7850.0
+[shapes.staple]
+kind = "staple"
+theta = 60.0
+[contact]
+normal_stiffness = 1e6
+friction = 0.3
+[bundle_test]
+shape = "staple"
+count = 12
+seed = 3
+box = [32e-3, 16e-3, 8e-3]
+weight_ratio = 1e7
+settle_time = 2.0
+settle_energy = 0.01
+settle_force = 0.5
+claw_rods = 3
+claw_separation = 20e-3
+claw_speed = 0.2
+pull_speed = 0.3
+sample_strain = 0.01
+snapshot_strain = 0.1
+max_strain = 0.3
+[solver]
+mass_scale = 1e4
+[output]
+plots = false
+)";
+
+std::string fresh_dir(const std::string& name) {
+  const std::string dir = (fs::temp_directory_path() / ("tangle_bundle_" + name)).string();
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// The summary without its wall-time columns (which differ between runs).
+std::map<std::string, double> physical_summary(const std::string& dir) {
+  const test::Table t = test::read_csv(dir + "/bundle_summary.csv");
+  EXPECT_EQ(t.size(), 1u);
+  std::map<std::string, double> out;
+  if (t.empty()) return out;
+  for (const auto& [k, v] : t[0])
+    if (k.rfind("wall_", 0) != 0) out[k] = v;
+  return out;
+}
+
+TEST(BundleTest, SmallPileGoesThroughEveryStageWithItsOutputs) {
+  const std::string dir = fresh_dir("stages");
+  ASSERT_EQ(run_job(load_scene_text(kSmallPile, "<small pile>"), dir), 0);
+  for (const char* f : {"poured.state", "clawed.state", "checkpoint.state", "bundle_force.csv", "bundle_stages.csv",
+                        "bundle_summary.csv", "bundle.pvd", "run.log"})
+    EXPECT_TRUE(fs::exists(dir + "/" + f)) << f;
+  const test::Table force = test::read_csv(dir + "/bundle_force.csv");
+  ASSERT_GE(force.size(), 2u);
+  for (const auto& row : force)
+    for (const auto& [k, v] : row) ASSERT_TRUE(std::isfinite(v)) << k;
+  EXPECT_EQ(force.front().at("strain"), 0.0);
+  for (std::size_t k = 1; k < force.size(); ++k) EXPECT_GT(force[k].at("strain"), force[k - 1].at("strain"));
+  const auto s = physical_summary(dir);
+  EXPECT_EQ(s.at("count"), 12.0);
+  EXPECT_GT(s.at("packing_fraction"), 0.0);
+  EXPECT_LT(s.at("packing_fraction"), 0.5);
+  EXPECT_GT(s.at("strength_N"), 0.0);
+  EXPECT_LE(s.at("strain_at_failure"), 0.3 + 1e-12);
+  EXPECT_LT(s.at("max_overlap_over_d"), 0.5);
+  // The force of each row is half the difference of the claws' reactions.
+  for (const auto& row : force) EXPECT_NEAR(row.at("force_N"), 0.5 * (row.at("claw_B_N") - row.at("claw_A_N")), 1e-9);
+  // One snapshot at the end of each settling stage, one per snapshot strain, one at the end.
+  const std::string pvd = read_text(dir + "/bundle.pvd");
+  EXPECT_NE(pvd.find("bundle_boundaries_000000.vtp"), std::string::npos);
+}
+
+// Killed while the claws go in, resumed from its checkpoint: the series and the summary are
+// the uninterrupted run's, bit for bit.
+TEST(BundleTest, RunStoppedBySigtermResumesBitForBit) {
+  const std::string scene = fresh_dir("scene") + ".toml";
+  { std::ofstream(scene) << kSmallPile; }
+  const std::string whole = fresh_dir("whole"), stopped = fresh_dir("stopped");
+  ASSERT_EQ(wait_process(start_process({TANGLE_EXECUTABLE, "run", scene, "--out", whole}, whole + ".log"), 300).exit_code, 0);
+
+  const pid_t pid = start_process({TANGLE_EXECUTABLE, "run", scene, "--out", stopped}, stopped + ".log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(stopped + "/poured.state") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_TRUE(fs::exists(stopped + "/poured.state"));
+  kill(pid, SIGTERM);
+  ASSERT_EQ(wait_process(pid, 120).exit_code, kExitInterrupted) << read_text(stopped + ".log");
+  EXPECT_NE(read_text(stopped + "/run.log").find("tangle run --resume"), std::string::npos);
+  ASSERT_EQ(wait_process(start_process({TANGLE_EXECUTABLE, "run", "--resume", stopped}, stopped + ".resumed.log"), 300)
+                .exit_code,
+            0)
+      << read_text(stopped + ".resumed.log");
+
+  EXPECT_EQ(read_text(whole + "/bundle_force.csv"), read_text(stopped + "/bundle_force.csv"));
+  EXPECT_EQ(physical_summary(whole), physical_summary(stopped));
+}
+
+// A clawed pile saved by one run is pulled by another at another rate: no pour, no claws.
+TEST(BundleTest, PileStateIsPulledAgainAtAnotherRate) {
+  const std::string first = fresh_dir("first"), again = fresh_dir("again");
+  ASSERT_EQ(run_job(load_scene_text(kSmallPile, "<small pile>"), first), 0);
+  const SceneSpec slower = load_scene_text(kSmallPile, "<small pile>", {"bundle_test.pull_speed=0.15"});
+  ASSERT_EQ(run_job(slower, again, {OutputFolder::Fresh, first + "/clawed.state"}), 0);
+  const std::string log = read_text(again + "/run.log");
+  EXPECT_NE(log.find("from the pile state"), std::string::npos);
+  EXPECT_EQ(log.find("poured pile:"), std::string::npos) << "the pour is not redone";
+  EXPECT_EQ(physical_summary(again).at("packing_fraction"), physical_summary(first).at("packing_fraction"));
+  EXPECT_EQ(physical_summary(again).at("pull_speed_m_s"), 0.15);
+  // A state of another pile is refused.
+  const SceneSpec other = load_scene_text(kSmallPile, "<small pile>", {"bundle_test.count=11"});
+  EXPECT_THROW(run_job(other, fresh_dir("other"), {OutputFolder::Fresh, first + "/clawed.state"}), InputError);
+}
+
+TEST(BundleTest, ClawsOutsideThePileAreRefusedNamingTheKey) {
+  try {
+    load_scene_text(kSmallPile, "<small pile>", {"bundle_test.claw_separation=40e-3"});
+    FAIL() << "claws outside a 32 mm box were accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bundle_test.claw_separation"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(load_scene_text(kSmallPile, "<small pile>", {"bundle_test.count=5000"}), InputError);
+}
+
+TEST(BundleTest, OutputFolderOfAnotherRunIsRefusedUnlessCleaned) {
+  const std::string dir = fresh_dir("occupied");
+  fs::create_directories(dir);
+  { std::ofstream(dir + "/run.log") << "another run\n"; }
+  { std::ofstream(dir + "/notes.txt") << "the user's\n"; }
+  const SceneSpec scene = load_scene_text(kSmallPile, "<small pile>", {"bundle_test.max_strain=0.02"});
+  try {
+    run_job(scene, dir);
+    FAIL() << "a folder holding another run was written to";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--clean"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read_text(dir + "/run.log"), "another run\n");
+  ASSERT_EQ(run_job(scene, dir, {OutputFolder::Clean, ""}), 0);
+  EXPECT_NE(read_text(dir + "/run.log"), "another run\n");
+  EXPECT_TRUE(fs::exists(dir + "/notes.txt")) << "cleaning removes only run outputs";
+}
+
+// The failure criterion on constructed force curves: a sustained fall below the fraction of
+// the peak fails from where it began; a short dip does not; a lost load path fails likewise.
+TEST(BundleFailure, SustainedLossFailsShortDipsDoNot) {
+  FailureWatch w{0.1, 0.25};
+  double strain = 0;
+  auto feed = [&](double force, bool connected, int rows) {
+    bool failed = false;
+    for (int k = 0; k < rows; ++k, strain += 0.01) failed = w.add(strain, force, connected);
+    return failed;
+  };
+  EXPECT_FALSE(feed(5.0, true, 20));
+  EXPECT_FALSE(feed(20.0, true, 1));  // the peak, at strain 0.20
+  EXPECT_FALSE(feed(1.0, true, 20));  // a dip below 10 % over 0.20 of strain
+  EXPECT_FALSE(feed(8.0, true, 5));   // it holds again
+  const double fell = strain;
+  EXPECT_FALSE(feed(1.0, true, 25));
+  EXPECT_TRUE(feed(1.0, true, 1));    // 0.25 of strain below the fraction
+  EXPECT_EQ(w.failure, BundleFailure::ForceLost);
+  EXPECT_DOUBLE_EQ(w.strain_at_failure, fell);
+  EXPECT_DOUBLE_EQ(w.peak, 20.0);
+  EXPECT_NEAR(w.strain_at_peak, 0.20, 1e-12);
+
+  FailureWatch path{0.1, 0.25};
+  strain = 0;
+  for (int k = 0; k < 10; ++k, strain += 0.01) path.add(strain, 10.0, true);
+  bool failed = false;
+  for (int k = 0; k < 30 && !failed; ++k, strain += 0.01) failed = path.add(strain, 10.0, false);
+  EXPECT_TRUE(failed);
+  EXPECT_EQ(path.failure, BundleFailure::PathLost);
+}
+
+}  // namespace
+}  // namespace tangle
