@@ -3,12 +3,16 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <sstream>
 
 #include "protocols/protocol.hpp"
 #include "protocols/scene.hpp"
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 #include "src/io/atomic_file.hpp"
 #include "src/io/csv.hpp"
 #include "src/io/plot.hpp"
@@ -73,6 +77,7 @@ struct Case {
   std::vector<std::string> sets;    ///< all overrides for this case
   std::string dir;
   int exit_code = -1;
+  std::map<std::string, std::string> figures;  ///< the protocol's summary row (empty for a failed case)
 };
 
 pid_t launch(const SweepRequest& r, const Case& c) {
@@ -84,16 +89,9 @@ pid_t launch(const SweepRequest& r, const Case& c) {
   return start_process(args, c.dir + "/console.log");
 }
 
-}  // namespace
-
-int run_sweep(const SweepRequest& r) {
-  if (r.jobs < 1) throw InputError("--jobs " + std::to_string(r.jobs) + ": must be at least 1");
-  if (r.params.empty()) throw InputError("sweep: give at least one --param NAME=v1,v2,...");
-  const SceneSpec base = load_scene_file(r.scene_file, r.sets);
-  std::vector<Param> params;
-  for (const std::string& text : r.params) params.push_back(parse_param(text, base));
-
-  // The cartesian product, first parameter varying slowest; every case validated up front.
+/// The cartesian product of the parameters' values, first parameter varying slowest; every
+/// case's scene is loaded up front, so a bad value is refused before anything runs.
+std::vector<Case> make_cases(const SweepRequest& r, const std::vector<Param>& params) {
   std::vector<Case> cases(1);
   for (const Param& p : params) {
     std::vector<Case> next;
@@ -115,10 +113,18 @@ int run_sweep(const SweepRequest& r) {
     cases[k].dir = r.out_dir + "/case_" + std::to_string(k);
     ensure_directory(cases[k].dir);
   }
+  return cases;
+}
 
-  RunLog log(r.out_dir + "/sweep.log");
-  log.info("sweep of " + r.scene_file + ": " + std::to_string(cases.size()) + " combinations, " +
-           std::to_string(r.jobs) + " at a time");
+std::string label_of(const std::vector<Param>& params, const Case& c) {
+  std::string label;
+  for (std::size_t p = 0; p < params.size(); ++p) label += (p ? " " : "") + params[p].name + "=" + c.values[p];
+  return label;
+}
+
+/// Runs the cases, `jobs` processes at a time, and reads each one's summary row.
+void run_cases(const SweepRequest& r, const std::vector<Param>& params, const std::string& summary_file,
+               std::vector<Case>& cases, RunLog& log) {
   std::map<pid_t, std::size_t> running;
   std::size_t next = 0, done = 0;
   Progress progress(log, "sweep", double(cases.size()), 0.0);
@@ -134,66 +140,156 @@ int run_sweep(const SweepRequest& r) {
     if (it == running.end()) continue;
     Case& c = cases[it->second];
     c.exit_code = exit_code_of(status);
+    if (c.exit_code == 0 && !summary_file.empty()) c.figures = read_summary(c.dir + "/" + summary_file);
     running.erase(it);
     ++done;
-    std::string label;
-    for (std::size_t p = 0; p < params.size(); ++p) label += (p ? " " : "") + params[p].name + "=" + c.values[p];
-    log.info("  " + label + ": " + (c.exit_code == 0 ? "ok" : "FAILED (exit " + std::to_string(c.exit_code) +
-                                                                 ", see " + c.dir + "/console.log)"));
+    log.info("  " + label_of(params, c) + ": " +
+             (c.exit_code == 0 ? "ok" : "FAILED (exit " + std::to_string(c.exit_code) + ", see " + c.dir + "/console.log)"));
     progress.update(double(done));
   }
+}
 
-  // Summary: parameters, status and the protocol's figures of each case.
-  const SweepSummary read = protocol_of(base).sweep_summary();
-  const std::vector<std::string>& figures = read.figures;
+/// Why a case failed: the error line of its console, shortened.
+std::string failure_reason(const Case& c) {
+  std::ifstream in(c.dir + "/console.log");
+  std::string line, reason;
+  while (std::getline(in, line))
+    if (line.rfind("tangle: ", 0) == 0) reason = line.substr(8);
+  return shortened(reason.empty() ? "exit " + std::to_string(c.exit_code) : reason, 200);
+}
+
+/// sweep_summary.csv: the parameters, status, folder and the protocol's figures of each case.
+std::string write_summary(const std::string& out_dir, const std::vector<Param>& params,
+                          const std::vector<std::string>& figures, const std::vector<Case>& cases) {
   std::vector<std::string> columns;
   for (const Param& p : params) columns.push_back(p.name);
-  columns.push_back("status");
+  columns.insert(columns.end(), {"status", "folder", "reason"});
   columns.insert(columns.end(), figures.begin(), figures.end());
-  CsvTable summary(r.out_dir + "/sweep_summary.csv", columns);
-  int failed = 0;
+  CsvTable summary(out_dir + "/sweep_summary.csv", columns);
   for (const Case& c : cases) {
     std::vector<std::string> row = c.values;
-    row.push_back(c.exit_code == 0 ? "ok" : "failed (exit " + std::to_string(c.exit_code) + ")");
-    const auto figs = c.exit_code == 0 && !read.file.empty() ? read_summary(c.dir + "/" + read.file)
-                                                             : std::map<std::string, std::string>{};
-    for (const std::string& f : figures) row.push_back(figs.count(f) ? figs.at(f) : "");
+    row.insert(row.end(), {c.exit_code == 0 ? "ok" : "failed", c.dir, c.exit_code == 0 ? "" : failure_reason(c)});
+    for (const std::string& f : figures) row.push_back(c.figures.count(f) ? c.figures.at(f) : "");
     summary.add_text_row(row);
-    failed += c.exit_code != 0;
   }
   summary.flush();
+  return summary.path();
+}
 
-  if (!read.plotted.empty()) {
-    // Pivot: the first parameter along x, one column per combination of the others.
-    std::vector<std::string> x_values = params[0].values, series;
-    std::map<std::pair<std::string, std::string>, std::string> cell;
-    for (const Case& c : cases) {
-      std::string name = read.plotted;
-      for (std::size_t p = 1; p < params.size(); ++p) name += " " + params[p].name + "=" + c.values[p];
-      if (std::find(series.begin(), series.end(), name) == series.end()) series.push_back(name);
-      const auto figs =
-          c.exit_code == 0 ? read_summary(c.dir + "/" + read.file) : std::map<std::string, std::string>{};
-      cell[{c.values[0], name}] = figs.count(read.plotted) ? figs.at(read.plotted) : "";
-    }
-    std::vector<std::string> pivot_columns = {params[0].name};
-    pivot_columns.insert(pivot_columns.end(), series.begin(), series.end());
-    CsvTable pivot(r.out_dir + "/sweep_strength.csv", pivot_columns);
-    for (const std::string& x : x_values) {
-      std::vector<std::string> row = {x};
-      for (const std::string& s : series) row.push_back(cell[{x, s}]);
-      pivot.add_text_row(row);
-    }
-    pivot.flush();
-    if (base.output.plots) {
-      PlotRequest plot{pivot.path(), r.out_dir + "/sweep_strength.png", params[0].name, series,
-                       "Strength", params[0].name, read.plotted_label, true};
-      const std::string problem = draw_plot(plot);
-      if (problem.empty()) log.info("plot: " + plot.png_path);
-      else log.warn("plot not drawn: " + problem);
-    }
+void draw(const PlotRequest& plot, RunLog& log) {
+  const std::string problem = draw_plot(plot);
+  if (problem.empty()) log.info("plot: " + plot.png_path);
+  else log.warn("plot not drawn: " + problem);
+}
+
+/// sweep_strength.csv and .png: the plotted figure, the first parameter along x, one column per
+/// combination of the others (an empty cell for a failed case).
+void write_pivot(const std::string& out_dir, const std::vector<Param>& params, const SweepSummary& read,
+                 const std::vector<Case>& cases, bool plots, RunLog& log) {
+  std::vector<std::string> series;
+  std::map<std::pair<std::string, std::string>, std::string> cell;
+  for (const Case& c : cases) {
+    std::string name = read.plotted;
+    for (std::size_t p = 1; p < params.size(); ++p) name += " " + params[p].name + "=" + c.values[p];
+    if (std::find(series.begin(), series.end(), name) == series.end()) series.push_back(name);
+    cell[{c.values[0], name}] = c.figures.count(read.plotted) ? c.figures.at(read.plotted) : "";
   }
+  std::vector<std::string> columns = {params[0].name};
+  columns.insert(columns.end(), series.begin(), series.end());
+  CsvTable pivot(out_dir + "/sweep_strength.csv", columns);
+  for (const std::string& x : params[0].values) {
+    std::vector<std::string> row = {x};
+    for (const std::string& s : series) row.push_back(cell[{x, s}]);
+    pivot.add_text_row(row);
+  }
+  pivot.flush();
+  if (plots)
+    draw({pivot.path(), out_dir + "/sweep_strength.png", params[0].name, series, "Strength", params[0].name,
+          read.plotted_label, true},
+         log);
+}
+
+/// With a parameter named `seed`: sweep_over_seeds.csv and .png, the mean, standard deviation,
+/// least and largest of each figure over the seeds that succeeded, for each combination of the
+/// other parameters; the plotted figure's mean and spread against the first of them.
+void write_seed_statistics(const std::string& out_dir, const std::vector<Param>& params, const SweepSummary& read,
+                           const std::vector<Case>& cases, bool plots, RunLog& log) {
+  std::size_t seed = params.size();
+  for (std::size_t p = 0; p < params.size(); ++p)
+    if (params[p].name == "seed") seed = p;
+  if (seed == params.size() || params.size() < 2) return;
+  std::vector<std::string> keys;  // the other parameters' values of each group, in case order
+  std::map<std::string, std::vector<const Case*>> groups;
+  for (const Case& c : cases) {
+    std::string key;
+    for (std::size_t p = 0; p < params.size(); ++p)
+      if (p != seed) key += c.values[p] + "\x1f";
+    if (!groups.count(key)) keys.push_back(key);
+    groups[key].push_back(&c);
+  }
+  std::vector<std::string> columns;
+  for (std::size_t p = 0; p < params.size(); ++p)
+    if (p != seed) columns.push_back(params[p].name);
+  columns.push_back("seeds_ok");
+  for (const std::string& f : read.figures)
+    for (const char* stat : {"_mean", "_sd", "_min", "_max"}) columns.push_back(f + stat);
+  CsvTable table(out_dir + "/sweep_over_seeds.csv", columns);
+  for (const std::string& key : keys) {
+    const std::vector<const Case*>& group = groups[key];
+    std::vector<std::string> row;
+    for (std::size_t p = 0; p < params.size(); ++p)
+      if (p != seed) row.push_back(group.front()->values[p]);
+    int ok = 0;
+    for (const Case* c : group) ok += c->exit_code == 0;
+    row.push_back(std::to_string(ok));
+    for (const std::string& f : read.figures) {
+      std::vector<double> v;
+      for (const Case* c : group)
+        if (c->figures.count(f)) v.push_back(std::strtod(c->figures.at(f).c_str(), nullptr));
+      if (v.empty()) {
+        row.insert(row.end(), 4, "");
+        continue;
+      }
+      double mean = 0, var = 0;
+      for (double x : v) mean += x / v.size();
+      for (double x : v) var += (x - mean) * (x - mean) / std::max<std::size_t>(1, v.size() - 1);
+      for (double x : {mean, std::sqrt(var), *std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end())})
+        row.push_back(format_number(x));
+    }
+    table.add_text_row(row);
+  }
+  table.flush();
+  if (plots && seed != 0)
+    draw({table.path(), out_dir + "/sweep_over_seeds.png", params[0].name,
+          {read.plotted + "_mean", read.plotted + "_min", read.plotted + "_max"}, "Mean and range over the seeds",
+          params[0].name, read.plotted_label, true},
+         log);
+}
+
+}  // namespace
+
+int run_sweep(const SweepRequest& r) {
+  if (r.jobs < 1) throw InputError("--jobs " + std::to_string(r.jobs) + ": must be at least 1");
+  if (r.params.empty()) throw InputError("sweep: give at least one --param NAME=v1,v2,...");
+  const SceneSpec base = load_scene_file(r.scene_file, r.sets);
+  std::vector<Param> params;
+  for (const std::string& text : r.params) params.push_back(parse_param(text, base));
+  std::vector<Case> cases = make_cases(r, params);
+
+  RunLog log(r.out_dir + "/sweep.log");
+  log.info("sweep of " + r.scene_file + ": " + std::to_string(cases.size()) + " combinations, " +
+           std::to_string(r.jobs) + " at a time");
+  const SweepSummary read = protocol_of(base).sweep_summary();
+  run_cases(r, params, read.file, cases, log);
+  const std::string summary = write_summary(r.out_dir, params, read.figures, cases);
+  if (!read.plotted.empty()) {
+    write_pivot(r.out_dir, params, read, cases, base.output.plots, log);
+    write_seed_statistics(r.out_dir, params, read, cases, base.output.plots, log);
+  }
+  int failed = 0;
+  for (const Case& c : cases) failed += c.exit_code != 0;
   log.info(std::to_string(cases.size() - failed) + " of " + std::to_string(cases.size()) +
-           " combinations succeeded; summary in " + summary.path());
+           " combinations succeeded; summary in " + summary);
   return failed == 0 ? 0 : 1;
 }
 

@@ -16,8 +16,10 @@ struct SweepRequest {
 };
 
 /// Validates every combination first (InputError on a bad parameter), then runs them with up
-/// to `jobs` processes at once. Writes OUT/sweep_summary.csv (one row per combination, failed
-/// ones included with their exit code), OUT/sweep_strength.csv and .png for a pair test.
+/// to `jobs` processes at once. Writes OUT/sweep_summary.csv (one row per combination, with its
+/// folder; a failed one with its reason), OUT/sweep_strength.csv and .png (the protocol's
+/// plotted figure against the first parameter), and with a parameter named `seed`
+/// OUT/sweep_over_seeds.csv and .png (mean, spread and range over the seeds).
 /// Returns 0 when every combination succeeded, 1 otherwise.
 int run_sweep(const SweepRequest& request);
 

@@ -132,6 +132,7 @@ class BundleRun {
   void write_checkpoint() const;
   void read_state(const std::string& path, bool resume);
   void stage_row(double ke_ratio, double force_ratio);
+  void status(const std::string& line);
 
   RunSetup& run_;
   const BundleSpec& b_;
@@ -145,7 +146,7 @@ class BundleRun {
   std::size_t floor_ = 0;
   std::unique_ptr<CsvTable> force_, stages_;
   VtkSeries vtk_;
-  double wall_mark_ = 0, last_checkpoint_ = 0;
+  double wall_mark_ = 0, last_checkpoint_ = 0, last_status_ = -1e30;
 };
 
 BundleRun::BundleRun(RunSetup& run, const BundleSpec& spec)
@@ -223,6 +224,10 @@ void BundleRun::settle_chunk() {
   run_.check_health(format("%s stage, t = %.6g s", stage_name(p_.stage), solver_.time()));
   const double ke = staple_kinetic_energy() / (weight_ * d_), force = largest_net_force() / weight_;
   stage_row(ke, force);
+  status(format("%s: t = %.4g s (at most %.4g s), kinetic energy %.3g W d (settled below %g), net force %.3g W "
+                "(below %g)",
+                stage_name(p_.stage), solver_.time() - p_.stage_start, b_.settle_time * t_free_fall_, ke,
+                b_.settle_energy, force, b_.settle_force));
   const bool settled = ke < b_.settle_energy && force < b_.settle_force;
   const bool late = solver_.time() - p_.stage_start > b_.settle_time * t_free_fall_;
   if (!settled && !late) return;
@@ -292,6 +297,8 @@ void BundleRun::lower_claws() {
     }
   }
   run_.check_health(format("lowering the claws, t = %.6g s", solver_.time()));
+  status(format("claws: lowering, %.0f %% of the way", 100 * std::min(1.0, (solver_.time() - p_.stage_start) /
+                                                                             (p_.claws_stop - p_.stage_start))));
   stage_row(staple_kinetic_energy() / (weight_ * d_), largest_net_force() / weight_);
 }
 
@@ -455,6 +462,14 @@ void BundleRun::stage_row(double ke_ratio, double force_ratio) {
   stages_->add_row({double(static_cast<int>(p_.stage)), solver_.time(), ke_ratio, force_ratio,
                     double(solver_.last_stats().active_contacts), p_.wall[0] + p_.wall[1] + p_.wall[2]});
   p_.stage_rows = static_cast<std::int64_t>(stages_->rows());
+}
+
+/// A progress line of a stage without a known end, at most every two seconds.
+void BundleRun::status(const std::string& line) {
+  const double now = wall_seconds();
+  if (now - last_status_ < 2) return;
+  last_status_ = now;
+  run_.log.status(line + "  elapsed " + format_duration(p_.wall[0] + p_.wall[1] + p_.wall[2]));
 }
 
 /// The walls and claws as plain geometry, framed around the pile and the claws.

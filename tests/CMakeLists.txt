@@ -90,7 +90,7 @@ endforeach()
 # End-to-end runs of the protocols (protocols/).
 file(GLOB TANGLE_APP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(test_app ${TANGLE_APP_TESTS})
-target_link_libraries(test_app PRIVATE tangle_validation GTest::gtest_main)
+target_link_libraries(test_app PRIVATE tangle_cli GTest::gtest_main)
 # The end-to-end tests of stopping and resuming run the tangle binary as a child process.
 target_compile_definitions(test_app PRIVATE TANGLE_EXECUTABLE="$<TARGET_FILE:tangle>")
 add_dependencies(test_app tangle)

@@ -1,5 +1,6 @@
 #include "src/core/text.hpp"
 
+#include <cmath>
 #include <cstdarg>
 #include <cstdio>
 #include <cstdlib>
@@ -29,7 +30,10 @@ int round_trip_digits(double v) {
   return digits;
 }
 
-std::string round_trip_text(double v) { return format("%.*g", round_trip_digits(v), v); }
+std::string round_trip_text(double v) {
+  if (v == std::floor(v) && std::abs(v) < 1e15) return format("%.0f", v);  // integers in full: "60", not "6e+01"
+  return format("%.*g", round_trip_digits(v), v);
+}
 
 std::string shortened(const std::string& text, std::size_t n) {
   return text.size() <= n ? text : text.substr(0, n > 3 ? n - 3 : 0) + "...";

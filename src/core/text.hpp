@@ -14,8 +14,8 @@ std::string number_text(double value, int digits = 6);
 /// reads back as exactly v.
 int round_trip_digits(double v);
 
-/// A finite v in %g form with round_trip_digits(v) digits: the shortest text that reads back
-/// as exactly v ("0.1", "1e-07", "12.27").
+/// A finite v in %g form with round_trip_digits(v) digits, an integer below 1e15 in full: the
+/// shortest text that reads back as exactly v ("0.1", "1e-07", "12.27", "60").
 std::string round_trip_text(double v);
 
 /// The text cut to at most n characters, ending in "..." when cut (keys and values echoed in messages).

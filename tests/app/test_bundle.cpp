@@ -10,10 +10,12 @@
 #include <sstream>
 #include <thread>
 
+#include "cli/sweep.hpp"
 #include "protocols/bundle_test.hpp"
 #include "protocols/run.hpp"
 #include "protocols/scene.hpp"
 #include "src/core/errors.hpp"
+#include "src/io/csv.hpp"
 #include "src/io/process.hpp"
 #include "src/io/stop_request.hpp"
 #include "tests/app/csv_table.hpp"
@@ -175,6 +177,43 @@ TEST(BundleTest, OutputFolderOfAnotherRunIsRefusedUnlessCleaned) {
   ASSERT_EQ(run_job(scene, dir, {OutputFolder::Clean, ""}), 0);
   EXPECT_NE(read_text(dir + "/run.log"), "another run\n");
   EXPECT_TRUE(fs::exists(dir + "/notes.txt")) << "cleaning removes only run outputs";
+}
+
+// A sweep over two seeds and two contact stiffnesses, one of which cannot carry the pile: every
+// case has its row and folder, the failed ones their reason, and the statistics over the seeds
+// are those of the cases that ran.
+TEST(BundleSweep, SeedsAreAggregatedAndFailedCasesKeepTheirReason) {
+  const std::string scene = fresh_dir("sweep_scene") + ".toml";
+  { std::ofstream(scene) << kSmallPile; }
+  SweepRequest r;
+  r.scene_file = scene;
+  r.params = {"contact.normal_stiffness=1e6,1e3", "seed=3,4"};
+  r.sets = {"bundle_test.max_strain=0.05", "output.vtk=false"};
+  r.out_dir = fresh_dir("sweep");
+  r.jobs = 2;
+  r.executable = TANGLE_EXECUTABLE;
+  EXPECT_EQ(run_sweep(r), 1) << "two cases fail";
+  const CsvRows rows = read_csv(r.out_dir + "/sweep_summary.csv");
+  ASSERT_EQ(rows.rows.size(), 4u);
+  std::vector<double> strengths;
+  for (std::size_t k = 0; k < 4; ++k) {
+    const std::string status = rows.rows[k][rows.column("status")], reason = rows.rows[k][rows.column("reason")];
+    EXPECT_TRUE(fs::exists(rows.rows[k][rows.column("folder")]));
+    if (k < 2) {
+      EXPECT_EQ(status, "ok");
+      strengths.push_back(rows.number(k, "strength_N"));
+    } else {
+      EXPECT_EQ(status, "failed");
+      EXPECT_NE(reason.find("overlap"), std::string::npos) << reason;
+    }
+  }
+  const CsvRows seeds = read_csv(r.out_dir + "/sweep_over_seeds.csv");
+  ASSERT_EQ(seeds.rows.size(), 2u);
+  EXPECT_EQ(seeds.number(0, "seeds_ok"), 2.0);
+  EXPECT_NEAR(seeds.number(0, "strength_N_mean"), 0.5 * (strengths[0] + strengths[1]), 1e-9 * strengths[0]);
+  EXPECT_NEAR(seeds.number(0, "strength_N_max"), std::max(strengths[0], strengths[1]), 0);
+  EXPECT_EQ(seeds.number(1, "seeds_ok"), 0.0);
+  EXPECT_TRUE(std::isnan(seeds.number(1, "strength_N_mean"))) << "no figure where no seed ran";
 }
 
 // The failure criterion on constructed force curves: a sustained fall below the fraction of

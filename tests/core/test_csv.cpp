@@ -53,6 +53,9 @@ TEST(Csv, NumbersReadBackExactlyInTheirShortestForm) {
   EXPECT_EQ(format_number(0.1), "0.1");
   EXPECT_EQ(format_number(12.27e-3), "0.01227");
   EXPECT_EQ(format_number(1.0 / 3.0), "0.3333333333333333");
+  EXPECT_EQ(format_number(60), "60");
+  EXPECT_EQ(format_number(-0.0), "-0");
+  EXPECT_EQ(format_number(1e20), "1e+20");
 }
 
 }  // namespace
