@@ -25,3 +25,8 @@ target_compile_options(bench_analysis PRIVATE ${TANGLE_WARNINGS})
 add_executable(bench_insertion bench_insertion.cpp)
 target_link_libraries(bench_insertion PRIVATE tangle_protocols benchmark::benchmark)
 target_compile_options(bench_insertion PRIVATE ${TANGLE_WARNINGS})
+
+# Explicit path on the bundle test's pile: cost per sphere-step against the number of staples.
+add_executable(bench_bundle bench_bundle.cpp)
+target_link_libraries(bench_bundle PRIVATE tangle_protocols benchmark::benchmark)
+target_compile_options(bench_bundle PRIVATE ${TANGLE_WARNINGS})

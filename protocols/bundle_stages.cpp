@@ -48,7 +48,7 @@ struct BundleProgress {
   double wall[3] = {0, 0, 0};         ///< wall time spent in each stage [s]
   double max_overlap = 0;             ///< largest overlap over d in the pull
   double packing_fraction = 0, pile_height = 0;
-  std::int64_t force_rows = 0, stage_rows = 0;
+  std::int64_t force_rows = 0, stage_rows = 0, state_rows = 0;
   std::vector<VtkSeries::Entry> snapshots;
 
   void write(StateWriter& out) const {
@@ -60,7 +60,7 @@ struct BundleProgress {
       out.put(v);
     for (std::int64_t v : {std::int64_t(lowering), static_cast<std::int64_t>(watch.failure),
                            static_cast<std::int64_t>(settled[0]), static_cast<std::int64_t>(settled[1]), force_rows,
-                           stage_rows})
+                           stage_rows, state_rows})
       out.put(v);
     out.put(static_cast<std::int64_t>(snapshots.size()));
     for (const VtkSeries::Entry& e : snapshots) {
@@ -87,6 +87,7 @@ struct BundleProgress {
     settled[1] = static_cast<Settled>(in.get_int());
     force_rows = in.get_int();
     stage_rows = in.get_int();
+    state_rows = in.get_int();
     snapshots.resize(static_cast<std::size_t>(std::max<std::int64_t>(0, in.get_int())));
     for (VtkSeries::Entry& e : snapshots) {
       e.time = in.get_double();
@@ -100,6 +101,8 @@ const std::vector<std::string> kForceColumns = {
     "strain",         "separation_m",     "force_N",          "force_over_El2",     "claw_A_N",
     "claw_B_N",       "floor_friction_N", "claws_connected",  "kinetic_energy_J",   "max_overlap_over_d",
     "contacts",       "time_s"};
+/// bundle_states.csv: the pile states written during the run, for analysis (tangle analyze).
+const std::vector<std::string> kStateColumns = {"stage", "strain", "time_s", "file"};
 const std::vector<std::string> kStageColumns = {"stage",         "time_s",       "kinetic_energy_over_Wd",
                                                 "net_force_over_W", "contacts",  "wall_time_s"};
 
@@ -128,9 +131,10 @@ class BundleRun {
   // outputs and states
   void snapshot(const std::string& picture);
   VtkBoundaries boundary_geometry() const;
-  void write_pile_state(const std::string& file) const;
+  void write_pile_state(const std::string& file, double strain);
   void write_checkpoint() const;
   void read_state(const std::string& path, bool resume);
+  void open_tables();
   void stage_row(double ke_ratio, double force_ratio);
   void status(const std::string& line);
 
@@ -144,7 +148,7 @@ class BundleRun {
   long chunk_steps_ = 1;
   std::vector<std::size_t> claw_a_, claw_b_, side_walls_;
   std::size_t floor_ = 0;
-  std::unique_ptr<CsvTable> force_, stages_;
+  std::unique_ptr<CsvTable> force_, stages_, states_;
   VtkSeries vtk_;
   double wall_mark_ = 0, last_checkpoint_ = 0, last_status_ = -1e30;
 };
@@ -211,8 +215,7 @@ void BundleRun::start() {
     read_state(run_.start.state, run_.resuming());
     return;
   }
-  force_ = std::make_unique<CsvTable>(run_.path("bundle_force.csv"), kForceColumns, CsvWrite::Streamed);
-  stages_ = std::make_unique<CsvTable>(run_.path("bundle_stages.csv"), kStageColumns, CsvWrite::Streamed);
+  open_tables();
   solver_.set_local_damping(b_.pour_damping);
   run_.log.info(format("pour: %d staples inserted %s, settling with local damping %g (checked every %ld steps)",
                        b_.count, b_.rain ? "in a column above the box" : "in the box", b_.pour_damping, chunk_steps_));
@@ -252,11 +255,13 @@ void BundleRun::end_settling() {
     p_.packing_fraction = packing_fraction(sys_, run_.scene, container);
     run_.log.info(format("poured pile: height %.4g m, packing fraction %.4g", p_.pile_height, p_.packing_fraction));
     snapshot("bundle_poured.png");
-    write_pile_state("poured.state");
+    write_pile_state("poured.state", 0);
+    run_.log.info("pile state: " + run_.path("poured.state"));
     begin_claws();
   } else {
     snapshot("bundle_clawed.png");
-    write_pile_state("clawed.state");
+    write_pile_state("clawed.state", 0);
+    run_.log.info("pile state: " + run_.path("clawed.state"));
     begin_pull();
   }
   write_checkpoint();
@@ -338,6 +343,7 @@ void BundleRun::pull_sample() {
   if (p_.watch.peak > peak_before) p_.floor_friction_at_peak = friction;
   if (strain >= p_.next_snapshot) {
     snapshot("");
+    write_pile_state(format("pull_%03d.state", int(p_.state_rows)), strain);
     while (p_.next_snapshot <= strain) p_.next_snapshot += b_.snapshot_strain;
   }
   p_.next_sample += b_.sample_strain;
@@ -346,6 +352,7 @@ void BundleRun::pull_sample() {
 
 void BundleRun::finish() {
   snapshot("bundle_final.png");
+  write_pile_state("final.state", separation() / b_.claw_separation);
   const ShapeSpec& shape = run_.scene.shapes.at(b_.shape);
   const FailureWatch& w = p_.watch;
   const bool failed = w.failure != BundleFailure::None;
@@ -507,15 +514,22 @@ void BundleRun::snapshot(const std::string& picture) {
   else run_.log.warn("picture " + picture + " not drawn: " + problem);
 }
 
-/// The pile after a settling stage: spheres, contacts and boundaries, and the progress, for
-/// pulling it again (--from).
-void BundleRun::write_pile_state(const std::string& file) const {
+/// The pile: spheres, contacts and boundaries, and the progress, for pulling it again (--from,
+/// after a settling stage) and for analysis (listed in bundle_states.csv).
+void BundleRun::write_pile_state(const std::string& file, double strain) {
   StateWriter out;
   write_spheres(out, sys_);
   model_.write_state(out);
   p_.write(out);
   out.write(run_.path(file));
-  run_.log.info("pile state: " + run_.path(file));
+  states_->add_text_row({stage_name(p_.stage), format_number(strain), format_number(solver_.time()), file});
+  p_.state_rows = static_cast<std::int64_t>(states_->rows());
+}
+
+void BundleRun::open_tables() {
+  force_ = std::make_unique<CsvTable>(run_.path("bundle_force.csv"), kForceColumns, CsvWrite::Streamed);
+  stages_ = std::make_unique<CsvTable>(run_.path("bundle_stages.csv"), kStageColumns, CsvWrite::Streamed);
+  states_ = std::make_unique<CsvTable>(run_.path("bundle_states.csv"), kStateColumns, CsvWrite::Streamed);
 }
 
 void BundleRun::write_checkpoint() const {
@@ -539,13 +553,13 @@ void BundleRun::read_state(const std::string& path, bool resume) {
   if (resume) {
     force_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_force.csv"), kForceColumns, p_.force_rows));
     stages_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_stages.csv"), kStageColumns, p_.stage_rows));
+    states_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_states.csv"), kStateColumns, p_.state_rows));
     vtk_.restore(p_.snapshots);
     run_.log.info(format("resumed in the %s stage at t = %.6g s (%ld steps)", stage_name(p_.stage), solver_.time(),
                          solver_.steps()));
     return;
   }
-  force_ = std::make_unique<CsvTable>(run_.path("bundle_force.csv"), kForceColumns, CsvWrite::Streamed);
-  stages_ = std::make_unique<CsvTable>(run_.path("bundle_stages.csv"), kStageColumns, CsvWrite::Streamed);
+  open_tables();
   p_.snapshots.clear();
   p_.wall[1] = p_.wall[2] = 0;
   run_.log.info(format("from the pile state %s, written after the %s stage", path.c_str(), stage_name(p_.stage)));
