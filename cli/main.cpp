@@ -22,7 +22,6 @@
 #include "protocols/run.hpp"
 #include "protocols/scene.hpp"
 #include "src/core/errors.hpp"
-#include "src/io/stop_request.hpp"
 #include "src/scene/default_scene.hpp"
 #include "validation/validate.hpp"
 
@@ -54,7 +53,6 @@ struct RunArguments {
 };
 
 int run(const RunArguments& a) {
-  tangle::catch_stop_signals();
   if (!a.resume.empty()) {
     // The run's own scene, as it resolved it, and its latest checkpoint.
     const tangle::SceneSpec scene = tangle::load_scene_file(a.resume + "/scene.resolved.toml", {});

@@ -182,6 +182,7 @@ BundleRun::BundleRun(RunSetup& run, const BundleSpec& spec)
 // ---- the stages --------------------------------------------------------------------------
 
 int BundleRun::execute() {
+  const StopSignalScope catch_stop;
   start();
   wall_mark_ = last_checkpoint_ = wall_seconds();
   Progress progress(run_.log, "bundle", b_.max_strain);

@@ -6,12 +6,24 @@ namespace tangle {
 namespace {
 volatile std::sig_atomic_t g_signal = 0;
 
-extern "C" void on_stop_signal(int signal) { g_signal = signal; }
+/// Records the first signal; a second one takes the default action (the process ends).
+extern "C" void on_stop_signal(int signal) {
+  if (g_signal != 0) {
+    std::signal(signal, SIG_DFL);
+    std::raise(signal);
+    return;
+  }
+  g_signal = signal;
+}
 }  // namespace
 
-void catch_stop_signals() {
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
+StopSignalScope::StopSignalScope()
+    : previous_interrupt_(std::signal(SIGINT, on_stop_signal)),
+      previous_terminate_(std::signal(SIGTERM, on_stop_signal)) {}
+
+StopSignalScope::~StopSignalScope() {
+  std::signal(SIGINT, previous_interrupt_ == SIG_ERR ? SIG_DFL : previous_interrupt_);
+  std::signal(SIGTERM, previous_terminate_ == SIG_ERR ? SIG_DFL : previous_terminate_);
 }
 
 bool stop_requested() { return g_signal != 0; }

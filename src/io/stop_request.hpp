@@ -1,15 +1,28 @@
 #pragma once
-// A stop asked for from outside (SIGINT, SIGTERM): the handler only records it; a long run
-// polls stop_requested() between its steps, writes a checkpoint, flushes its series and exits
-// with kExitInterrupted, saying how to resume.
+// A stop asked for from outside (SIGINT, SIGTERM) while a run that can checkpoint is going:
+// the handler only records it; the run polls stop_requested() between its steps, writes a
+// checkpoint, flushes its series and exits with kExitInterrupted, saying how to resume.
+// Outside such a run the signals keep their default action, and a second signal during one
+// ends the process at once, so a run that stops polling can always be interrupted.
 namespace tangle {
 
 /// Exit code of a run stopped by a signal after writing its checkpoint.
 constexpr int kExitInterrupted = 3;
 
-/// Installs the handlers of SIGINT and SIGTERM (idempotent).
-void catch_stop_signals();
-/// Whether a stop signal has arrived since the handlers were installed.
+/// Catches SIGINT and SIGTERM while alive; restores the previous handlers when destroyed.
+class StopSignalScope {
+ public:
+  StopSignalScope();
+  ~StopSignalScope();
+  StopSignalScope(const StopSignalScope&) = delete;
+  StopSignalScope& operator=(const StopSignalScope&) = delete;
+
+ private:
+  void (*previous_interrupt_)(int);
+  void (*previous_terminate_)(int);
+};
+
+/// Whether a stop signal has arrived while a StopSignalScope was alive.
 bool stop_requested();
 /// The signal that asked for the stop (0 when none).
 int stop_signal();

@@ -135,6 +135,31 @@ TEST(BundleTest, RunStoppedBySigtermResumesBitForBit) {
   EXPECT_EQ(physical_summary(whole), physical_summary(stopped));
 }
 
+// A run that does not checkpoint (the pair test) keeps the signals' default action: SIGTERM
+// ends it at once. A second SIGTERM ends a checkpointing run without waiting for its step.
+TEST(BundleTest, SignalsEndRunsThatDoNotCheckpointAndASecondSignalEndsAnyRun) {
+  const std::string pair = fresh_dir("pair_signal");
+  const pid_t pair_pid = start_process({TANGLE_EXECUTABLE, "run", "--out", pair}, pair + ".log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(pair_pid, SIGTERM);
+  const ProcessEnd pair_end = wait_process(pair_pid, 10);
+  EXPECT_FALSE(pair_end.timed_out);
+  EXPECT_EQ(pair_end.exit_code, 128 + SIGTERM);
+
+  const std::string scene = fresh_dir("scene_signal") + ".toml";
+  { std::ofstream(scene) << kSmallPile; }
+  const std::string bundle = fresh_dir("bundle_signal");
+  const pid_t pid = start_process({TANGLE_EXECUTABLE, "run", scene, "--out", bundle}, bundle + ".log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(bundle + "/bundle_stages.csv") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  kill(pid, SIGTERM);
+  kill(pid, SIGTERM);
+  const ProcessEnd end = wait_process(pid, 10);
+  EXPECT_FALSE(end.timed_out);
+  EXPECT_TRUE(end.exit_code == 128 + SIGTERM || end.exit_code == kExitInterrupted) << end.exit_code;
+}
+
 // A clawed pile saved by one run is pulled by another at another rate: no pour, no claws.
 TEST(BundleTest, PileStateIsPulledAgainAtAnotherRate) {
   const std::string first = fresh_dir("first"), again = fresh_dir("again");
