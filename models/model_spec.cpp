@@ -34,8 +34,9 @@ void add_model_keys(schema::Schema& s) {
              "Normal law: hertz, F = K_n delta^(3/2) / sqrt(d_eff); hooke, F = K_n delta."),
          bounded(flt("contact", "normal_stiffness", "1e5", "N/m", "Normal stiffness K_n."), open(0)),
          bounded(flt("contact", "tangential_ratio", "0.2857142857142857", "-",
-                     "Tangential spring stiffness over the normal one, k_t / K_n."),
-                 open(0)),
+                     "Tangential spring stiffness over the normal one, k_t / K_n (at most 1: the tangential "
+                     "spring of an elastic contact is never stiffer than its normal one)."),
+                 open(0), closed(1)),
          bounded(flt("contact", "friction", "0.3", "-", "Coulomb friction coefficient mu (0 = frictionless)."),
                  closed(0)),
          bounded(flt("contact", "restitution", "0.5", "-",

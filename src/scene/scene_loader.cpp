@@ -14,6 +14,8 @@
 #include <sstream>
 #include <tuple>
 
+#include <sys/stat.h>
+
 #include <toml++/toml.h>
 
 #include "src/core/errors.hpp"
@@ -30,6 +32,7 @@ using schema::Presence;
 using schema::Schema;
 using schema::Section;
 using schema::Type;
+using schema::kLargestCount;
 
 // ---------------------------------------------------------------- value text
 
@@ -306,20 +309,27 @@ bool is_finite_number(const toml::node& n) {
   return false;
 }
 
+/// The number as a double; integers beyond 2^53 are rounded, not refused.
+double to_double(const toml::node& n) {
+  if (auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return n.value<double>().value();
+}
+
+/// A vector component a scene admits (schema::kLargestCount).
+bool is_coordinate(const toml::node& n) { return is_finite_number(n) && std::abs(to_double(n)) <= kLargestCount; }
+
 bool is_vec3(const toml::node& n) {
   const toml::array* a = n.as_array();
   if (!a || a->size() != 3) return false;
   for (auto& e : *a)
-    if (!is_finite_number(e)) return false;
+    if (!is_coordinate(e)) return false;
   return true;
 }
 
 Vec3 to_vec3(const toml::node& n) {
   const toml::array& a = *n.as_array();
-  return {a.get(0)->value<double>().value(), a.get(1)->value<double>().value(), a.get(2)->value<double>().value()};
+  return {to_double(*a.get(0)), to_double(*a.get(1)), to_double(*a.get(2))};
 }
-
-double to_double(const toml::node& n) { return n.value<double>().value(); }
 
 const toml::node& default_node(const Key& k) {
   static std::map<std::string, toml::table> cache;  // by the default's text
@@ -363,7 +373,8 @@ bool check_value(const Key& k, const toml::node& n, const toml::node* entry, con
       return n.is_boolean();
     case Type::String:
       if (!n.is_string()) diag.add(&n, entry, key, "must be a string");
-      return n.is_string();
+      else if (n.value<std::string>()->empty()) diag.add(&n, entry, key, "must not be empty");
+      return n.is_string() && !n.value<std::string>()->empty();
     case Type::Enum: {
       std::string choices;
       for (std::size_t i = 0; i < k.choices.size(); ++i) choices += (i ? ", " : "") + quoted(k.choices[i]);
@@ -375,14 +386,18 @@ bool check_value(const Key& k, const toml::node& n, const toml::node* entry, con
       return true;
     }
     case Type::Vec3:
-      if (!is_vec3(n)) diag.add(&n, entry, key, "must be a vector [x, y, z] of 3 finite numbers", k.unit);
+      if (!is_vec3(n))
+        diag.add(&n, entry, key, "must be a vector [x, y, z] of 3 numbers within +-" + number_text(kLargestCount),
+                 k.unit);
       return is_vec3(n);
     case Type::Vec3List: {
       const toml::array* a = n.as_array();
       bool ok = a != nullptr;
       if (ok)
         for (auto& e : *a) ok = ok && is_vec3(e);
-      if (!ok) diag.add(&n, entry, key, "must be a list of points [[x, y, z], ...] of finite numbers", k.unit);
+      if (!ok)
+        diag.add(&n, entry, key,
+                 "must be a list of points [[x, y, z], ...] of numbers within +-" + number_text(kLargestCount), k.unit);
       return ok;
     }
     case Type::StringList: {
@@ -706,7 +721,7 @@ struct Checker {
 SceneValue scene_value(const Key& k, const toml::node& n) {
   switch (k.type) {
     case Type::Float: return to_double(n);
-    case Type::Int: return *n.value<std::int64_t>();
+    case Type::Int: return n.as_integer()->get();
     case Type::Bool: return *n.value<bool>();
     case Type::String:
     case Type::Enum: return *n.value<std::string>();
@@ -884,6 +899,13 @@ SceneSpec parse_scene_text(const std::string& text, const std::string& source_na
 }
 
 SceneSpec parse_scene_file(const std::string& path, const Schema& sch, const std::vector<std::string>& overrides) {
+  struct stat status {};
+  if (stat(path.c_str(), &status) != 0) throw InputError(path + ": cannot read the scene file");
+  if (!S_ISREG(status.st_mode))
+    throw InputError(path + ": the scene is not a regular file" + (S_ISDIR(status.st_mode) ? " (a directory)" : ""));
+  if (static_cast<std::uintmax_t>(status.st_size) > kLargestSceneFile)
+    throw InputError(path + ": the scene file is larger than " + std::to_string(kLargestSceneFile >> 20) +
+                     " MiB; a scene is a description, not data");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot read the scene file");
   std::ostringstream text;

@@ -3,6 +3,7 @@
 // (src/scene/schema.hpp) before any work is done. The loader knows no section beyond those the
 // scene layer owns: every other section is validated against its declared keys and handed on as
 // ValueTables. protocols/scene.hpp loads against the composed schema of the whole program.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@ SceneSpec parse_scene_text(const std::string& text, const std::string& source_na
                            const std::vector<std::string>& overrides = {});
 
 /// As parse_scene_text, for a scene file.
+/// The largest scene file read [bytes].
+constexpr std::uintmax_t kLargestSceneFile = std::uintmax_t(4) << 20;
+
 SceneSpec parse_scene_file(const std::string& path, const schema::Schema& schema,
                            const std::vector<std::string>& overrides = {});
 

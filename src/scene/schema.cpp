@@ -197,6 +197,10 @@ bool Key::default_flag() const {
 std::string Key::bound_problem(double v) const {
   if (!std::isfinite(v)) return "must be finite";
   if (type == Type::Int && v != std::floor(v)) return "must be an integer";
+  if (type == Type::Int && std::abs(v) > kLargestCount) return "must be within +-" + bound_value_text(kLargestCount);
+  if (std::abs(v) > kLargestMagnitude || (v != 0 && std::abs(v) < kSmallestMagnitude))
+    return "must be 0 or of a magnitude in [" + bound_value_text(kSmallestMagnitude) + ", " +
+           bound_value_text(kLargestMagnitude) + "]";
   const bool lo = !min || (min->closed ? v >= min->value : v > min->value);
   const bool hi = !max || (max->closed ? v <= max->value : v < max->value);
   if (lo && hi) return "";

@@ -79,9 +79,19 @@ struct Key {
   /// The default of a Bool key with Presence::Default.
   bool default_flag() const;
   /// What is wrong with a number given for this key ("must be > 0"), or "" when it is
-  /// within the bounds (finite and, for Int keys, integral).
+  /// within the bounds (finite, of a magnitude a scene admits and, for Int keys, integral).
   std::string bound_problem(double value) const;
 };
+
+/// Every scene number is 0 or of a magnitude in [kSmallestMagnitude, kLargestMagnitude]: wider
+/// than any physical quantity in SI units, narrow enough that products of a few of them stay
+/// finite and no denormal or overflowing value reaches the physics.
+constexpr double kSmallestMagnitude = 1e-30, kLargestMagnitude = 1e30;
+/// Every scene integer (a count) and every vector component lies within +-kLargestCount: the
+/// counts fit in an int, and coordinates keep a resolution far below any sphere.
+constexpr double kLargestCount = 1e9;
+/// The largest size of a particle, a sphere or a wire section [m]: far above any grain.
+constexpr double kLargestParticleSize = 10.0;
 
 // ---- building keys (declarations read as one line per key) ----------------------------------
 

@@ -467,7 +467,7 @@ TEST(SceneLoader, RequiredKeysAndStructure) {
             std::string::npos);
   EXPECT_NE(load_error(std::string(kMinimal) + "[contact]\nfriction = nan\n").find("must be finite"), std::string::npos);
   EXPECT_NE(load_error(std::string(kMinimal) + "[[walls]]\nnormal = [0, 1]\npoint = [0, 0, 0]\n")
-                .find("key 'walls[0].normal' = [0, 1]: must be a vector [x, y, z] of 3 finite numbers [-]"),
+                .find("key 'walls[0].normal' = [0, 1]: must be a vector [x, y, z] of 3 numbers within +-1e+09 [-]"),
             std::string::npos);
   EXPECT_NE(load_error(std::string(kMinimal) + "[[walls]]\nnormal = [0, 0, 1]\n")
                 .find("key 'walls[0].point' = (missing): required key is missing [m]"),

@@ -10,8 +10,10 @@ constexpr double kPi = 3.14159265358979323846;
 std::vector<schema::Key> staple_keys() {
   using namespace schema;
   return {
-      bounded(flt("shapes", "crown", "12.27e-3", "m", "Crown length l of the staple."), open(0)),
-      bounded(flt("shapes", "legs", "5.78e-3", "m", "Leg length w of the staple."), open(0)),
+      bounded(flt("shapes", "crown", "12.27e-3", "m", "Crown length l of the staple."), open(0),
+              closed(kLargestParticleSize)),
+      bounded(flt("shapes", "legs", "5.78e-3", "m", "Leg length w of the staple."), open(0),
+              closed(kLargestParticleSize)),
       bounded(flt("shapes", "theta", "90.0", "deg", "Crown-leg angle theta (below 90 closes the U, above 90 opens it)."),
               open(0), open(180)),
   };
