@@ -108,7 +108,7 @@ class PairRecord {
     path_.after_row(at_peak);
     if (run_.scene.output.vtk && u >= next_snapshot_) {
       snapshots_.add(path_.snapshot_time(), run_.built.system, path_.forces());
-      while (next_snapshot_ <= u) next_snapshot_ += u_snapshot_;
+      next_snapshot_ = u_snapshot_ * (std::floor(u / u_snapshot_) + 1);
     }
     if (us_.size() % 50 == 0) series_.flush();
   }
@@ -235,6 +235,13 @@ class PairTest : public Protocol {
     }
     problems.throw_if_any();
     place_staples(scene, p);
+  }
+
+  RunExtent extent(const SceneSpec& scene) const override {
+    const PairTestSpec p(*scene.table(kSection));
+    const double l = crown_of(scene, p);
+    return {ramp_time(p, l) + p.max_extension * l / (2 * p.pull_speed), p.max_extension,
+            "pair_test.max_extension, pair_test.ramp_extension and pair_test.pull_speed"};
   }
 
   std::optional<LoadParameter> load(const SceneSpec& scene) const override {
