@@ -46,6 +46,10 @@ int check(const std::string& scene_file, const std::vector<std::string>& sets) {
   return kExitOk;
 }
 
+/// An option value that names a path must not be empty.
+const CLI::Validator kNotEmpty(
+    [](std::string& value) { return value.empty() ? std::string("must not be empty") : std::string(); }, "PATH");
+
 struct RunArguments {
   std::string scene_file, out_dir, from, resume;
   std::vector<std::string> sets;
@@ -91,7 +95,8 @@ int main(int argc, char** argv) {
   RunArguments run_args;
   CLI::App* run_cmd = app.add_subcommand("run", "Run a scene (the embedded default scene without a file)");
   CLI::Option* scene_option = run_cmd->add_option("scene", run_args.scene_file, "Scene file (TOML); omitted: the default scene");
-  run_cmd->add_option("--out", run_args.out_dir, "Output directory (default: the scene's output.directory)");
+  run_cmd->add_option("--out", run_args.out_dir, "Output directory (default: the scene's output.directory)")
+      ->check(kNotEmpty);
   run_cmd->add_option("--set", run_args.sets, set_help)->allow_extra_args(false);
   run_cmd->add_flag("--clean", run_args.clean, "Remove a previous run's outputs from the output directory first");
   run_cmd->add_option("--from", run_args.from, "Start from a state file of another run (e.g. DIR/poured.state)");
@@ -110,7 +115,7 @@ int main(int argc, char** argv) {
       ->required()
       ->allow_extra_args(false);
   sweep_cmd->add_option("--jobs", sweep.jobs, "Combinations run at once")->capture_default_str();
-  sweep_cmd->add_option("--out", sweep.out_dir, "Output directory")->capture_default_str();
+  sweep_cmd->add_option("--out", sweep.out_dir, "Output directory")->capture_default_str()->check(kNotEmpty);
   sweep_cmd->add_option("--set", sweep.sets, set_help)->allow_extra_args(false);
 
   tangle::validation::ValidateRequest validate;
@@ -123,7 +128,9 @@ int main(int argc, char** argv) {
   validate_cmd->add_flag("--full", full, "The full studies (tens of minutes)")->excludes(quick_flag);
   validate_cmd->add_option("--study", validate.studies, "Run only this study (repeatable): " + study_list)
       ->allow_extra_args(false);
-  validate_cmd->add_option("--out", validate.out_dir, "Output directory of the report")->capture_default_str();
+  validate_cmd->add_option("--out", validate.out_dir, "Output directory of the report")
+      ->capture_default_str()
+      ->check(kNotEmpty);
   validate_cmd->add_option("--time-limit", validate.time_limit,
                            "Wall-time limit of each run [s]; 0: 120 s quick, 900 s full")
       ->capture_default_str();

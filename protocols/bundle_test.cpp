@@ -63,7 +63,7 @@ class BundleTest : public Protocol {
            bounded(f("rain_height", "1.0", "-", "Height of the rain column over the box height (fill = \"rain\")."),
                    open(0)),
            bounded(f("gap", "0.05", "-", "Least gap between inserted staples, as a fraction of the sphere diameter."),
-                   closed(0)),
+                   closed(0), closed(10)),
            bounded(f("weight_ratio", "1e8", "-",
                      "E l^2 / (m g) with m a staple's (scaled) mass: sets g, so the weight E l^2 / ratio of a staple "
                      "is the same at any mass scaling."),
@@ -82,7 +82,8 @@ class BundleTest : public Protocol {
                    open(0)),
            bounded(of_type(Type::Int, kSection, "claw_rods", "6", "", "Vertical rods per claw, evenly across y."),
                    closed(1)),
-           bounded(f("claw_radius", "0.6e-3", "m", "Radius of a claw's rods (nail-sized)."), open(0)),
+           bounded(f("claw_radius", "0.6e-3", "m", "Radius of a claw's rods (nail-sized)."), open(0),
+                   closed(kLargestParticleSize)),
            bounded(f("claw_separation", "65e-3", "m", "Distance L0 between the two claws' rows of rods."), open(0)),
            bounded(f("claw_speed", "0.2", "m/s", "Speed at which the claws are lowered into the settled pile."),
                    open(0)),
@@ -132,6 +133,17 @@ class BundleTest : public Protocol {
     ValueTable gravity("gravity.", 0);
     gravity.set("acceleration", Vec3(0, 0, -weight / staple_mass(scene, shape->second)));
     scene.sections["gravity"] = {gravity};
+  }
+
+  RunExtent extent(const SceneSpec& scene) const override {
+    const BundleSpec b(*scene.table(kSection));
+    const double g = -scene.table("gravity")->vec("acceleration").z();
+    const double settling = 2 * b.settle_time * std::sqrt(2 * b.box.z() / g);
+    const double lowering = (b.rain ? 1 + b.rain_height : 1) * b.box.z() / b.claw_speed;
+    const double pull = (b.max_strain + b.ramp_strain) * b.claw_separation / b.pull_speed;
+    return {settling + lowering + pull, 0,
+            "bundle_test.settle_time and weight_ratio (the free-fall time), bundle_test.claw_speed, "
+            "bundle_test.max_strain, ramp_strain and pull_speed"};
   }
 
   std::optional<LoadParameter> load(const SceneSpec&) const override { return std::nullopt; }

@@ -34,6 +34,10 @@ class Dynamics : public Protocol {
     problems.throw_if_any();
   }
 
+  RunExtent extent(const SceneSpec& scene) const override {
+    return {scene.table("solver")->number("duration"), 0, "solver.duration"};
+  }
+
   std::optional<LoadParameter> load(const SceneSpec&) const override { return std::nullopt; }
 
   int run(RunSetup& run) const override {
@@ -46,10 +50,13 @@ class Dynamics : public Protocol {
       for (const char* axis : {"x", "y", "z"}) columns.push_back(g.name + "_reaction_" + axis + "_N");
     CsvTable series(run.path("dynamics.csv"), columns);
     VtkSeries snapshots(run.out_dir, "state");
-    const long steps_per_row = std::max(1L, std::lround(duration / kRows / solver.time_step()));
-    const long total_steps = steps_per_row * kRows;
-    const int snapshot_every = scene.output.snapshots > 0 ? std::max(1, kRows / scene.output.snapshots) : 0;
-    run.log.info("dynamics: " + std::to_string(total_steps) + " steps over " + number_text(duration) + " s");
+    // The duration in whole steps (at least one), recorded in up to kRows rows.
+    const long total_steps = std::max(1L, std::lround(duration / solver.time_step()));
+    const int rows = static_cast<int>(std::min<long>(kRows, total_steps));
+    const int snapshot_every = scene.output.snapshots > 0 ? std::max(1, rows / scene.output.snapshots) : 0;
+    run.log.info("dynamics: " + std::to_string(total_steps) + " steps of " + number_text(solver.time_step()) +
+                 " s over " + number_text(total_steps * solver.time_step()) + " s (solver.duration = " +
+                 number_text(duration) + " s)");
 
     auto record = [&](int row) {
       std::vector<double> values = {solver.time(), solver.kinetic_energy(), double(solver.last_stats().active_contacts),
@@ -59,14 +66,15 @@ class Dynamics : public Protocol {
         values.insert(values.end(), {r.x(), r.y(), r.z()});
       }
       series.add_row(values);
-      if (scene.output.vtk && snapshot_every > 0 && (row % snapshot_every == 0 || row == kRows))
+      if (scene.output.vtk && snapshot_every > 0 && (row % snapshot_every == 0 || row == rows))
         snapshots.add(solver.time(), sys, solver.forces());
     };
     Progress progress(run.log, "dynamics", double(total_steps));
     try {
       record(0);
-      for (int row = 1; row <= kRows; ++row) {
-        for (long k = 0; k < steps_per_row; ++k) solver.step();
+      for (int row = 1; row <= rows; ++row) {
+        const long row_end = total_steps * row / rows;
+        while (solver.steps() < row_end) solver.step();
         run.check_health("t = " + number_text(solver.time()) + " s");
         record(row);
         progress.update(double(solver.steps()));

@@ -35,6 +35,15 @@ struct SweepSummary {
   std::string plotted_label;         ///< its axis label
 };
 
+/// How far a run can go, bounding its work before it starts: the longest simulated time on the
+/// explicit path and the largest load parameter (over l) on the quasi-static path, with the
+/// keys that set them, named when the work is refused.
+struct RunExtent {
+  double time = 0;   ///< [s]
+  double load = 0;   ///< [-]; 0 when the protocol has no load parameter
+  std::string keys;  ///< e.g. "pair_test.max_extension and pair_test.pull_speed"
+};
+
 class Protocol {
  public:
   virtual ~Protocol() = default;
@@ -45,6 +54,8 @@ class Protocol {
   /// Checks the scene beyond the keys' bounds and adds the protocol's particles, groups and
   /// boundaries. Throws InputError naming the key.
   virtual void place(SceneSpec& scene) const = 0;
+  /// How far its run can go (the work bound checked before a run starts).
+  virtual RunExtent extent(const SceneSpec& scene) const = 0;
   /// Its load parameter; none: the protocol cannot run on the quasi-static path.
   virtual std::optional<LoadParameter> load(const SceneSpec& scene) const = 0;
   /// Runs it on the built scene and its solution path; returns the exit code. Throws

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "models/model_spec.hpp"
 #include "protocols/protocol.hpp"
@@ -40,6 +41,57 @@ std::vector<PrescribedGroup> prescribed_groups(const SceneSpec& scene, const Bui
   return groups;
 }
 
+/// Refuses, before anything is built, a scene whose spheres would exceed solver.max_spheres
+/// (counted from the backbones' lengths and spacings), naming the spacing of the largest shape.
+void check_sphere_count(const SceneSpec& scene) {
+  std::map<std::string, double> per_shape;
+  for (const auto& [name, shape] : scene.shapes) {
+    const std::vector<Vec3> backbone = backbone_polyline(shape);
+    double spheres = 1;
+    for (std::size_t i = 1; i < backbone.size(); ++i)
+      spheres += std::ceil((backbone[i] - backbone[i - 1]).norm() / shape.spacing);
+    per_shape[name] = spheres;
+  }
+  double total = 0, largest = 0;
+  std::string largest_shape;
+  for (const PlacementSpec& p : scene.particles) {
+    total += per_shape.at(p.shape);
+    if (per_shape.at(p.shape) > largest) largest = per_shape.at(p.shape), largest_shape = p.shape;
+  }
+  const double limit = static_cast<double>(scene.table("solver")->integer("max_spheres"));
+  if (total > limit)
+    throw scene.error("shapes." + largest_shape + ".spacing",
+                      format("the scene would build %.3g spheres (%.3g per '%s'), more than solver.max_spheres = %.0f: "
+                             "coarsen the spacing, place fewer particles or raise solver.max_spheres",
+                             total, largest, largest_shape.c_str(), limit),
+                      "m", number_text(scene.shapes.at(largest_shape).spacing));
+}
+
+/// What sets the explicit time step, named when a run would need too many.
+constexpr const char* kTimeStepCauses =
+    " s (solver.time_step, or solver.safety times the stable step of the stiffest bond or contact over the "
+    "lightest sphere: the materials' young_modulus and density, the shapes' sphere_diameter and wire section, "
+    "contact.normal_stiffness and tangential_ratio, and solver.mass_scale)";
+
+/// Refuses a run that needs more than solver.max_steps steps of `step` (a time step [s], or
+/// the smallest quasi-static increment over l) to cover the protocol's extent.
+void check_step_count(const SceneSpec& scene, const RunExtent& extent, double step, bool quasistatic) {
+  const double steps = (quasistatic ? extent.load : extent.time) / step;
+  const double limit = scene.table("solver")->number("max_steps");
+  if (!(steps <= limit))
+    throw scene.error("solver.max_steps",
+                      format("the run may need %.3g %s (%s = %.3g %s set by %s, in %s of %.3g%s), more than the limit",
+                             steps, quasistatic ? "increments" : "time steps", quasistatic ? "load" : "time",
+                             quasistatic ? extent.load : extent.time, quasistatic ? "l" : "s", extent.keys.c_str(),
+                             quasistatic ? "smallest increments" : "steps", step,
+                             quasistatic ? " l (solver.min_increment)" : kTimeStepCauses) +
+                          ": change those keys or raise solver.max_steps",
+                      "", number_text(limit));
+}
+
+/// The quasi-static path's smallest increment over l.
+double smallest_increment(const SceneSpec& scene) { return scene.table("solver")->number("min_increment"); }
+
 std::string joined_terms(const Model& model) {
   std::string terms;
   for (const std::string& t : model.term_names()) terms += (terms.empty() ? "" : ", ") + t;
@@ -60,6 +112,8 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir, const RunStart& h
            (resuming() ? ", resumed from " + start.state : start.state.empty() ? "" : ", from the state " + start.state));
   if (!resuming()) write_file_atomically(path("scene.resolved.toml"), scene.resolved_toml);
   const ModelSpec model_spec = model_of(scene);
+  check_sphere_count(scene);
+  if (quasistatic_path(scene)) check_step_count(scene, protocol.extent(scene), smallest_increment(scene), true);
   built = build_scene(scene);
   const System& sys = built.system;
   log.info("built " + std::to_string(sys.particles.size()) + " particles, " + std::to_string(sys.spheres.size()) +
@@ -93,6 +147,7 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir, const RunStart& h
   }
   const ExplicitOptions options = explicit_options(solver_keys);
   solver = std::make_unique<ExplicitSolver>(built.system, *model, prescribed_groups(scene, built), options);
+  check_step_count(scene, protocol.extent(scene), solver->time_step(), false);
   log.info(format("explicit path: dt = %.4g s (stable estimate %.4g s), skin %.3g m, local damping %.3g",
                   solver->time_step(), solver->stable_estimate(), model->skin(), options.local_damping));
 }
@@ -131,9 +186,18 @@ int run_job(const SceneSpec& scene, const std::string& out_dir, const RunStart& 
 }
 
 CheckedScene check_job(const SceneSpec& scene) {
+  const Protocol& protocol = protocol_of(scene);
   const ModelSpec model_spec = model_of(scene);
-  const BuiltScene built = build_scene(scene);
-  const Model model(built.system, model_spec);
+  check_sphere_count(scene);
+  if (quasistatic_path(scene)) check_step_count(scene, protocol.extent(scene), smallest_increment(scene), true);
+  BuiltScene built = build_scene(scene);
+  scale_masses(built.system.spheres, scene.table("solver")->number("mass_scale"));
+  Model model(built.system, model_spec);
+  if (!quasistatic_path(scene)) {
+    const ExplicitSolver solver(built.system, model, prescribed_groups(scene, built),
+                                explicit_options(*scene.table("solver")));
+    check_step_count(scene, protocol.extent(scene), solver.time_step(), false);
+  }
   CheckedScene c;
   c.particles = built.system.particles.size();
   c.spheres = built.system.spheres.size();

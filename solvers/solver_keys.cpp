@@ -32,6 +32,15 @@ void add_solver_keys(schema::Schema& s) {
       bounded(flt("solver", "local_damping", "0.0", "-", "Cundall local damping coefficient alpha."), closed(0), open(1)),
       bounded(flt("solver", "skin", "0.0", "m", "Neighbour-list skin; 0 = a quarter of the smallest sphere diameter."),
               closed(0)),
+      bounded(flt("solver", "max_steps", "1e9", "-",
+                  "Most explicit time steps (or quasi-static increments at the smallest size) a run may need to "
+                  "reach its protocol's end; a scene needing more is refused before any work, naming the keys that "
+                  "set its length."),
+              closed(1)),
+      bounded(of_type(Type::Int, "solver", "max_spheres", "2000000", "",
+                      "Most spheres a scene may build (about 1 kB of memory each); a scene needing more is refused "
+                      "before anything is built, naming the shape's spacing."),
+              closed(1)),
       bounded(flt("solver", "max_overlap", "0.5", "-",
                   "A run stops with a diagnosis when a contact overlap exceeds this fraction of the sphere diameter "
                   "(at d/2 a leg can pass through a chain of spheres)."),

@@ -1,0 +1,106 @@
+// Every numeric key of the shipped kinds of scene at the extremes a careless or hostile user
+// can type: the scene is either accepted by `tangle check` (and then buildable within the
+// work limits) or refused with an InputError naming that key, never another exception.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "protocols/run.hpp"
+#include "protocols/scene.hpp"
+#include "src/core/errors.hpp"
+#include "src/scene/default_scene.hpp"
+
+namespace tangle {
+namespace {
+
+const char* kSmallBundle = R"(
+[materials.steel]
+young_modulus = 200e9
+poisson_ratio = 0.3
+density = 7850.0
+[shapes.staple]
+kind = "staple"
+theta = 60.0
+[contact]
+normal_stiffness = 1e6
+[bundle_test]
+shape = "staple"
+count = 6
+box = [32e-3, 16e-3, 8e-3]
+weight_ratio = 1e7
+claw_rods = 3
+claw_separation = 20e-3
+[solver]
+mass_scale = 1e4
+)";
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// The scalar numeric keys of a resolved scene ("materials.steel.young_modulus",
+/// "rods[0].radius"), read from its text: every key a user can set to a number.
+std::vector<std::string> numeric_keys(const std::string& resolved_toml) {
+  const std::regex table(R"(^\[([A-Za-z0-9_.]+)\]$)"), array_entry(R"(^\[\[([A-Za-z0-9_]+)\]\]$)"),
+      number(R"(^([A-Za-z0-9_]+) = [-+0-9.eE]+(\s*#.*)?$)");
+  std::map<std::string, int> entries;
+  std::vector<std::string> keys;
+  std::string prefix;
+  std::istringstream lines(resolved_toml);
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_match(line, m, table)) prefix = m[1].str() + ".";
+    else if (std::regex_match(line, m, array_entry))
+      prefix = m[1].str() + "[" + std::to_string(entries[m[1].str()]++) + "].";
+    else if (std::regex_match(line, m, number))
+      keys.push_back(prefix + m[1].str());
+  }
+  return keys;
+}
+
+void expect_accepted_or_refused_by_key(const std::string& text, const std::string& name) {
+  const std::vector<std::string> keys = numeric_keys(load_scene_text(text, name).resolved_toml);
+  ASSERT_GT(keys.size(), 15u) << name;
+  const std::vector<std::string> extremes = {"nan", "inf",   "-inf",   "1e308", "-1e308", "1e-308",
+                                             "5e-324", "0", "-0.0", "-1",   "1e29",  "4294967297"};
+  for (const std::string& key : keys)
+    for (const std::string& value : extremes) {
+      SCOPED_TRACE(name + ": " + key + " = " + value);
+      try {
+        check_job(load_scene_text(text, name, {key + "=" + value}));
+      } catch (const InputError& e) {
+        // A refusal of the work names the keys that set its length by their names.
+        const std::string message = e.what(), leaf = key.substr(key.rfind('.') + 1);
+        const bool work_refused = message.find("solver.max_steps") != std::string::npos ||
+                                  message.find("solver.max_spheres") != std::string::npos;
+        EXPECT_TRUE(message.find(key) != std::string::npos || (work_refused && message.find(leaf) != std::string::npos))
+            << message;
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "not an input error: " << e.what();
+      }
+    }
+}
+
+TEST(HostileInput, PairSceneKeysAtTheirExtremesAreAcceptedOrRefusedByName) {
+  expect_accepted_or_refused_by_key(default_scene_text(), "<default>");
+}
+
+TEST(HostileInput, BundleSceneKeysAtTheirExtremesAreAcceptedOrRefusedByName) {
+  expect_accepted_or_refused_by_key(kSmallBundle, "<small bundle>");
+}
+
+TEST(HostileInput, DynamicsSceneKeysAtTheirExtremesAreAcceptedOrRefusedByName) {
+  const std::string path = std::string(TANGLE_SOURCE_DIR) + "/configs/examples/staples_in_box.toml";
+  expect_accepted_or_refused_by_key(file_text(path), path);
+}
+
+}  // namespace
+}  // namespace tangle
