@@ -1,5 +1,8 @@
 #include "src/core/text.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -23,8 +26,19 @@ std::string format(const char* pattern, ...) {
 
 std::string number_text(double value, int digits) { return format("%.*g", digits, value); }
 
+/// Significant digits of the shortest scientific form that reads back as v (std::to_chars): no
+/// form has fewer, though printf's correctly rounded form of that length may need one more next
+/// to a power of two, where the gaps between doubles differ on either side.
+int shortest_digits(double v) {
+  char text[64];
+  const char* end = std::to_chars(text, text + sizeof text, v, std::chars_format::scientific).ptr;
+  int digits = 0;
+  for (const char* c = text; c != end && *c != 'e'; ++c) digits += std::isdigit(static_cast<unsigned char>(*c)) != 0;
+  return std::max(digits, 1);
+}
+
 int round_trip_digits(double v) {
-  int digits = 1;
+  int digits = shortest_digits(v);
   for (; digits < 17; ++digits)
     if (std::strtod(format("%.*e", digits - 1, v).c_str(), nullptr) == v) break;
   return digits;

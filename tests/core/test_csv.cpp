@@ -3,8 +3,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <random>
 
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 #include "src/io/csv.hpp"
 
 namespace tangle {
@@ -56,6 +58,25 @@ TEST(Csv, NumbersReadBackExactlyInTheirShortestForm) {
   EXPECT_EQ(format_number(60), "60");
   EXPECT_EQ(format_number(-0.0), "-0");
   EXPECT_EQ(format_number(1e20), "1e+20");
+}
+
+// The digits are the fewest with which printf's form reads back, over random magnitudes and
+// next to powers of two (where the gaps between doubles differ on either side).
+TEST(Csv, RoundTripDigitsAreTheFewestThatReadBack) {
+  auto fewest = [](double v) {
+    int digits = 1;
+    while (digits < 17 && std::strtod(format("%.*e", digits - 1, v).c_str(), nullptr) != v) ++digits;
+    return digits;
+  };
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> mantissa(1, 10);
+  std::uniform_int_distribution<int> exponent(-300, 300);
+  std::vector<double> values;
+  for (int k = 0; k < 20000; ++k) values.push_back(mantissa(rng) * std::pow(10.0, exponent(rng)));
+  for (int e = -1070; e < 1020; e += 7)
+    for (double p : {std::ldexp(1.0, e), std::nextafter(std::ldexp(1.0, e), 0.0), std::nextafter(std::ldexp(1.0, e), 1e308)})
+      values.push_back(p);
+  for (double v : values) ASSERT_EQ(round_trip_digits(v), fewest(v)) << format("%.17g", v);
 }
 
 }  // namespace
