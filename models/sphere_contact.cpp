@@ -243,6 +243,17 @@ double SphereContactTerm::largest_slide(const Spheres& s, const IncrementStart& 
   return slide;
 }
 
+std::vector<double> SphereContactTerm::normal_forces(const Spheres& s) const {
+  const PairList& pairs = neighbours_.pairs();
+  std::vector<double> force(pairs.size(), 0.0);
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    const auto [a, b] = pairs[k];
+    const double delta = sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]);
+    if (delta > 0) force[k] = law_.force(delta, effective_diameter(s.radius[a], s.radius[b]));
+  }
+  return force;
+}
+
 double SphereContactTerm::max_overlap(const Spheres& s) const {
   double m = 0;
   for (const auto& [a, b] : neighbours_.pairs()) m = std::max(m, sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]));

@@ -78,6 +78,9 @@ class SphereContactTerm : public Term {
   void read_state(StateReader& in) override;
 
   const PairList& pairs() const { return neighbours_.pairs(); }
+  /// The elastic normal force of each candidate pair at s [N], parallel to pairs(), 0 for a pair
+  /// apart: what a contact presses with in a state of either path (damping left out), for analysis.
+  std::vector<double> normal_forces(const Spheres& s) const;
   const NeighbourList& neighbours() const { return neighbours_; }
   const ContactHistory& history() const { return history_; }
   /// The history itself, for tests that prepare a state.

@@ -232,6 +232,23 @@ TEST(ModelForces, DeterministicForAGivenThreadCount) {
   for (std::size_t k = 0; k < h[0].size(); ++k) EXPECT_EQ(h[0].xi[k], h[1].xi[k]);
 }
 
+// The normal forces read for analysis are those the explicit forces press with.
+TEST(ModelForces, NormalForcesOfTheContactsAreThoseOfTheLastEvaluation) {
+  const System sys = packing(60);
+  Model m(sys, bare_scene(0.3));
+  std::vector<Vec3> f, t;
+  m.accumulate_forces(sys.spheres, 1e-7, f, t);
+  const SphereContactTerm& contacts = *m.sphere_contacts();
+  const std::vector<double> fn = contacts.normal_forces(sys.spheres);
+  ASSERT_EQ(fn.size(), contacts.pairs().size());
+  int pressing = 0;
+  for (std::size_t k = 0; k < fn.size(); ++k) {
+    EXPECT_NEAR(fn[k], contacts.history().fn[k], 1e-12 * (1 + fn[k]));
+    pressing += fn[k] > 0;
+  }
+  EXPECT_GT(pressing, 10);
+}
+
 TEST(ModelHessian, SameBitsForAnyThreadCount) {
   const System sys = packing(600);  // above the serial threshold
   Model m(sys, bare_scene(0.3));
