@@ -31,9 +31,22 @@ void order_around(std::vector<Vec3>& corners, const Vec3& normal) {
   std::sort(corners.begin(), corners.end(), [&](const Vec3& p, const Vec3& q) { return angle(p) < angle(q); });
 }
 
+/// A Float64 point array of one scalar per sphere.
+void put_field(std::ostringstream& out, const VtkPointField& field, std::size_t spheres) {
+  TANGLE_CHECK(field.values.size() == spheres, "point field '" + field.name + "' differs from the sphere count");
+  out << "<DataArray type=\"Float64\" Name=\"" << field.name << "\" format=\"ascii\">\n";
+  for (std::size_t i = 0; i < spheres; ++i) {
+    if (!std::isfinite(field.values[i]))
+      throw InvariantError("non-finite " + field.name + " of sphere " + std::to_string(i));
+    out << format_number(field.values[i]) << '\n';
+  }
+  out << "</DataArray>\n";
+}
+
 }  // namespace
 
-void write_vtp(const std::string& path, const System& system, const std::vector<Vec3>& forces) {
+void write_vtp(const std::string& path, const System& system, const std::vector<Vec3>& forces,
+               const std::vector<VtkPointField>& fields) {
   const Spheres& s = system.spheres;
   const std::size_t n = s.size();
   TANGLE_CHECK(forces.empty() || forces.size() == n, "force array size differs from the sphere count");
@@ -51,7 +64,9 @@ void write_vtp(const std::string& path, const System& system, const std::vector<
   for (std::size_t i = 0; i < n; ++i) put_vec(out, s.v[i], "velocity", i);
   out << "</DataArray>\n<DataArray type=\"Float64\" Name=\"force\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i) put_vec(out, forces.empty() ? Vec3::Zero() : forces[i], "force", i);
-  out << "</DataArray>\n</PointData>\n";
+  out << "</DataArray>\n";
+  for (const VtkPointField& field : fields) put_field(out, field, n);
+  out << "</PointData>\n";
   out << "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
   for (std::size_t i = 0; i < n; ++i) put_vec(out, s.x[i], "position", i);
   out << "</DataArray>\n</Points>\n";
@@ -186,11 +201,11 @@ VtkSeries::VtkSeries(std::string directory, std::string stem)
     : directory_(std::move(directory)), stem_(std::move(stem)) {}
 
 VtkSnapshotFiles VtkSeries::add(double time, const System& system, const std::vector<Vec3>& forces,
-                                const VtkBoundaries& boundaries) {
+                                const VtkBoundaries& boundaries, const std::vector<VtkPointField>& fields) {
   char number[16];
   std::snprintf(number, sizeof number, "%06zu", entries_.size());
   Entry entry{time, stem_ + "_" + number + ".vtp", ""};
-  write_vtp(directory_ + "/" + entry.spheres, system, forces);
+  write_vtp(directory_ + "/" + entry.spheres, system, forces, fields);
   if (!boundaries.empty()) {
     entry.boundaries = stem_ + "_boundaries_" + number + ".vtp";
     write_boundaries_vtp(directory_ + "/" + entry.boundaries, boundaries);

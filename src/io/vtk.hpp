@@ -10,9 +10,16 @@
 
 namespace tangle {
 
-/// Writes one snapshot. forces may be empty (then zeros are written). Throws InvariantError
-/// on a non-finite value instead of writing it.
-void write_vtp(const std::string& path, const System& system, const std::vector<Vec3>& forces);
+/// A scalar per sphere written as a point field of a snapshot (e.g. a value of its particle).
+struct VtkPointField {
+  std::string name;
+  std::vector<double> values;  ///< one per sphere
+};
+
+/// Writes one snapshot with the given extra point fields. forces may be empty (then zeros are
+/// written). Throws InvariantError on a non-finite value instead of writing it.
+void write_vtp(const std::string& path, const System& system, const std::vector<Vec3>& forces,
+               const std::vector<VtkPointField>& fields = {});
 
 /// A flat convex polygon, corners in order around its edge [m]: a wall cut to a box.
 struct VtkPolygon {
@@ -62,10 +69,11 @@ struct VtkSnapshotFiles {
 class VtkSeries {
  public:
   VtkSeries(std::string directory, std::string stem);
-  /// Writes DIRECTORY/STEM_NNNNNN.vtp, and DIRECTORY/STEM_boundaries_NNNNNN.vtp unless
-  /// boundaries is empty, and records them at the given time [s].
+  /// Writes DIRECTORY/STEM_NNNNNN.vtp (with the extra point fields), and
+  /// DIRECTORY/STEM_boundaries_NNNNNN.vtp unless boundaries is empty, and records them at the
+  /// given time [s].
   VtkSnapshotFiles add(double time, const System& system, const std::vector<Vec3>& forces,
-                       const VtkBoundaries& boundaries = {});
+                       const VtkBoundaries& boundaries = {}, const std::vector<VtkPointField>& fields = {});
   std::size_t size() const { return entries_.size(); }
 
   /// A snapshot of the collection: its time and file names within the directory.

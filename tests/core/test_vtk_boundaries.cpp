@@ -1,5 +1,6 @@
 // Boundary snapshots (walls, rods) read back through a minimal XML reader, their place in the
-// .pvd collection, and the polygon of a plane cut to a box.
+// .pvd collection, the extra point fields of a sphere snapshot, and the polygon of a plane cut
+// to a box.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -159,6 +160,16 @@ TEST(VtkBoundaries, CollectionListsBoundariesAsASecondPartOnlyWhenGiven) {
   EXPECT_NE(pvd.find("<DataSet timestep=\"0.5\" part=\"1\" file=\"state_boundaries_000000.vtp\"/>"), std::string::npos);
   EXPECT_NE(pvd.find("<DataSet timestep=\"1\" part=\"0\" file=\"state_000001.vtp\"/>"), std::string::npos);
   EXPECT_EQ(pvd.find("part=\"1\" file=\"state_boundaries_000001.vtp\""), std::string::npos);
+}
+
+TEST(VtkPointFields, ExtraFieldsReadBackPerSphereAndBadOnesAreRefused) {
+  const std::string path = temp_directory("point_fields") + "/fields.vtp";
+  write_vtp(path, two_spheres(), {}, {{"chain_class", {0, 2}}, {"T", {1.5, 3}}});
+  const std::string xml = read_text(path);
+  EXPECT_EQ(data_array(xml, "<PointData", "chain_class"), (std::vector<double>{0, 2}));
+  EXPECT_EQ(data_array(xml, "<PointData", "T"), (std::vector<double>{1.5, 3}));
+  EXPECT_THROW(write_vtp(path, two_spheres(), {}, {{"T", {1}}}), InvariantError);
+  EXPECT_THROW(write_vtp(path, two_spheres(), {}, {{"T", {1, std::nan("")}}}), InvariantError);
 }
 
 TEST(VtkBoundaries, BadGeometryIsRefused) {
