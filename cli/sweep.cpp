@@ -176,12 +176,6 @@ std::string write_summary(const std::string& out_dir, const std::vector<Param>& 
   return summary.path();
 }
 
-void draw(const PlotRequest& plot, RunLog& log) {
-  const std::string problem = draw_plot(plot);
-  if (problem.empty()) log.info("plot: " + plot.png_path);
-  else log.warn("plot not drawn: " + problem);
-}
-
 /// sweep_strength.csv and .png: the plotted figure, the first parameter along x, one column per
 /// combination of the others (an empty cell for a failed case).
 void write_pivot(const std::string& out_dir, const std::vector<Param>& params, const SweepSummary& read,
@@ -204,9 +198,9 @@ void write_pivot(const std::string& out_dir, const std::vector<Param>& params, c
   }
   pivot.flush();
   if (plots)
-    draw({pivot.path(), out_dir + "/sweep_strength.png", params[0].name, series, "Strength", params[0].name,
-          read.plotted_label, true},
-         log);
+    draw_plot_logged({pivot.path(), out_dir + "/sweep_strength.png", params[0].name, series, "Strength",
+                      params[0].name, read.plotted_label, true},
+                     log);
 }
 
 /// With a parameter named `seed`: sweep_over_seeds.csv and .png, the mean, standard deviation,
@@ -260,10 +254,10 @@ void write_seed_statistics(const std::string& out_dir, const std::vector<Param>&
   }
   table.flush();
   if (plots && seed != 0)
-    draw({table.path(), out_dir + "/sweep_over_seeds.png", params[0].name,
-          {read.plotted + "_mean", read.plotted + "_min", read.plotted + "_max"}, "Mean and range over the seeds",
-          params[0].name, read.plotted_label, true},
-         log);
+    draw_plot_logged({table.path(), out_dir + "/sweep_over_seeds.png", params[0].name,
+                      {read.plotted + "_mean", read.plotted + "_min", read.plotted + "_max"},
+                      "Mean and range over the seeds", params[0].name, read.plotted_label, true},
+                     log);
 }
 
 }  // namespace

@@ -112,12 +112,7 @@ void RunSetup::check_health(const std::string& where, double overlap) const {
 void RunSetup::plot(const std::string& csv, const std::string& png, const std::string& x, const std::string& y,
                     const std::string& title, const std::string& x_label, const std::string& y_label) {
   if (!scene.output.plots) return;
-  PlotRequest request{path(csv), path(png), x, {y}, title, x_label, y_label, false};
-  const std::string problem = draw_plot(request);
-  if (problem.empty())
-    log.info("plot: " + path(png));
-  else
-    log.warn("plot " + png + " not drawn: " + problem);
+  draw_plot_logged({path(csv), path(png), x, {y}, title, x_label, y_label, false}, log);
 }
 
 int run_job(const SceneSpec& scene, const std::string& out_dir, const RunStart& start) {

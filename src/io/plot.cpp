@@ -52,6 +52,12 @@ std::string draw_plot(const PlotRequest& r) {
   return run_script("plot", plot_script_text(), r.csv_path, r.png_path, args);
 }
 
+void draw_plot_logged(const PlotRequest& request, RunLog& log) {
+  const std::string problem = draw_plot(request);
+  if (problem.empty()) log.info("plot: " + request.png_path);
+  else log.warn("plot " + request.png_path + " not drawn: " + problem);
+}
+
 std::string render_snapshot(const RenderRequest& r) {
   std::vector<std::string> args = {r.spheres_vtp, r.png_path, r.title, "--max-spheres", std::to_string(r.max_spheres)};
   if (!r.boundaries_vtp.empty()) args.insert(args.end(), {"--boundaries", r.boundaries_vtp});

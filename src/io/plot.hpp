@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "src/io/run_log.hpp"
+
 namespace tangle {
 
 struct PlotRequest {
@@ -20,6 +22,9 @@ struct PlotRequest {
 /// Draws the plot. Returns an empty string on success, otherwise why it was not drawn
 /// (no matplotlib, script failure); a missing plot never fails a run.
 std::string draw_plot(const PlotRequest& request);
+
+/// Draws the plot and logs its file, or a warning saying why it was not drawn.
+void draw_plot_logged(const PlotRequest& request, RunLog& log);
 
 /// A picture of one snapshot: an oblique and a top view of its spheres, as discs of their
 /// radius coloured by particle, and of its walls and rods.
