@@ -59,19 +59,15 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir, const RunStart& h
   log.info("tangle " TANGLE_VERSION ": scene '" + scene.name + "' from " + scene.source +
            (resuming() ? ", resumed from " + start.state : start.state.empty() ? "" : ", from the state " + start.state));
   if (!resuming()) write_file_atomically(path("scene.resolved.toml"), scene.resolved_toml);
-  const ModelSpec model_spec = model_of(scene);
-  built = build_scene(scene);
+  built = build_run_system(scene);
   const System& sys = built.system;
   log.info("built " + std::to_string(sys.particles.size()) + " particles, " + std::to_string(sys.spheres.size()) +
            " spheres, " + std::to_string(sys.bonds.size()) + " bonds, " + std::to_string(sys.exclusions.size()) +
            " same-particle contact exclusions");
   const ValueTable& solver_keys = *scene.table("solver");
   const double mass_scale = solver_keys.number("mass_scale");
-  if (mass_scale != 1) {
-    scale_masses(built.system.spheres, mass_scale);
-    log.info("mass scaling: every mass and inertia x " + number_text(mass_scale));
-  }
-  model = std::make_unique<Model>(built.system, model_spec);
+  if (mass_scale != 1) log.info("mass scaling: every mass and inertia x " + number_text(mass_scale));
+  model = assemble_run_model(scene, built.system);
   log.info("assembled terms: " + joined_terms(*model));
 
   if (quasistatic_path(scene)) {
@@ -125,16 +121,26 @@ int run_job(const SceneSpec& scene, const std::string& out_dir, const RunStart& 
   return run.protocol.run(run);
 }
 
+BuiltScene build_run_system(const SceneSpec& scene) {
+  BuiltScene built = build_scene(scene);
+  const double mass_scale = scene.table("solver")->number("mass_scale");
+  if (mass_scale != 1) scale_masses(built.system.spheres, mass_scale);
+  return built;
+}
+
+std::unique_ptr<Model> assemble_run_model(const SceneSpec& scene, const System& system) {
+  return std::make_unique<Model>(system, model_of(scene));
+}
+
 CheckedScene check_job(const SceneSpec& scene) {
-  const ModelSpec model_spec = model_of(scene);
-  const BuiltScene built = build_scene(scene);
-  const Model model(built.system, model_spec);
+  const BuiltScene built = build_run_system(scene);
+  const std::unique_ptr<Model> model = assemble_run_model(scene, built.system);
   CheckedScene c;
   c.particles = built.system.particles.size();
   c.spheres = built.system.spheres.size();
   c.bonds = built.system.bonds.size();
   c.exclusions = built.system.exclusions.size();
-  c.terms = joined_terms(model);
+  c.terms = joined_terms(*model);
   return c;
 }
 

@@ -1,7 +1,10 @@
 #pragma once
 // Running a loaded scene (protocols/scene.hpp): the entry point of `tangle run` and `tangle check`.
+#include <memory>
 #include <string>
 
+#include "models/model.hpp"
+#include "src/build/builder.hpp"
 #include "src/io/output_folder.hpp"
 #include "src/scene/scene.hpp"
 
@@ -20,6 +23,11 @@ struct RunStart {
 /// after writing a checkpoint). Throws InputError for a scene it cannot run as asked, any
 /// other exception for a failed run.
 int run_job(const SceneSpec& scene, const std::string& out_dir, const RunStart& start = {});
+
+/// The scene's system as a run builds it: its particles, the masses scaled by solver.mass_scale.
+BuiltScene build_run_system(const SceneSpec& scene);
+/// The model a run assembles on that system (its terms, with the neighbour skin of [solver]).
+std::unique_ptr<Model> assemble_run_model(const SceneSpec& scene, const System& system);
 
 /// What `tangle check` reports of a scene it could build.
 struct CheckedScene {
