@@ -101,7 +101,7 @@ const std::vector<std::string> kForceColumns = {
     "strain",         "separation_m",     "force_N",          "force_over_El2",     "claw_A_N",
     "claw_B_N",       "floor_friction_N", "claws_connected",  "kinetic_energy_J",   "max_overlap_over_d",
     "contacts",       "time_s"};
-/// bundle_states.csv: the pile states written during the run, for analysis (tangle analyze).
+/// kBundleStatesTable: the pile states written during the run, for analysis (tangle analyze).
 const std::vector<std::string> kStateColumns = {"stage", "strain", "time_s", "file"};
 const std::vector<std::string> kStageColumns = {"stage",         "time_s",       "kinetic_energy_over_Wd",
                                                 "net_force_over_W", "contacts",  "wall_time_s"};
@@ -529,7 +529,7 @@ void BundleRun::write_pile_state(const std::string& file, double strain) {
 void BundleRun::open_tables() {
   force_ = std::make_unique<CsvTable>(run_.path("bundle_force.csv"), kForceColumns, CsvWrite::Streamed);
   stages_ = std::make_unique<CsvTable>(run_.path("bundle_stages.csv"), kStageColumns, CsvWrite::Streamed);
-  states_ = std::make_unique<CsvTable>(run_.path("bundle_states.csv"), kStateColumns, CsvWrite::Streamed);
+  states_ = std::make_unique<CsvTable>(run_.path(kBundleStatesTable), kStateColumns, CsvWrite::Streamed);
 }
 
 void BundleRun::write_checkpoint() const {
@@ -553,7 +553,7 @@ void BundleRun::read_state(const std::string& path, bool resume) {
   if (resume) {
     force_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_force.csv"), kForceColumns, p_.force_rows));
     stages_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_stages.csv"), kStageColumns, p_.stage_rows));
-    states_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_states.csv"), kStateColumns, p_.state_rows));
+    states_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path(kBundleStatesTable), kStateColumns, p_.state_rows));
     vtk_.restore(p_.snapshots);
     run_.log.info(format("resumed in the %s stage at t = %.6g s (%ld steps)", stage_name(p_.stage), solver_.time(),
                          solver_.steps()));

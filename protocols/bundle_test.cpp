@@ -156,6 +156,8 @@ class BundleTest : public Protocol {
 
   bool starts_from_states() const override { return true; }
 
+  std::string states_table() const override { return kBundleStatesTable; }
+
  private:
   /// The staples, inserted at random without overlap (src/build/insertion.hpp).
   static void place_staples(SceneSpec& scene, const BundleSpec& b, const ShapeSpec& shape) {

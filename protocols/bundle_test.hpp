@@ -14,6 +14,9 @@ namespace tangle {
 
 struct RunSetup;
 
+/// The table of the pile states a bundle run writes (Protocol::states_table).
+inline constexpr const char* kBundleStatesTable = "bundle_states.csv";
+
 /// The [bundle_test] section.
 struct BundleSpec {
   std::string shape;

@@ -56,6 +56,9 @@ class Protocol {
   virtual SweepSummary sweep_summary() const = 0;
   /// Whether it writes checkpoints and can start from a state file (--resume, --from).
   virtual bool starts_from_states() const { return false; }
+  /// The table in the run's folder listing the states it saves for analysis (columns stage,
+  /// strain, time_s, file: one row per state file, in the order written); empty: none.
+  virtual std::string states_table() const { return ""; }
 };
 
 /// The table of protocols; the run without a protocol is the last row.
