@@ -4,6 +4,7 @@
 //   tangle run --resume DIR
 //   tangle sweep SCENE.toml --param NAME=v1,v2,... [--param ...] [--jobs N] [--out DIR] [--set ...]
 //   tangle validate [--quick | --full] [--study NAME ...] [--out DIR] [--time-limit S]
+//   tangle analyze RUN_DIR [--at STRAIN,STRAIN,...] [--out DIR]
 //   tangle keys
 // Exit codes: 0 ok, 1 run failure, 2 bad input (scene or command line), 3 stopped by a signal
 // after writing a checkpoint.
@@ -14,9 +15,11 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <glog/logging.h>
 
 #include <unistd.h>
 
+#include "cli/analyze.hpp"
 #include "cli/sweep.hpp"
 #include "cli/versions.hpp"
 #include "protocols/run.hpp"
@@ -76,6 +79,10 @@ std::string own_executable(const char* argv0) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Ceres (the Burr fit of `analyze`) writes through glog; a singular covariance, which the fit
+  // reports as missing deviations, is not an error of the command.
+  google::InitGoogleLogging(argv[0]);
+  FLAGS_minloglevel = google::GLOG_FATAL;
   CLI::App app{"tangle: discrete-element simulation of entangled staple-like particles"};
   std::string version = std::string("tangle ") + TANGLE_VERSION + "\n" + tangle::dependency_versions();
   while (!version.empty() && version.back() == '\n') version.pop_back();
@@ -132,6 +139,17 @@ int main(int argc, char** argv) {
   validate_cmd->add_option("--jobs", validate.jobs, "Runs made at once (wall times stay fair up to the number of cores)")
       ->capture_default_str();
 
+  tangle::AnalyzeRequest analyze;
+  CLI::App* analyze_cmd = app.add_subcommand(
+      "analyze", "Analyse the saved states of a run, or of each case of a sweep: entanglement, staple forces, chains");
+  analyze_cmd->add_option("run_dir", analyze.run_dir, "Output folder of a run (or of a sweep)")->required();
+  analyze_cmd->add_option("--at", analyze.strains,
+                          "Strains whose nearest states are analysed, e.g. 0,0.5,1 (default: every state of a run; "
+                          "strain 0 of each case of a sweep)")
+      ->delimiter(',')
+      ->allow_extra_args(false);
+  analyze_cmd->add_option("--out", analyze.out_dir, "Output folder (default: RUN_DIR/analysis)");
+
   app.add_subcommand("keys", "Print the reference of every scene key (Markdown)");
 
   try {
@@ -151,6 +169,7 @@ int main(int argc, char** argv) {
       validate.executable = own_executable(argv[0]);
       return tangle::validation::run_validation(validate);
     }
+    if (*analyze_cmd) return tangle::run_analysis(analyze);
     if (*sweep_cmd) {
       sweep.executable = own_executable(argv[0]);
       return tangle::run_sweep(sweep);

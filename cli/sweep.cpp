@@ -165,7 +165,7 @@ std::string write_summary(const std::string& out_dir, const std::vector<Param>& 
   for (const Param& p : params) columns.push_back(p.name);
   columns.insert(columns.end(), {"status", "folder", "reason"});
   columns.insert(columns.end(), figures.begin(), figures.end());
-  CsvTable summary(out_dir + "/sweep_summary.csv", columns);
+  CsvTable summary(out_dir + "/" + kSweepSummaryFile, columns);
   for (const Case& c : cases) {
     std::vector<std::string> row = c.values;
     row.insert(row.end(), {c.exit_code == 0 ? "ok" : "failed", c.dir, c.exit_code == 0 ? "" : failure_reason(c)});

@@ -6,6 +6,10 @@
 
 namespace tangle {
 
+/// The sweep's summary in its folder: one row per case, the parameters' values first, then its
+/// status ("ok" or "failed"), folder, reason and the protocol's figures.
+inline constexpr const char* kSweepSummaryFile = "sweep_summary.csv";
+
 struct SweepRequest {
   std::string scene_file;
   std::vector<std::string> params;  ///< "NAME=v1,v2,..."; NAME a scene key or theta / mu / rate

@@ -1,5 +1,6 @@
 #pragma once
-// Running a loaded scene (protocols/scene.hpp): the entry point of `tangle run` and `tangle check`.
+// Running a loaded scene (protocols/scene.hpp): the entry point of `tangle run` and `tangle check`,
+// and the system and model a run builds, which `tangle analyze` reads a run's states into.
 #include <memory>
 #include <string>
 
