@@ -89,8 +89,13 @@ void check_step_count(const SceneSpec& scene, const RunExtent& extent, double st
                       "", number_text(limit));
 }
 
-/// The quasi-static path's smallest increment over l.
-double smallest_increment(const SceneSpec& scene) { return scene.table("solver")->number("min_increment"); }
+/// The checks of the work a scene asks for that need nothing built: its sphere count and, on the
+/// quasi-static path, its increments at the smallest size.
+void check_work_before_building(const SceneSpec& scene, const Protocol& protocol) {
+  check_sphere_count(scene);
+  if (quasistatic_path(scene))
+    check_step_count(scene, protocol.extent(scene), scene.table("solver")->number("min_increment"), true);
+}
 
 std::string joined_terms(const Model& model) {
   std::string terms;
@@ -111,21 +116,16 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir, const RunStart& h
   log.info("tangle " TANGLE_VERSION ": scene '" + scene.name + "' from " + scene.source +
            (resuming() ? ", resumed from " + start.state : start.state.empty() ? "" : ", from the state " + start.state));
   if (!resuming()) write_file_atomically(path("scene.resolved.toml"), scene.resolved_toml);
-  const ModelSpec model_spec = model_of(scene);
-  check_sphere_count(scene);
-  if (quasistatic_path(scene)) check_step_count(scene, protocol.extent(scene), smallest_increment(scene), true);
-  built = build_scene(scene);
+  check_work_before_building(scene, protocol);
+  built = build_run_system(scene);
   const System& sys = built.system;
   log.info("built " + std::to_string(sys.particles.size()) + " particles, " + std::to_string(sys.spheres.size()) +
            " spheres, " + std::to_string(sys.bonds.size()) + " bonds, " + std::to_string(sys.exclusions.size()) +
            " same-particle contact exclusions");
   const ValueTable& solver_keys = *scene.table("solver");
   const double mass_scale = solver_keys.number("mass_scale");
-  if (mass_scale != 1) {
-    scale_masses(built.system.spheres, mass_scale);
-    log.info("mass scaling: every mass and inertia x " + number_text(mass_scale));
-  }
-  model = std::make_unique<Model>(built.system, model_spec);
+  if (mass_scale != 1) log.info("mass scaling: every mass and inertia x " + number_text(mass_scale));
+  model = assemble_run_model(scene, built.system);
   log.info("assembled terms: " + joined_terms(*model));
 
   if (quasistatic_path(scene)) {
@@ -167,12 +167,7 @@ void RunSetup::check_health(const std::string& where, double overlap) const {
 void RunSetup::plot(const std::string& csv, const std::string& png, const std::string& x, const std::string& y,
                     const std::string& title, const std::string& x_label, const std::string& y_label) {
   if (!scene.output.plots) return;
-  PlotRequest request{path(csv), path(png), x, {y}, title, x_label, y_label, false};
-  const std::string problem = draw_plot(request);
-  if (problem.empty())
-    log.info("plot: " + path(png));
-  else
-    log.warn("plot " + png + " not drawn: " + problem);
+  draw_plot_logged({path(csv), path(png), x, {y}, title, x_label, y_label, false}, log);
 }
 
 int run_job(const SceneSpec& scene, const std::string& out_dir, const RunStart& start) {
@@ -185,16 +180,24 @@ int run_job(const SceneSpec& scene, const std::string& out_dir, const RunStart& 
   return run.protocol.run(run);
 }
 
+BuiltScene build_run_system(const SceneSpec& scene) {
+  BuiltScene built = build_scene(scene);
+  const double mass_scale = scene.table("solver")->number("mass_scale");
+  if (mass_scale != 1) scale_masses(built.system.spheres, mass_scale);
+  return built;
+}
+
+std::unique_ptr<Model> assemble_run_model(const SceneSpec& scene, const System& system) {
+  return std::make_unique<Model>(system, model_of(scene));
+}
+
 CheckedScene check_job(const SceneSpec& scene) {
   const Protocol& protocol = protocol_of(scene);
-  const ModelSpec model_spec = model_of(scene);
-  check_sphere_count(scene);
-  if (quasistatic_path(scene)) check_step_count(scene, protocol.extent(scene), smallest_increment(scene), true);
-  BuiltScene built = build_scene(scene);
-  scale_masses(built.system.spheres, scene.table("solver")->number("mass_scale"));
-  Model model(built.system, model_spec);
+  check_work_before_building(scene, protocol);
+  BuiltScene built = build_run_system(scene);
+  const std::unique_ptr<Model> model = assemble_run_model(scene, built.system);
   if (!quasistatic_path(scene)) {
-    const ExplicitSolver solver(built.system, model, prescribed_groups(scene, built),
+    const ExplicitSolver solver(built.system, *model, prescribed_groups(scene, built),
                                 explicit_options(*scene.table("solver")));
     check_step_count(scene, protocol.extent(scene), solver.time_step(), false);
   }
@@ -203,7 +206,7 @@ CheckedScene check_job(const SceneSpec& scene) {
   c.spheres = built.system.spheres.size();
   c.bonds = built.system.bonds.size();
   c.exclusions = built.system.exclusions.size();
-  c.terms = joined_terms(model);
+  c.terms = joined_terms(*model);
   return c;
 }
 
