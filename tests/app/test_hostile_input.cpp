@@ -3,6 +3,8 @@
 // work limits) or refused with an InputError naming that key, never another exception.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <fstream>
 #include <map>
 #include <regex>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "protocols/run.hpp"
+#include "tests/app/csv_table.hpp"
 #include "protocols/scene.hpp"
 #include "src/core/errors.hpp"
 #include "src/scene/default_scene.hpp"
@@ -100,6 +103,24 @@ TEST(HostileInput, BundleSceneKeysAtTheirExtremesAreAcceptedOrRefusedByName) {
 TEST(HostileInput, DynamicsSceneKeysAtTheirExtremesAreAcceptedOrRefusedByName) {
   const std::string path = std::string(TANGLE_SOURCE_DIR) + "/configs/examples/staples_in_box.toml";
   expect_accepted_or_refused_by_key(file_text(path), path);
+}
+
+// A duration shorter than 200 steps is simulated as asked, in whole steps: the series ends at
+// the step count nearest to duration / dt, with one row per step.
+TEST(HostileInput, ShortDurationIsSimulatedInWholeStepsWithoutAHiddenMinimum) {
+  const std::string path = std::string(TANGLE_SOURCE_DIR) + "/configs/examples/staples_in_box.toml";
+  const std::string dir = (std::filesystem::temp_directory_path() / "tangle_short_duration").string();
+  std::filesystem::remove_all(dir);
+  const SceneSpec scene =
+      load_scene_text(file_text(path), path, {"solver.duration=1e-6", "output.vtk=false", "output.plots=false"});
+  ASSERT_EQ(run_job(scene, dir), 0);
+  const auto rows = test::read_csv(dir + "/dynamics.csv");
+  ASSERT_GE(rows.size(), 2u);
+  const double dt = rows[1].at("time_s") - rows[0].at("time_s");
+  const double steps = 1e-6 / dt;
+  EXPECT_LT(steps, 200);
+  EXPECT_EQ(rows.size(), static_cast<std::size_t>(std::lround(steps)) + 1);
+  EXPECT_NEAR(rows.back().at("time_s"), 1e-6, 0.5 * dt + 1e-18);
 }
 
 }  // namespace
