@@ -85,7 +85,13 @@ CantileverRod cantilever_rod(double spacing_over_d) {
 
   CantileverRod c;
   c.built = build_scene(scene);
-  c.section = beam_stiffness(rod.section, steel);
+  // The reference rigidities from the closed forms of a circle, not from the code's mapping.
+  const double pi = 3.14159265358979323846, D = kRodDiameter, E = steel.young_modulus;
+  const double G = E / (2 * (1 + steel.poisson_ratio)), A = pi * D * D / 4, I = pi * std::pow(D, 4) / 64;
+  c.section.EA = E * A;
+  c.section.GA = G * A;
+  c.section.EI1 = c.section.EI2 = E * I;
+  c.section.GJ = G * 2 * I;
   c.length = rod.values.number("length");
   c.spacing = c.length / static_cast<double>(c.built.system.bonds.size());
   const Spheres& s = c.built.system.spheres;
