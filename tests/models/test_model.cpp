@@ -279,30 +279,32 @@ TEST(ModelHessian, ReductionToFreeDofs) {
   for (int d = 0; d < H.rows(); ++d) EXPECT_EQ(back[d], mask.is_free(d) ? v[d] : 0.0);
 }
 
-TEST(ModelClosedForms, HertzPair) {
-  System sys;
-  add_chain(sys, "a", {Vec3::Zero()}, kR, circular_section(kD));
-  const double delta = 0.03 * kD;
-  const Vec3 n = Vec3(1, 2, 2) / 3;
-  add_chain(sys, "b", {(kD - delta) * n}, kR, circular_section(kD));
-  for (const std::string law : {"hertz", "hooke"}) {
-    ModelSpec sc = bare_scene(0);
-    sc.law = law;
-    sc.normal_stiffness = 1e5;
-    sc.restitution = 1;
-    Model m(sys, sc);
-    ASSERT_EQ(m.pairs(), (PairList{{0, 1}}));
-    std::vector<Vec3> f, t;
-    m.accumulate_forces(sys.spheres, 1e-7, f, t);
-    const bool hertz = law == "hertz";
-    const double F = hertz ? 1e5 * std::pow(delta, 1.5) / std::sqrt(kD) : 1e5 * delta;
-    EXPECT_NEAR((f[1] - F * n).norm(), 0, 1e-12 * F);
-    EXPECT_NEAR((f[0] + F * n).norm(), 0, 1e-12 * F);
-    const double E = hertz ? 0.4 * 1e5 * std::pow(delta, 2.5) / std::sqrt(kD) : 0.5 * 1e5 * delta * delta;
-    EXPECT_NEAR(m.energy(sys.spheres), E, 1e-12 * E);
-    if (hertz) {  // LAMMPS pair granular hertz: F = k_n sqrt(R_eff) delta^1.5, k_n = K_n / sqrt(R_eff d_eff)
-      const double R_eff = kR / 2, d_eff = kD, k_n = 1e5 / std::sqrt(R_eff * d_eff);
-      EXPECT_NEAR(k_n * std::sqrt(R_eff) * std::pow(delta, 1.5), F, 1e-12 * F);
+// Two spheres of diameters d_a, d_b at overlap delta along n: the force and energy of each law
+// with d_eff = 2 d_a d_b / (d_a + d_b), written here (= d for equal spheres).
+TEST(ModelClosedForms, HertzAndHookePairsOfEqualAndUnequalSpheres) {
+  for (double db : {kD, 3 * kD}) {
+    SCOPED_TRACE(db / kD);
+    System sys;
+    add_chain(sys, "a", {Vec3::Zero()}, kR, circular_section(kD));
+    const double delta = 0.03 * kD, d_eff = 2 * kD * db / (kD + db);
+    const Vec3 n = Vec3(1, 2, 2) / 3;
+    add_chain(sys, "b", {(kR + 0.5 * db - delta) * n}, 0.5 * db, circular_section(kD));
+    for (const std::string law : {"hertz", "hooke"}) {
+      ModelSpec sc = bare_scene(0);
+      sc.law = law;
+      sc.normal_stiffness = 1e5;
+      sc.restitution = 1;
+      Model m(sys, sc);
+      ASSERT_EQ(m.pairs(), (PairList{{0, 1}}));
+      std::vector<Vec3> f, t;
+      m.accumulate_forces(sys.spheres, 1e-7, f, t);
+      const bool hertz = law == "hertz";
+      const double F = hertz ? 1e5 * std::pow(delta, 1.5) / std::sqrt(d_eff) : 1e5 * delta;
+      EXPECT_NEAR((f[1] - F * n).norm(), 0, 1e-12 * F);
+      EXPECT_NEAR((f[0] + F * n).norm(), 0, 1e-12 * F);
+      EXPECT_EQ(t[0].norm() + t[1].norm(), 0.0);  // along the line of centres
+      const double E = hertz ? 0.4 * 1e5 * std::pow(delta, 2.5) / std::sqrt(d_eff) : 0.5 * 1e5 * delta * delta;
+      EXPECT_NEAR(m.energy(sys.spheres), E, 1e-12 * E);
     }
   }
 }
@@ -645,7 +647,7 @@ TEST(ModelBoundaries, QuasiStaticRodFrictionCommitsTheReturnMappedSpring) {
   m.begin_increment(sys.spheres);
   const Eigen::VectorXd unlagged = m.lagged_normal_forces();
   m.lag_normal_forces(sys.spheres);
-  const double Fn = 1e5 * std::pow(delta, 1.5) / std::sqrt(effective_diameter(kR, c.radius()));
+  const double Fn = 1e5 * std::pow(delta, 1.5) / std::sqrt(2 * kD * 2 * c.radius() / (kD + 2 * c.radius()));
   ASSERT_NEAR(b.contact(0, 0)->fn, Fn, 1e-12 * Fn);
   EXPECT_NEAR((m.lagged_normal_forces() - unlagged).cwiseAbs().maxCoeff(), Fn, 1e-12 * Fn);  // from 0
   const Eigen::VectorXd lagged = m.lagged_normal_forces();
@@ -672,20 +674,22 @@ TEST(ModelBoundaries, QuasiStaticRodFrictionCommitsTheReturnMappedSpring) {
   EXPECT_EQ(b.contact(0, 0)->xi, Vec3::Zero());
 }
 
-/// A sphere under the end of a rod (RodSpec::bottom) at overlap delta: the Hertz force of a
-/// sphere of the rod's diameter D, F_n = K_n delta^(3/2) / sqrt(d_eff), d_eff = 2 d D / (d + D),
-/// along (x - p_t) / |x - p_t| from the tip p_t; and E = 2/5 K_n delta^(5/2) / sqrt(d_eff).
-TEST(ModelClosedForms, SphereUnderARodEnd) {
+/// A sphere beside a rod (above its end) and under the end of a rod (RodSpec::bottom) at overlap
+/// delta: the Hertz force of a sphere of the rod's diameter D, F_n = K_n delta^(3/2) / sqrt(d_eff),
+/// d_eff = 2 d D / (d + D), along the horizontal normal from the axis on the side and along
+/// (x - p_t) / |x - p_t| from the tip p_t under the end; and E = 2/5 K_n delta^(5/2) / sqrt(d_eff).
+TEST(ModelClosedForms, SphereBesideARodAndUnderItsEnd) {
   const double R = 0.5e-3, delta = 0.03 * kD;
   const Vec3 tip(1e-3, -2e-3, 4e-3);
   const double d_eff = 2 * kD * (2 * R) / (kD + 2 * R);
   const double F = 1e5 * std::pow(delta, 1.5) / std::sqrt(d_eff);
   const double E = 0.4 * 1e5 * std::pow(delta, 2.5) / std::sqrt(d_eff);
   const Vec3 straight_down(0, 0, -1), slanted = Vec3(0.3, -0.4, -0.8).normalized(),
-             near_the_side = Vec3(1, 1, -0.1).normalized();
-  for (const Vec3& n : {straight_down, slanted, near_the_side}) {
+             near_the_side = Vec3(1, 1, -0.1).normalized(), beside = Vec3(0.6, -0.8, 0);
+  for (const Vec3& n : {straight_down, slanted, near_the_side, beside}) {
     SCOPED_TRACE(n.transpose());
-    const System sys = one_sphere(tip + (kR + R - delta) * n);
+    const Vec3 from = n.z() == 0 ? tip + Vec3(0, 0, 2 * kD) : tip;  // the side: above the end
+    const System sys = one_sphere(from + (kR + R - delta) * n);
     ModelSpec sc = bare_scene(0);
     sc.normal_stiffness = 1e5;
     sc.restitution = 1;
