@@ -372,33 +372,45 @@ FrictionCase friction_case(double xi0_x, double slide) {
 
 double cap(const FrictionCase& c) { return 0.3 * c.Fn / (2.0 / 7.0 * 1e5); }
 
-TEST(FrictionDerivatives, Stick) {
-  FrictionCase c = friction_case(0, 0);
-  const double xc = cap(c);
-  c = friction_case(0.2 * xc, 0.2 * xc);
-  check_derivatives(friction_stencil("stick", c));
-}
-
-TEST(FrictionDerivatives, Slip) {
-  const double xc = cap(friction_case(0, 0));
-  check_derivatives(friction_stencil("slip", friction_case(0.8 * xc, 1.5 * xc)));
-}
-
-TEST(FrictionDerivatives, Reversal) {
-  const double xc = cap(friction_case(0, 0));
-  // spring at the cap one way, motion back: stick while |xi| < xi_c, then slip the other way
-  check_derivatives(friction_stencil("reversal, sticking", friction_case(0.95 * xc, -0.8 * xc)));
-  check_derivatives(friction_stencil("reversal, slipping", friction_case(0.95 * xc, -3.0 * xc)));
-}
-
-/// |xi| / xi_c of a case (trial spring at the current iterate).
-double spring_over_cap(const FrictionCase& c) {
+/// The trial spring of a case at the current iterate [m], and its length over xi_c.
+Vec3 trial_spring(const FrictionCase& c) {
   FrictionIncrement f;
   f.law = {2.0 / 7.0 * 1e5, 0.3};
   f.xi0 = c.xi0;
   f.Fn = c.Fn;
   f.anchor = friction_anchor(c.start.x[0], c.start.q[0], 0.5 * kD, c.start.x[1], c.start.q[1], 0.5 * kD);
-  return friction_qs_spring(f, c.now.x[0], c.now.q[0], c.now.x[1], c.now.q[1]).norm() / cap(c);
+  return friction_qs_spring(f, c.now.x[0], c.now.q[0], c.now.x[1], c.now.q[1]);
+}
+double spring_over_cap(const FrictionCase& c) { return trial_spring(c).norm() / cap(c); }
+
+// Each regime is asserted before its derivatives are checked: the contact's trial spring inside
+// the cap (stick) or beyond it (slip); on a reversal, moved back against the committed spring,
+// still inside the cap or through it to slip the other way.
+TEST(FrictionDerivatives, Stick) {
+  const double xc = cap(friction_case(0, 0));
+  const FrictionCase c = friction_case(0.2 * xc, 0.2 * xc);
+  ASSERT_LT(spring_over_cap(c), 1.0);
+  check_derivatives(friction_stencil("stick", c));
+}
+
+TEST(FrictionDerivatives, Slip) {
+  const double xc = cap(friction_case(0, 0));
+  const FrictionCase c = friction_case(0.8 * xc, 1.5 * xc);
+  ASSERT_GT(spring_over_cap(c), 1.0);
+  ASSERT_GT(trial_spring(c).dot(c.xi0), 0.0) << "further the way it was loaded";
+  check_derivatives(friction_stencil("slip", c));
+}
+
+TEST(FrictionDerivatives, Reversal) {
+  const double xc = cap(friction_case(0, 0));
+  // spring near the cap one way, motion back: stick while |xi| < xi_c, then slip the other way
+  const FrictionCase sticking = friction_case(0.95 * xc, -0.8 * xc), slipping = friction_case(0.95 * xc, -3.0 * xc);
+  ASSERT_LT(spring_over_cap(sticking), 1.0);
+  ASSERT_LT((trial_spring(sticking) - sticking.xi0).dot(sticking.xi0), 0.0) << "moved back";
+  ASSERT_GT(spring_over_cap(slipping), 1.0);
+  ASSERT_LT(trial_spring(slipping).dot(slipping.xi0), 0.0) << "the other way";
+  check_derivatives(friction_stencil("reversal, sticking", sticking));
+  check_derivatives(friction_stencil("reversal, slipping", slipping));
 }
 
 TEST(FrictionDerivatives, SmoothedBand) {
