@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -31,9 +32,11 @@ void place(SceneSpec& scene, const std::string& name, const std::string& shape, 
   scene.particles.push_back(p);
 }
 
-// Velocity Verlet conserves a shadow energy: the total energy oscillates, without drift, with a
-// relative amplitude bounded by (omega_max dt)^2 / 8 (the error in the fastest mode), where
-// omega_max dt = 2 safety for dt = safety sqrt(m/k). The fluctuation scales as dt^2.
+// Velocity Verlet conserves a shadow energy that differs from the energy by O(dt^2): the energy
+// of a staple vibrating freely oscillates without drift, and the largest deviation from its
+// start over a fixed simulated time falls by four when dt halves (second order). For a
+// harmonic mode of frequency omega the deviation is at most (omega dt)^2 / 4 of its energy, and
+// omega_max dt = 2 safety for dt = safety sqrt(m/k): the bound safety^2 of the whole.
 double max_energy_deviation(double safety, double* drift) {
   SceneSpec scene = scene_with_shape(staple(60));
   ModelSpec conservative;
@@ -53,29 +56,31 @@ double max_energy_deviation(double safety, double* drift) {
   options.safety = safety;
   ExplicitSolver solver(built.system, model, {}, options);
   const double e0 = solver.kinetic_energy() + solver.potential_energy();
+  const int steps = static_cast<int>(std::lround(5000 / safety)), window = steps / 10;
   double max_dev = 0, early = 0, late = 0;
-  const int steps = 10000;
   for (int k = 0; k < steps; ++k) {
     solver.step();
     const double e = solver.kinetic_energy() + solver.potential_energy();
     max_dev = std::max(max_dev, std::abs(e - e0) / e0);
-    if (k < 1000) early += e / 1000;
-    if (k >= steps - 1000) late += e / 1000;
+    if (k < window) early += e / window;
+    if (k >= steps - window) late += e / window;
   }
   EXPECT_GT(solver.potential_energy(), 0.1 * e0) << "the staple must actually deform";
   *drift = std::abs(late - early) / e0;
   return max_dev;
 }
 
-TEST(Explicit, EnergyIsConservedWithoutDamping) {
-  double drift_coarse, drift_fine;
-  const double coarse = max_energy_deviation(0.5, &drift_coarse);
-  const double fine = max_energy_deviation(0.25, &drift_fine);
-  EXPECT_LT(coarse, 1.0 / 8);  // (omega_max dt)^2 / 8 with omega_max dt = 1
-  EXPECT_LT(fine, 0.25 / 8);
-  EXPECT_NEAR(coarse / fine, 4.0, 1.0) << "the fluctuation must scale as dt^2";
-  EXPECT_LT(drift_coarse, 0.1 * coarse);
-  EXPECT_LT(drift_fine, 0.1 * fine);
+TEST(Explicit, EnergyIsConservedWithoutDampingToSecondOrderInTheTimeStep) {
+  const double safety[3] = {0.5, 0.25, 0.125};
+  double deviation[3], drift[3];
+  for (int k = 0; k < 3; ++k) {
+    deviation[k] = max_energy_deviation(safety[k], &drift[k]);
+    EXPECT_LT(deviation[k], safety[k] * safety[k]);
+    EXPECT_LT(drift[k], 1e-3 * deviation[k]) << "no drift beyond the averaging of the oscillation";
+  }
+  std::printf("energy deviations %g %g %g, drifts %g %g %g\n", deviation[0], deviation[1], deviation[2], drift[0], drift[1], drift[2]);
+  EXPECT_NEAR(deviation[0] / deviation[1], 4.0, 0.1) << "the deviation must scale as dt^2";
+  EXPECT_NEAR(deviation[1] / deviation[2], 4.0, 0.1) << "the deviation must scale as dt^2";
 }
 
 // Two single-sphere particles meeting head on: the rebound speed ratio is the set restitution
@@ -185,22 +190,40 @@ TEST(Explicit, LocalDampingSettlesToStaticDeflection) {
   EXPECT_LT(solver.kinetic_energy(), 1e-6 * std::abs(load.z() * static_tip));
 }
 
-TEST(Explicit, TimeStepAboveStableEstimateIsRefused) {
+// The stable step of the reference staple from the closed forms of docs/design.md §5.3: the
+// stiffest modes are those of a tip sphere, which carries half a leg bond's wire mass
+// m = rho A s / 2 (s the leg's spacing, w / ceil(w / d)) and J = 2/5 m r^2 on a bond of
+// k_r = E A / s (axial, sqrt(m / k_r) = s sqrt(rho / (2 E))) and of bending, twist and shear
+// coupling max(E I1, E I2, G J) / s + G A s / 4 (rotational). The contact mode of the
+// self-contact term, sqrt(m / (2 k)), k = 3/2 K_n sqrt(0.05) + k_t at 5 % overlap, is slower.
+// A time step above the estimate is refused, one just below it is taken.
+TEST(Explicit, StableTimeStepIsTheClosedFormOfTheStiffestModeAndAboveItIsRefused) {
   SceneSpec scene = scene_with_shape(staple(90));
   place(scene, "A", "staple", Vec3::Zero());
   BuiltScene built = build_scene(scene);
   Model model(built.system, ModelSpec{});
+  ASSERT_TRUE(model.has_contact());
+  const double E = 200e9, G = E / 2.6, rho = 7850, b = 0.48e-3, h = 0.43e-3, r = 0.225e-3, d = 0.45e-3;
+  const double A = b * h, I1 = b * h * h * h / 12, I2 = h * b * b * b / 12, ratio = h / b;
+  const double J = b * h * h * h * (1.0 / 3 - 0.21 * ratio * (1 - std::pow(ratio, 4) / 12));
+  const double s = 5.78e-3 / std::ceil(5.78e-3 / d), m = rho * A * s / 2;
+  const double axial = s * std::sqrt(rho / (2 * E));
+  const double rotational = std::sqrt(0.4 * m * r * r / (std::max({E * I1, E * I2, G * J}) / s + G * A * s / 4));
+  const double contact = std::sqrt(m / (2 * (1.5e5 * std::sqrt(0.05) + 2.0 / 7.0 * 1e5)));
+  const double closed_form = std::min({axial, rotational, contact});
+  ASSERT_LT(rotational, axial);
   const double dt = stable_time_step(built.system, model);
-  EXPECT_GT(dt, 1e-8);
-  EXPECT_LT(dt, 1e-6);
+  EXPECT_NEAR(dt / closed_form, 1.0, 1e-12);
   ExplicitOptions options;
-  options.time_step = 2 * dt;
+  options.time_step = 1.001 * closed_form;
   try {
     ExplicitSolver solver(built.system, model, {}, options);
     FAIL() << "an unstable time step must be refused";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("solver.time_step"), std::string::npos);
   }
+  options.time_step = 0.999 * closed_form;
+  EXPECT_EQ(ExplicitSolver(built.system, model, {}, options).time_step(), options.time_step);
   options.time_step = -1;
   EXPECT_THROW(ExplicitSolver(built.system, model, {}, options), InputError);
 }
