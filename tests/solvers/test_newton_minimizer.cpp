@@ -261,15 +261,27 @@ TEST(NewtonMinimizer, FloppyModeIsRegularisedWithoutShifts) {
   EXPECT_EQ(r.stability, Stability::Stable);
 }
 
+// E = -ln(2 - x) + (x - 3)^2 / 2 from x = -1: the first Newton step, (11/3) / (10/9) = 3.3, lands
+// beyond the barrier x = 2, where E is not a number. The line search must reject that trial,
+// backtrack, and never accept a non-finite energy on its way to the minimum (5 - sqrt 5) / 2.
 TEST(NewtonMinimizer, NonFiniteTrialEnergiesAreRejectedByTheLineSearch) {
-  BarrierProblem p;
+  struct Recorded : BarrierProblem {
+    int non_finite_trials = 0;
+    double energy() override {
+      const double e = BarrierProblem::energy();
+      non_finite_trials += !std::isfinite(e);
+      return e;
+    }
+  } p;
+  p.x[0] = -1;
   NewtonOptions o;
   o.rtol = 1e-12;
   const SolveResult r = NewtonMinimizer(o).solve(p);
   ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_GE(p.non_finite_trials, 1) << "the premise: a trial step reached the barrier";
   EXPECT_NEAR(p.x[0], (5 - std::sqrt(5.0)) / 2, 1e-12);
-  EXPECT_TRUE(std::isfinite(r.energy));
-  EXPECT_GT(r.function_evaluations, 0);
+  EXPECT_NEAR(r.energy, -std::log(2 - p.x[0]) + 0.5 * (p.x[0] - 3) * (p.x[0] - 3), 1e-15);
+  for (double residual : r.residual_history) EXPECT_TRUE(std::isfinite(residual));
 }
 
 TEST(NewtonMinimizer, OptionValidationNamesTheOptionAndValue) {
