@@ -194,11 +194,34 @@ TEST(QuasistaticSolver, FrictionLagIsIteratedToAFixedPointAndSlidingContactsSlip
   int slipping = 0;
   for (ContactState s : slide.contact_states()) slipping += s == ContactState::Slip;
   EXPECT_GE(slipping, 1);
-  // Coulomb: the tangential reaction never exceeds mu times the normal one (the rods also
-  // twist, so the contact point rolls part of the way and the bound is not reached).
-  const Vec3 r = slide.reaction("upper_ends") + slide.reaction("upper_ends2");
-  EXPECT_GT(std::abs(r.x()), 0.0);
-  EXPECT_LT(std::abs(r.x()), 0.3 * std::abs(r.z()) * 1.01 + 1e-9);
+  // Coulomb, contact by contact: the committed spring of a sliding contact carries mu F_n, that
+  // of a sticking one less, with F_n = K_n delta^(3/2) / sqrt(d) the Hertz force of its overlap
+  // (the lag settles to friction_tolerance K_n d). The reaction of the upper ends is not
+  // mu F_n: the rods twist and bend, so the contact rolls part of the way.
+  const std::vector<ContactState> states = slide.contact_states();
+  const PairList& pairs = rig.model->pairs();
+  const ContactHistory& h = rig.model->sphere_contacts()->history();
+  const double kt = rig.model->friction_law().k_t, lag_tolerance = o.friction_tolerance * 1e5 * d;
+  ASSERT_EQ(states.size(), pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (states[k] == ContactState::Open) continue;
+    const Spheres& sp = rig.built.system.spheres;
+    const double delta = d - (sp.x[pairs[k].second] - sp.x[pairs[k].first]).norm();
+    ASSERT_GT(delta, 0);
+    const double Fn = 1e5 * std::pow(delta, 1.5) / std::sqrt(d);
+    if (states[k] == ContactState::Slip) {
+      EXPECT_NEAR(kt * h.xi[k].norm(), 0.3 * Fn, lag_tolerance) << k;
+    } else {
+      EXPECT_LT(kt * h.xi[k].norm(), 0.3 * Fn + lag_tolerance) << k;
+    }
+  }
+  // The free spheres are in equilibrium: the four clamps' reactions balance, up to the residual
+  // the solver accepts on each sphere (tolerance times the force scale K_n d).
+  Vec3 total = Vec3::Zero();
+  for (const char* g : {"lower_ends", "lower_ends2", "upper_ends", "upper_ends2"}) total += slide.reaction(g);
+  const double spheres = static_cast<double>(rig.built.system.spheres.size());
+  EXPECT_LE(total.norm(), spheres * o.tolerance * 1e5 * d);
+  EXPECT_GT(std::abs(slide.reaction("upper_ends").z()), 1e3 * spheres * o.tolerance * 1e5 * d);
 }
 
 // A contact slides at most solver.max_slip (in d) per increment: sliding the upper rod by d in
