@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <set>
 #include <string>
@@ -135,17 +136,37 @@ TEST(Schema, KeysAreUniqueAndDocumented) {
   }
 }
 
-TEST(Schema, EveryDefaultPassesItsOwnBounds) {
+// Each default lies within its key's bounds, and each bound is live: the nearest value past it
+// (the next integer, or the next double past a closed bound, the bound itself when open) is
+// refused, so a bound check that passed everything would fail here.
+TEST(Schema, EveryDefaultPassesItsOwnBoundsAndEachBoundRefusesTheValuePastIt) {
+  int bounds = 0;
   for (const schema::Key& k : scene_schema().keys()) {
-    if (k.presence != schema::Presence::Default) continue;
     SCOPED_TRACE(k.pattern());
     if (k.type == schema::Type::Float || k.type == schema::Type::Int) {
-      EXPECT_EQ(k.bound_problem(k.default_number()), "");
+      if (k.presence == schema::Presence::Default) {
+        EXPECT_EQ(k.bound_problem(k.default_number()), "");
+      }
+      const bool integer = k.type == schema::Type::Int;
+      const double inf = std::numeric_limits<double>::infinity();
+      if (k.min && std::isfinite(k.min->value)) {
+        const double past = !k.min->closed ? k.min->value : integer ? k.min->value - 1 : std::nextafter(k.min->value, -inf);
+        EXPECT_NE(k.bound_problem(past), "") << past;
+        EXPECT_EQ(k.bound_problem(integer ? std::ceil(k.min->value + !k.min->closed) : std::nextafter(k.min->value, inf)), "");
+        ++bounds;
+      }
+      if (k.max && std::isfinite(k.max->value)) {
+        const double past = !k.max->closed ? k.max->value : integer ? k.max->value + 1 : std::nextafter(k.max->value, inf);
+        EXPECT_NE(k.bound_problem(past), "") << past;
+        ++bounds;
+      }
+      EXPECT_NE(k.bound_problem(std::nan("")), "");
     }
-    if (k.type == schema::Type::Enum) {
+    if (k.type == schema::Type::Enum && k.presence == schema::Presence::Default) {
       EXPECT_NE(std::find(k.choices.begin(), k.choices.end(), k.default_string()), k.choices.end());
     }
   }
+  EXPECT_GT(bounds, 20);
 }
 
 TEST(Schema, ADuplicateKeyIsRefused) {
