@@ -376,21 +376,23 @@ RampBenchmark sliding_above_friction_angle(double degrees_above_friction_angle) 
 
 // ---- 4. shallow-arch limit load --------------------------------------------------------------
 
-double arch_limit_load_reference() { return run_arch(fixed_increment_arch(1.0 / 400)).limit_load; }
-
-BenchmarkResult arch_limit_load(double increment_over_h, bool compute_reference) {
+BenchmarkResult arch_limit_load(double increment_over_h) {
   if (!(increment_over_h > 0 && increment_over_h <= 0.05))
     throw InputError("arch limit load: the increment over h must lie in (0, 0.05], got " +
                      std::to_string(increment_over_h));
   const auto start = Clock::now();
-  const ArchResult run = run_arch(fixed_increment_arch(increment_over_h));
-  const double reference = compute_reference ? arch_limit_load_reference() : kArchRecordedLimitLoad;
+  const bool quick = increment_over_h > 1.0 / 100;
+  ArchOptions o = fixed_increment_arch(increment_over_h);
+  o.spacing = (quick ? 1.0 : 0.5) * o.diameter;
+  const double coarse = run_arch(o).limit_load;
+  o.spacing /= 2;
+  const double fine = run_arch(o).limit_load;
+  const double extrapolated = (4 * fine - coarse) / 3;
   std::ostringstream name;
-  name << "von Mises truss limit load, fixed increments h/" << 1 / increment_over_h;
-  const std::string source = compute_reference ? "computed" : "recorded value";
-  return compared(name.str(), "limit load [N]", run.limit_load, reference, 1e-3,
-                  "converged continuation: the same truss at fixed increments h/400 (" + source + ")",
-                  seconds_since(start));
+  name << "von Mises truss limit load, fixed increments h/" << 1 / increment_over_h << ", s = "
+       << (quick ? "d and d/2" : "d/2 and d/4") << " extrapolated to s = 0";
+  return compared(name.str(), "limit load [N]", extrapolated, arch_elastica_limit(o).limit_load, quick ? 2e-4 : 5e-5,
+                  "continuum truss: two Reissner beams clamped at both ends, by shooting", seconds_since(start));
 }
 
 // ---- all -------------------------------------------------------------------------------------
@@ -412,7 +414,7 @@ std::vector<BenchmarkResult> run_analytic_benchmarks(bool quick) {
   }
   results.push_back(sticking_below_friction_angle(2).benchmark);
   results.push_back(sliding_above_friction_angle(2).benchmark);
-  results.push_back(quick ? arch_limit_load(1.0 / 25, false) : arch_limit_load(1.0 / 100, true));
+  results.push_back(arch_limit_load(quick ? 1.0 / 25 : 1.0 / 100));
   return results;
 }
 

@@ -17,8 +17,8 @@
 // 3. A sphere on a tilted wall under gravity (explicit path, Hooke contact, mu = 0.3, rolling
 //    blocked by a huge rotational inertia): it sticks below atan(mu) and slides at
 //    g (sin alpha - mu cos alpha) above.
-// 4. Limit load of the shallow von Mises truss (arch_study.hpp) against its converged
-//    continuation.
+// 4. Limit load of the shallow von Mises truss of bonded spheres (arch_study.hpp), extrapolated
+//    to zero spacing, against the continuum truss of clamped Reissner beams solved by shooting.
 #include <string>
 #include <vector>
 
@@ -40,7 +40,7 @@ struct BenchmarkResult {
 };
 
 /// Every benchmark below; quick = the cheap variants (each well under 10 s), otherwise also the
-/// restitution series over both laws and the truss against a reference computed by running it.
+/// restitution series over both laws and the truss at finer spacings and increments.
 std::vector<BenchmarkResult> run_analytic_benchmarks(bool quick);
 
 // ---- 1. clamped rod under a tip load -------------------------------------------------------
@@ -150,16 +150,13 @@ RampBenchmark sliding_above_friction_angle(double degrees_above_friction_angle);
 
 // ---- 4. shallow-arch limit load ------------------------------------------------------------
 
-/// Limit load [N] of the h/400 continuation of the default truss (ArchOptions{} at fixed
-/// increments h/400), as measured by running arch_limit_load_reference().
-constexpr double kArchRecordedLimitLoad = 14.26338485;
-
-/// Runs the default truss at fixed increments h/400 and returns its limit load [N].
-double arch_limit_load_reference();
-
-/// Limit load of the default truss at fixed increments increment_over_h h against the h/400
-/// continuation: computed by running it when compute_reference, else kArchRecordedLimitLoad.
-/// Tolerance 1e-3. Throws InputError unless 0 < increment_over_h <= 0.05.
-BenchmarkResult arch_limit_load(double increment_over_h, bool compute_reference);
+/// Limit load of the default truss, extrapolated to zero sphere spacing from runs at fixed
+/// increments increment_over_h h at spacings s and s/2 (Richardson, second order: the discrete
+/// members' error falls as s^2), against the continuum truss of clamped elastic beams
+/// (arch_elastica_limit), whose pinned variant reproduces the von Mises closed form. Quick
+/// (increment_over_h > 1/100): s = d, d/2, tolerance 2e-4; otherwise s = d/2, d/4, tolerance 5e-5
+/// (what is left is the increment's error and the next order in s). Throws InputError unless
+/// 0 < increment_over_h <= 0.05.
+BenchmarkResult arch_limit_load(double increment_over_h);
 
 }  // namespace tangle::validation
