@@ -13,6 +13,7 @@
 #include "src/core/errors.hpp"
 #include "protocols/scene.hpp"
 #include "tests/app/csv_table.hpp"
+#include "tests/app/pair_reference.hpp"
 #include "validation/arch_study.hpp"
 
 namespace tangle {
@@ -62,8 +63,12 @@ TEST(PairQuasistatic, FrictionlessRunRisesPeaksReleasesWithAllOutputs) {
   EXPECT_EQ(increments.size() + 1, series.size());  // one row per increment plus the start
   EXPECT_TRUE(all_finite(series));
   EXPECT_TRUE(all_finite(increments));
+  // The strength recorded for this case (data/pair_strength_reference.csv, a regression value
+  // held to 1e-9 by PairReference), within 1e-3: a change of the physics, not of rounding.
   const double peak = summary[0].at("strength_N");
-  EXPECT_GT(peak, 1.0);
+  const test::ReferenceCase recorded = test::recorded_case("quasistatic", "newton", "90", "0");
+  EXPECT_NEAR(peak / recorded.strength, 1.0, 1e-3);
+  EXPECT_NEAR(summary[0].at("u_at_peak_over_l") / recorded.u_at_peak, 1.0, 1e-3);
   EXPECT_EQ(summary[0].at("released"), 1.0);
   EXPECT_NEAR(series.front().at("force_N"), 0.0, 1e-6 * peak);
   EXPECT_LT(std::abs(series.back().at("force_N")), 1e-3 * peak);

@@ -12,32 +12,13 @@
 #include "protocols/run.hpp"
 #include "protocols/scene.hpp"
 #include "tests/app/csv_table.hpp"
+#include "tests/app/pair_reference.hpp"
 
 namespace tangle {
 namespace {
 
-struct ReferenceCase {
-  std::string kind, nonlinear, theta, mu, normal_stiffness;
-  double strength, u_at_peak, first_snap_force, snaps, work;
-  std::string name() const {
-    std::string n = kind + "_" + (kind == "explicit" ? "" : nonlinear + "_") + "theta" + theta + "_mu" + mu;
-    for (char& c : n)
-      if (c == '.') c = 'p';
-    return n;
-  }
-};
-
-std::vector<ReferenceCase> reference_cases() {
-  const CsvRows csv = read_csv(std::string(TANGLE_SOURCE_DIR) + "/tests/app/data/pair_strength_reference.csv");
-  std::vector<ReferenceCase> cases;
-  for (std::size_t r = 0; r < csv.rows.size(); ++r) {
-    auto text = [&](const char* name) { return csv.rows[r].at(csv.column(name)); };
-    cases.push_back({text("kind"), text("nonlinear"), text("theta_deg"), text("mu"), text("normal_stiffness"),
-                     csv.number(r, "strength_N"), csv.number(r, "u_at_peak_over_l"),
-                     csv.number(r, "first_snap_force_N"), csv.number(r, "snaps"), csv.number(r, "work")});
-  }
-  return cases;
-}
+using test::ReferenceCase;
+using test::reference_cases;
 
 class PairReference : public ::testing::TestWithParam<ReferenceCase> {};
 

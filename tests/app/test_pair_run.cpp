@@ -9,11 +9,17 @@
 #include "protocols/run.hpp"
 #include "protocols/scene.hpp"
 #include "tests/app/csv_table.hpp"
+#include "tests/app/pair_reference.hpp"
 
 namespace tangle {
 namespace {
 
 using test::read_csv;
+
+// The strengths below are those recorded for the same cases (data/pair_strength_reference.csv,
+// held to 1e-9 as regression values by PairReference); here within 1e-3, the size of a change
+// of the physics, since a run is deterministic.
+constexpr double kRecordedTolerance = 1e-3;
 
 TEST(PairRun, ForceRisesPeaksAndDropsAndBIsReleased) {
   const std::string out = (std::filesystem::temp_directory_path() / "tangle_test_pair_run").string();
@@ -26,7 +32,9 @@ TEST(PairRun, ForceRisesPeaksAndDropsAndBIsReleased) {
   ASSERT_EQ(summary.size(), 1u);
   ASSERT_GT(series.size(), 20u);
   const double peak = summary[0].at("strength_N"), u_peak = summary[0].at("u_at_peak_m");
-  EXPECT_GT(peak, 0.1);
+  const test::ReferenceCase recorded = test::recorded_case("explicit", "", "90", "0.3");
+  EXPECT_NEAR(peak / recorded.strength, 1.0, kRecordedTolerance);
+  EXPECT_NEAR(summary[0].at("u_at_peak_over_l") / recorded.u_at_peak, 1.0, kRecordedTolerance);
   EXPECT_EQ(summary[0].at("released"), 1.0);
   // Rise: the force grows from zero over the first part of the curve.
   EXPECT_NEAR(series.front().at("force_N"), 0.0, 1e-3 * peak);
@@ -63,8 +71,10 @@ TEST(PairRun, BIsNotReleasedBeforeItIsEngaged) {
   const auto summary = read_csv(out + "/pair_summary.csv");
   ASSERT_EQ(summary.size(), 1u);
   EXPECT_EQ(summary[0].at("released"), 1.0);
-  EXPECT_GT(summary[0].at("strength_N"), 1.0) << "B was loaded by the legs, not only by the start-up transient";
-  EXPECT_GT(summary[0].at("u_at_peak_over_l"), 0.02);
+  // B was loaded by the legs to the recorded strength, not released after the start-up transient.
+  const test::ReferenceCase recorded = test::recorded_case("explicit", "", "60", "0");
+  EXPECT_NEAR(summary[0].at("strength_N") / recorded.strength, 1.0, kRecordedTolerance);
+  EXPECT_NEAR(summary[0].at("u_at_peak_over_l") / recorded.u_at_peak, 1.0, kRecordedTolerance);
 }
 
 }  // namespace
