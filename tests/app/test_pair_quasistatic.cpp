@@ -303,33 +303,46 @@ TEST(ValidationPair, FrictionCatchesTheOpenU) {
 
 // ---- full study (ctest label: long) --------------------------------------------------------
 
-// Explicit pulls at decreasing rate and mass against the quasi-static strength, and newton
-// against kinsol, at theta = 90 and mu in {0, 0.3}. Prints the table; writes
+// Explicit pulls at decreasing inertial number I ~ v sqrt(m) (clamp speed v, mass scale m) against
+// the quasi-static strength, which has neither, at theta = 90 and mu in {0, 0.3}, and Newton
+// against KINSOL. Every run must succeed. At the smallest I the explicit peak is within 2 % of
+// the quasi-static strength and closer than at the largest; frictionless, the error falls at
+// every step in I (with friction the explicit peak scatters by a few per cent between
+// neighbouring I, a finding of the validation report). Newton and KINSOL agree to their
+// resolution of the peak without friction, to 1 % with it (each on its own increments). Writes
 // validation_pair_study.csv in the temporary directory.
 TEST(LongPairStudy, ExplicitConvergesTowardQuasistatic) {
   const std::string table = (std::filesystem::temp_directory_path() / "validation_pair_study.csv").string();
   std::ofstream csv(table);
   csv << "mu,path,pull_speed_m_s,mass_scale,strength_N,u_at_peak_over_l,wall_time_s\n";
+  const std::vector<std::pair<const char*, const char*>> rate_and_mass = {
+      {"0.05", "100.0"}, {"0.02", "30.0"}, {"0.01", "10.0"}, {"0.005", "10.0"}};
   for (const char* mu : {"0.0", "0.3"}) {
+    SCOPED_TRACE(std::string("mu = ") + mu);
     const std::string m = std::string("contact.friction=") + mu;
+    std::map<std::string, double> quasistatic;
     for (const char* nl : {"newton", "kinsol"}) {
-      const std::string name = std::string("long_qs_") + nl + mu;
-      try {
-        const auto s = run_pair({m, std::string("solver.nonlinear=\"") + nl + "\""}, name);
-        csv << mu << ",quasistatic-" << nl << ",0,0," << s.at("strength_N") << "," << s.at("u_at_peak_over_l") << ","
-            << s.at("wall_time_s") << "\n";
-      } catch (const std::exception& e) {
-        std::printf("quasi-static %s, mu %s: %s\n", nl, mu, e.what());
-        csv << mu << ",quasistatic-" << nl << ",0,0,nan,nan,nan\n";
-      }
+      const auto s = run_pair({m, std::string("solver.nonlinear=\"") + nl + "\""}, std::string("long_qs_") + nl + mu);
+      ASSERT_EQ(s.count("strength_N"), 1u) << nl;
+      quasistatic[nl] = s.at("strength_N");
+      csv << mu << ",quasistatic-" << nl << ",0,0," << s.at("strength_N") << "," << s.at("u_at_peak_over_l") << ","
+          << s.at("wall_time_s") << "\n";
     }
-    for (const auto& [v, ms] : std::vector<std::pair<const char*, const char*>>{{"0.05", "100.0"}, {"0.02", "30.0"}, {"0.01", "10.0"}}) {
-      const std::string out = out_dir(std::string("long_ex_") + mu + v);
-      run_job(pair_scene({m, std::string("pair_test.pull_speed=") + v, std::string("solver.mass_scale=") + ms}, false),
-              out);
-      const auto s = read_csv(out + "/pair_summary.csv").at(0);
+    const bool frictionless = std::string(mu) == "0.0";
+    EXPECT_NEAR(quasistatic["kinsol"] / quasistatic["newton"], 1.0, frictionless ? 1e-5 : 1e-2);
+    std::vector<double> error;
+    for (const auto& [v, ms] : rate_and_mass) {
+      const auto s = run_pair({m, std::string("pair_test.pull_speed=") + v, std::string("solver.mass_scale=") + ms},
+                              std::string("long_ex_") + mu + "_" + v + "_" + ms, false);
+      ASSERT_EQ(s.count("strength_N"), 1u) << v << " m/s, mass x " << ms;
+      error.push_back(std::abs(s.at("strength_N") / quasistatic["newton"] - 1));
       csv << mu << ",explicit," << v << "," << ms << "," << s.at("strength_N") << "," << s.at("u_at_peak_over_l")
           << "," << s.at("wall_time_s") << "\n";
+    }
+    EXPECT_LT(error.back(), 0.02);
+    EXPECT_LT(error.back(), error.front());
+    if (frictionless) {
+      for (std::size_t k = 1; k < error.size(); ++k) EXPECT_LT(error[k], error[k - 1]) << rate_and_mass[k].first;
     }
   }
   csv.close();
