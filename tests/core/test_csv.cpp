@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "src/core/errors.hpp"
 #include "src/io/csv.hpp"
@@ -97,6 +99,54 @@ TEST(Csv, StreamedRowsAreOnDiskAndACutLastLineIsDropped) {
   EXPECT_EQ(back.number(1, "a"), 7.0);
   EXPECT_THROW(CsvTable::continued(path, {"a", "c"}, 1), InvariantError);
   EXPECT_THROW(CsvTable::continued(path, {"a", "b"}, 3), InvariantError);
+}
+
+}  // namespace
+}  // namespace tangle
+
+namespace tangle {
+namespace {
+
+// An atomic table is written to a temporary file and renamed over its path: a reader that opened
+// the old table before a rewrite reads it whole, never a truncated or mixed file, and the new
+// table is complete at its path with no temporary file left.
+TEST(Csv, AtomicRewriteNeverShowsAPartialTableToAReader) {
+  const std::string path = temp_csv("atomic");
+  CsvTable t(path, {"a"});
+  for (int k = 0; k < 1000; ++k) t.add_row({double(k)});
+  t.flush();
+  const std::string old_text = [&] {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  std::ifstream reader(path);  // opened before the rewrite
+  ASSERT_TRUE(reader.good());
+  CsvTable u(path, {"b"});
+  u.add_row({-1});
+  u.flush();
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(reader), {}), old_text);
+  const CsvRows now = read_csv(path);
+  ASSERT_EQ(now.columns, std::vector<std::string>{"b"});
+  ASSERT_EQ(now.rows.size(), 1u);
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+}
+
+// A rewrite that cannot be completed (its temporary file cannot be made) fails loudly and
+// leaves the table that was there as it was.
+TEST(Csv, FailedAtomicRewriteLeavesTheOldTable) {
+  const std::string path = temp_csv("atomic_failed");
+  std::filesystem::remove_all(path + ".tmp");
+  CsvTable t(path, {"a"});
+  t.add_row({1.5});
+  t.flush();
+  std::filesystem::create_directories(path + ".tmp");  // where the temporary file would go
+  CsvTable u(path, {"a"});
+  u.add_row({2.5});
+  EXPECT_THROW(u.flush(), InvariantError);
+  std::filesystem::remove_all(path + ".tmp");
+  const CsvRows back = read_csv(path);
+  ASSERT_EQ(back.rows.size(), 1u);
+  EXPECT_EQ(back.number(0, "a"), 1.5);
 }
 
 }  // namespace
