@@ -51,6 +51,14 @@ function(tangle_cli_test name)
 endfunction()
 
 tangle_cli_test(version EXIT 0 ARGS "--version" STDOUT "tangle ${PROJECT_VERSION}")
+# --version names each library with the version the build found (CHOLMOD's from its header).
+file(STRINGS "${CHOLMOD_INCLUDE_DIR}/cholmod_core.h" cholmod_defines REGEX "#define CHOLMOD_(MAIN|SUB|SUBSUB)_VERSION ")
+string(REGEX REPLACE ".*MAIN_VERSION ([0-9]+).*SUB_VERSION ([0-9]+).*SUBSUB_VERSION ([0-9]+).*" "\\1.\\2.\\3"
+  cholmod_version "${cholmod_defines}")
+foreach(library "Eigen ${Eigen3_VERSION}" "CHOLMOD ${cholmod_version}" "Ceres ${Ceres_VERSION}" "SUNDIALS ${SUNDIALS_VERSION}")
+  string(REGEX REPLACE " .*" "" library_name "${library}")
+  tangle_cli_test(version_names_${library_name} EXIT 0 ARGS "--version" STDOUT "${library}")
+endforeach()
 tangle_cli_test(help EXIT 0 ARGS "--help" STDOUT "check")
 tangle_cli_test(check_help EXIT 0 ARGS "check|--help" STDOUT "--set")
 tangle_cli_test(run_help EXIT 0 ARGS "run|--help" STDOUT "--out")
