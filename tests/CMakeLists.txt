@@ -73,6 +73,11 @@ tangle_cli_test(run_bad_set EXIT 2 ARGS "run|--set|contact.friction=-1"
   STDERR "tangle: error: --set: key 'contact.friction' = -1: must be >= 0")
 tangle_cli_test(run_unknown_set_key EXIT 2 ARGS "run|--set|contact.frction=0"
   STDERR "did you mean 'contact.friction'?")
+# A run whose solver fails exits with code 1 and says where: one Newton iteration per solve and
+# no room to halve the increment.
+tangle_cli_test(run_solver_failure EXIT 1
+  ARGS "run|--clean|--out|run_solver_failure|--set|solver.kind=\"quasistatic\"|--set|contact.friction=0|--set|solver.max_iterations=1|--set|solver.increment=2e-3|--set|solver.min_increment=2e-3|--set|solver.max_increment=2e-3|--set|output.vtk=false|--set|output.plots=false"
+  STDERR "tangle: run failed: quasi-static increment 1 from load 0 l failed at the smallest increment")
 tangle_cli_test(check_set_applied EXIT 0
   ARGS "check|${PROJECT_SOURCE_DIR}/configs/pair_strength.toml|--set|shapes.staple.theta=60|--set|contact.law=hooke"
   STDOUT "theta = 60.0")
