@@ -175,15 +175,15 @@ TEST(RunCommand, OverlapLimitStopsTheRunWithExitCodeOneAtTheClosedFormTime) {
   }
 }
 
-// A sweep of the pair test on the quasi-static path over the aliases theta and mu and the scene
-// key solver.max_overlap: each case's resolved scene holds the keys the aliases name, the
+// A sweep of the pair test on the quasi-static path over the aliases theta, mu and rate and the
+// scene key solver.max_overlap: each case's resolved scene holds the keys the aliases name, the
 // strengths of the cases that ran are the recorded ones for their angle, and the case whose
 // overlap limit its latch exceeds is kept as failed with its reason. The sweep exits with 1.
 TEST(SweepCommand, AliasesResolveAndAFailedCaseIsKeptWithItsReason) {
   SweepRequest r;
   r.scene_file = std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml";
-  r.params = {"theta=90,60", "mu=0", "solver.max_overlap=0.5,0.001"};
-  r.sets = {"solver.kind=\"quasistatic\"", "output.vtk=false", "output.plots=false", "pair_test.pull_speed=0.04"};
+  r.params = {"theta=90,60", "mu=0", "rate=0.04", "solver.max_overlap=0.5,0.001"};
+  r.sets = {"solver.kind=\"quasistatic\"", "output.vtk=false", "output.plots=false"};
   r.out_dir = fresh("sweep_pair");
   r.jobs = 2;
   r.executable = TANGLE_EXECUTABLE;
@@ -193,6 +193,7 @@ TEST(SweepCommand, AliasesResolveAndAFailedCaseIsKeptWithItsReason) {
   for (std::size_t k = 0; k < rows.rows.size(); ++k) {
     auto cell = [&](const char* column) { return rows.rows[k][rows.column(column)]; };
     SCOPED_TRACE(cell("theta") + " " + cell("solver.max_overlap"));
+    EXPECT_EQ(cell("mu") + " " + cell("rate"), "0 0.04");
     const std::string resolved = read_text(cell("folder") + "/scene.resolved.toml");
     EXPECT_NE(resolved.find("theta = " + cell("theta") + ".0"), std::string::npos);
     EXPECT_NE(resolved.find("friction = 0.0"), std::string::npos);
