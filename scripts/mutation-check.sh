@@ -50,7 +50,7 @@ effective-diameter-smaller-sphere|models/contact_normal.hpp|return 4 * r_a * r_b
 friction-cap-explicit-2mu|models/friction.cpp|const double cap = law.mu * Fn;|const double cap = 2 * law.mu * Fn;
 friction-cap-quasistatic-2mu|models/friction.cpp|if (s >= T(xc + h)) return T(law.mu * Fn);|if (s >= T(xc + h)) return T(2 * law.mu * Fn);
 restitution-without-ln-squared|models/damping.cpp|return -l / std::sqrt(M_PI * M_PI + l * l);|return -l / M_PI;
-hertz-damping-without-sqrt-5/6|models/normal_laws/hertz.cpp|return 2 * std::sqrt(5.0 / 6.0) * beta|return 2 * beta
+hertz-damping-without-root-5-6|models/normal_laws/hertz.cpp|return 2 * std::sqrt(5.0 / 6.0) * beta|return 2 * beta
 bond-twist-term-dropped|models/bond.cpp|T(b.k_t) * ct * b.t.cast<T>();|T(0) * ct * b.t.cast<T>();
 bond-twist-term-dropped|models/bond.cpp|T(b.k_b2) * c2 * c2 + T(b.k_t) * ct * ct) + dissipation;|T(b.k_b2) * c2 * c2 + T(0) * ct * ct) + dissipation;
 bond-shear-coupling-dropped|models/bond.cpp|g.w = g.n - 0.5 * (g.ai + g.aj);|g.w = g.n - 0.5 * (g.n + g.n);
@@ -62,6 +62,11 @@ stable-step-without-shear-coupling|solvers/explicit_solver.cpp|const double k_ro
 verlet-half-kicks-0.6-dt|solvers/explicit_solver.cpp|const double h = 0.5 * dt_;|const double h = 0.6 * dt_;
 overlap-limit-doubled|protocols/run.cpp|if (overlap > limit * d_min)|if (overlap > 2 * limit * d_min)
 csv-written-in-place|src/io/atomic_file.cpp|const std::string tmp = path + ".tmp";|const std::string tmp = path;
+wall-effective-diameter-d|models/boundary.hpp|double effective_diameter(double r) const override { return 4 * r; }|double effective_diameter(double r) const override { return 2 * r; }
+tangential-stiffness-half-K_n|models/model.cpp|friction_.k_t = spec.tangential_ratio * spec.normal_stiffness;|friction_.k_t = 0.5 * spec.normal_stiffness;
+mass-scale-not-on-inertia|solvers/explicit_solver.cpp|for (double& j : spheres.inertia) j *= factor;|for (double& j : spheres.inertia) j *= 1;
+friction-spring-not-turned|models/friction.cpp|Vec3 s = minimal_rotation(xi, n_old, n_new);|Vec3 s = minimal_rotation(xi, n_old, n_old);
+pair-force-whole-sum|protocols/pair_test.cpp|return 0.5 * (path.reaction(kClampC).x() - path.reaction(kClampA).x());|return 1.0 * (path.reaction(kClampC).x() - path.reaction(kClampA).x());
 EOF
 }
 
@@ -123,8 +128,10 @@ for name in $(names); do
       applied=0
       continue
     fi
-    [ -e "$target.orig" ] || cp -p "$target" "$target.orig"
-    files+=("$target")
+    if [ ! -e "$target.orig" ]; then  # a file of several rows is saved and restored once
+      cp -p "$target" "$target.orig"
+      files+=("$target")
+    fi
     sed -i "s|$(escape_pattern "$from")|$(escape_replacement "$to")|" "$target"
   done < <(faults)
   if [ "$applied" = 1 ]; then
