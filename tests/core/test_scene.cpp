@@ -152,7 +152,11 @@ TEST(Schema, EveryDefaultPassesItsOwnBoundsAndEachBoundRefusesTheValuePastIt) {
       if (k.min && std::isfinite(k.min->value)) {
         const double past = !k.min->closed ? k.min->value : integer ? k.min->value - 1 : std::nextafter(k.min->value, -inf);
         EXPECT_NE(k.bound_problem(past), "") << past;
-        EXPECT_EQ(k.bound_problem(integer ? std::ceil(k.min->value + !k.min->closed) : std::nextafter(k.min->value, inf)), "");
+        // Just inside a bound at 0 is the smallest magnitude a scene admits.
+        const double inside = integer              ? std::ceil(k.min->value + !k.min->closed)
+                              : k.min->value == 0 ? schema::kSmallestMagnitude
+                                                  : std::nextafter(k.min->value, inf);
+        EXPECT_EQ(k.bound_problem(inside), "");
         ++bounds;
       }
       if (k.max && std::isfinite(k.max->value)) {
