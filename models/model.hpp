@@ -138,11 +138,12 @@ class Model {
   /// InvariantError naming the particle and sphere (the system given to the constructor is
   /// checked the same way as input: InputError).
   void check_state(const Spheres& s) const;
+  /// "particle 'A' (#0), sphere 3 (global sphere 3)": sphere i as messages name it.
+  std::string sphere_name(int i) const;
 
  private:
   /// What makes a state unusable (non-finite or non-unit values), naming the sphere; empty if none.
   std::string state_problem(const Spheres& s) const;
-  std::string sphere_name(int i) const;
   /// The threads an evaluation of this model's size runs on.
   int threads_for(std::size_t spheres) const;
 

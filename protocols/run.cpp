@@ -4,7 +4,10 @@
 #include <cmath>
 #include <map>
 
+#include "models/boundary_term.hpp"
+#include "models/contact_normal.hpp"
 #include "models/model_spec.hpp"
+#include "models/sphere_contact.hpp"
 #include "protocols/protocol.hpp"
 #include "protocols/run_setup.hpp"
 #include "src/core/errors.hpp"
@@ -97,6 +100,65 @@ void check_work_before_building(const SceneSpec& scene, const Protocol& protocol
     check_step_count(scene, protocol.extent(scene), scene.table("solver")->number("min_increment"), true);
 }
 
+/// The scene key that placed particle p ("particles[3].position"), or "" for a particle the
+/// protocol made.
+std::string placement_key(const SceneSpec& scene, const System& system, int p) {
+  const std::string& name = system.particles[p].name;
+  for (const PlacementSpec& placement : scene.particles)
+    if (placement.name == name && placement.key.rfind("particles[", 0) == 0) return placement.key + ".position";
+  return "";
+}
+
+/// The scene key of a boundary of the scene ("walls[1].point", "rods[0].x"), or the protocol's
+/// section for one the protocol made.
+std::string boundary_key(const SceneSpec& scene, const Boundary& boundary) {
+  const bool wall = std::string(boundary.kind()) == "wall";
+  for (const ValueTable& entry : scene.entries(wall ? "walls" : "rods"))
+    if (entry.text("name") == boundary.name()) return entry.key(wall ? "point" : "x");
+  return protocol_of(scene).section();
+}
+
+/// Refuses a starting geometry the run could not begin from, naming the particles and the
+/// boundary: two particles overlapping by more than solver.max_overlap (the run would stop on
+/// its first step), or a sphere whose centre lies on the far side of a wall or inside a rod
+/// (the contact would push it further out, or through).
+void check_initial_geometry(const SceneSpec& scene, const System& system, const Model& model) {
+  const Spheres& s = system.spheres;
+  const double limit = scene.table("solver")->number("max_overlap");
+  if (const SphereContactTerm* contacts = model.sphere_contacts())
+    for (const auto& [a, b] : contacts->pairs()) {
+      const double d = 2 * std::min(s.radius[a], s.radius[b]);
+      const double delta = sphere_overlap(s.x[a], s.radius[a], s.x[b], s.radius[b]);
+      if (!(delta > limit * d)) continue;
+      const std::string key = placement_key(scene, system, std::max(s.particle[a], s.particle[b]));
+      throw scene.error(key.empty() ? protocol_of(scene).section() : key,
+                        format("at the start %s and %s overlap by %.3g m = %.3g d, more than solver.max_overlap = "
+                               "%g d: move the particles apart",
+                               model.sphere_name(a).c_str(), model.sphere_name(b).c_str(), delta, delta / d, limit));
+    }
+  if (const BoundaryTerm* boundaries = model.boundary_contacts())
+    for (std::size_t c = 0; c < boundaries->candidate_count(); ++c) {
+      const int i = boundaries->candidate_sphere(c);
+      const Boundary& boundary = *boundaries->boundaries()[boundaries->candidate_boundary(c)];
+      if (!boundary.active) continue;
+      const double delta = boundary.overlap(s.x[i], s.radius[i]);
+      const double d = 2 * s.radius[i];
+      const bool through = delta >= s.radius[i];
+      if (!through && !(delta > limit * d)) continue;
+      const bool wall = std::string(boundary.kind()) == "wall";
+      const std::string where = std::string(boundary.kind()) + " '" + boundary.name() + "'";
+      const std::string what = !through ? "overlaps " + where + " by more than solver.max_overlap = " +
+                                              number_text(limit) + " d"
+                               : wall   ? "has its centre on the far side of " + where
+                                        : "has its centre inside " + where;
+      const std::string particle_key = placement_key(scene, system, s.particle[i]);
+      throw scene.error(through && !particle_key.empty() ? particle_key : boundary_key(scene, boundary),
+                        format("at the start %s %s (overlap %.3g m = %.3g d): move the particle to the free side, "
+                               "or the %s",
+                               model.sphere_name(i).c_str(), what.c_str(), delta, delta / d, boundary.kind()));
+    }
+}
+
 std::string joined_terms(const Model& model) {
   std::string terms;
   for (const std::string& t : model.term_names()) terms += (terms.empty() ? "" : ", ") + t;
@@ -126,6 +188,7 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir, const RunStart& h
   const double mass_scale = solver_keys.number("mass_scale");
   if (mass_scale != 1) log.info("mass scaling: every mass and inertia x " + number_text(mass_scale));
   model = assemble_run_model(scene, built.system);
+  if (start.state.empty()) check_initial_geometry(scene, built.system, *model);
   log.info("assembled terms: " + joined_terms(*model));
 
   if (quasistatic_path(scene)) {
@@ -196,6 +259,7 @@ CheckedScene check_job(const SceneSpec& scene) {
   check_work_before_building(scene, protocol);
   BuiltScene built = build_run_system(scene);
   const std::unique_ptr<Model> model = assemble_run_model(scene, built.system);
+  check_initial_geometry(scene, built.system, *model);
   if (!quasistatic_path(scene)) {
     const ExplicitSolver solver(built.system, *model, prescribed_groups(scene, built),
                                 explicit_options(*scene.table("solver")));
