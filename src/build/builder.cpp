@@ -161,6 +161,25 @@ std::vector<int> select_group(const SceneSpec& scene, const GroupSpec& group, co
   return spheres;
 }
 
+/// A sphere takes one prescribed motion and its force counts in one group's reaction: refuses a
+/// sphere selected by two groups, naming both.
+void check_groups_disjoint(const SceneSpec& scene, const BuiltScene& built) {
+  std::vector<int> owner(built.system.spheres.size(), -1);
+  for (std::size_t g = 0; g < scene.groups.size(); ++g)
+    for (int i : built.groups.at(scene.groups[g].name)) {
+      if (owner[i] >= 0) {
+        const GroupSpec& first = scene.groups[owner[i]];
+        const Particle& particle = built.system.particles[built.system.spheres.particle[i]];
+        throw scene.error(scene.groups[g].key,
+                          "group '" + scene.groups[g].name + "' selects sphere " +
+                              std::to_string(i - particle.first_sphere) + " of particle '" + particle.name +
+                              "', which group '" + first.name + "' (" + first.key +
+                              ") holds already: a sphere belongs to one group at most");
+      }
+      owner[i] = static_cast<int>(g);
+    }
+}
+
 }  // namespace
 
 std::vector<Vec3> backbone_polyline(const ShapeSpec& shape) {
@@ -187,6 +206,7 @@ BuiltScene build_scene(const SceneSpec& scene) {
   for (const PlacementSpec& placement : scene.particles) build_particle(scene, placement, built.system);
   built.system.exclusions.finalize();
   for (const GroupSpec& group : scene.groups) built.groups[group.name] = select_group(scene, group, built.system);
+  check_groups_disjoint(scene, built);
   return built;
 }
 

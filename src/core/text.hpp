@@ -20,5 +20,7 @@ std::string round_trip_text(double v);
 
 /// The text cut to at most n characters, ending in "..." when cut (keys and values echoed in messages).
 std::string shortened(const std::string& text, std::size_t n);
+/// How much of a key or value a message echoes.
+constexpr std::size_t kEchoedLength = 120;
 
 }  // namespace tangle

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <tuple>
 
+#include "src/core/text.hpp"
 #include "src/scene/schema.hpp"
 
 namespace tangle {
@@ -21,7 +22,8 @@ std::string key_problem_text(const std::string& source, const KeyPlace& place, c
   const std::string where = place.from_set ? std::string("--set")
                                            : source + ":" + std::to_string(std::max<std::uint32_t>(place.line, 1)) +
                                                  ":" + std::to_string(std::max<std::uint32_t>(place.column, 1));
-  return where + ": key '" + key + "' = " + (place.value.empty() ? "(missing)" : place.value) + ": " + what +
+  return where + ": key '" + shortened(key, kEchoedLength) +
+         "' = " + (place.value.empty() ? "(missing)" : shortened(place.value, kEchoedLength)) + ": " + what +
          (unit.empty() ? "" : " [" + unit + "]");
 }
 

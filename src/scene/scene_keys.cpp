@@ -63,7 +63,8 @@ void add_scene_keys(schema::Schema& s) {
          "spheres of its particles that lie in its box (when a box is given); a group that selects no sphere "
          "is an error."});
   s.add({of_type(Type::String, "groups", "name", "", "", "Unique name of the group."),
-         optional(of_type(Type::StringList, "groups", "particles", "", "", "Names of the group's particles."),
+         optional(of_type(Type::StringList, "groups", "particles", "", "", "Names of the group's particles; left out: "
+                          "every particle."),
                   "all particles"),
          optional(of_type(Type::Vec3, "groups", "box_min", "", "m",
                           "Lower corner of the world box the spheres must lie in at build time (with box_max)."),

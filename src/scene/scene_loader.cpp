@@ -220,14 +220,15 @@ std::string suggestion(const std::string& word, const std::vector<std::string>& 
 }
 
 [[noreturn]] void bad_override(const std::string& key, const std::string& value, const std::string& what) {
-  throw InputError("--set: key '" + key + "' = " + value + ": " + what);
+  throw InputError("--set: key '" + shortened(key, kEchoedLength) + "' = " + shortened(value, kEchoedLength) + ": " +
+                   what);
 }
 
 /// Applies one `KEY=VALUE` override to the parsed scene.
 void apply_override(const Schema& sch, toml::table& root, const std::string& text, Diagnostics& diag) {
   const std::size_t eq = text.find('=');
   if (eq == std::string::npos)
-    throw InputError("--set: '" + text + "' is not KEY=VALUE (e.g. --set contact.friction=0.5)");
+    throw InputError("--set: '" + shortened(text, kEchoedLength) + "' is not KEY=VALUE (e.g. --set contact.friction=0.5)");
   const std::string key = trim(text.substr(0, eq)), raw = trim(text.substr(eq + 1));
   const std::string shown = raw.empty() ? "(empty)" : raw;
 
@@ -678,12 +679,16 @@ struct Checker {
     for (std::size_t i = 0; i < groups.size(); ++i) {
       const toml::table& g = *groups[i];
       const std::string p = "groups[" + std::to_string(i) + "].";
-      if (const toml::node* list = g.get("particles"))
+      if (const toml::node* list = g.get("particles")) {
+        if (list->as_array()->empty())
+          diag.add(list, &g, p + "particles",
+                   "an empty list selects no particle: leave the key out to select every particle");
         for (auto& e : *list->as_array()) {
           const std::string v = *e.value<std::string>();
           if (std::find(particle_names.begin(), particle_names.end(), v) == particle_names.end())
             diag.add(&e, list, p + "particles", unknown_name_text("particle", v, particle_names));
         }
+      }
       const toml::node* lo = g.get("box_min");
       const toml::node* hi = g.get("box_max");
       if (!lo != !hi) {
