@@ -8,6 +8,7 @@
 //   tangle keys
 // Exit codes: 0 ok, 1 run failure, 2 bad input (scene or command line), 3 stopped by a signal
 // after writing a checkpoint.
+#include <algorithm>
 #include <exception>
 #include <iostream>
 #include <sstream>
@@ -25,7 +26,9 @@
 #include "protocols/run.hpp"
 #include "protocols/scene.hpp"
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 #include "src/scene/default_scene.hpp"
+#include "src/scene/schema.hpp"
 #include "validation/validate.hpp"
 
 namespace {
@@ -50,6 +53,21 @@ int check(const std::string& scene_file, const std::vector<std::string>& sets) {
 }
 
 /// An option value that names a path must not be empty.
+std::vector<std::string> command_names(const CLI::App& app) {
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+  return names;
+}
+
+/// "unknown command 'rnu' (did you mean 'run'?); commands: check, run, ...".
+std::string unknown_command_text(const std::vector<std::string>& names, const std::string& word) {
+  const std::string near = tangle::schema::closest(word, names);
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  return "unknown command '" + tangle::shortened(word, tangle::kEchoedLength) + "'" +
+         (near.empty() ? "" : " (did you mean '" + near + "'?)") + "; commands: " + list;
+}
+
 const CLI::Validator kNotEmpty(
     [](std::string& value) { return value.empty() ? std::string("must not be empty") : std::string(); }, "PATH");
 
@@ -161,7 +179,10 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    report("tangle: error: ", e.what());
+    const std::vector<std::string> commands = command_names(app);
+    const bool unknown_command =
+        argc > 1 && argv[1][0] != '-' && std::find(commands.begin(), commands.end(), argv[1]) == commands.end();
+    report("tangle: error: ", unknown_command ? unknown_command_text(commands, argv[1]) : std::string(e.what()));
     std::cerr << "Run with --help for usage.\n";
     return kExitBadInput;
   }

@@ -3,11 +3,12 @@
 #include <cmath>
 
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 
 namespace tangle {
 
 double damping_ratio_from_restitution(double e) {
-  if (!(e >= 0 && e <= 1)) throw InputError("contact restitution must lie in [0, 1], got " + std::to_string(e));
+  if (!(e >= 0 && e <= 1)) throw InputError("contact restitution must lie in [0, 1], got " + number_text(e));
   if (e == 0) return 1;
   const double l = std::log(e);
   return -l / std::sqrt(M_PI * M_PI + l * l);

@@ -104,9 +104,9 @@ Model::Model(const System& system, const ModelSpec& spec) : system_(&system) {
   const int n = static_cast<int>(sp.size());
   for (int i = 0; i < n; ++i) {
     if (!(std::isfinite(sp.radius[i]) && sp.radius[i] > 0))
-      throw InputError(sphere_name(i) + ": radius must be positive and finite, got " + std::to_string(sp.radius[i]));
+      throw InputError(sphere_name(i) + ": radius must be positive and finite, got " + number_text(sp.radius[i]));
     if (!(std::isfinite(sp.mass[i]) && sp.mass[i] >= 0))
-      throw InputError(sphere_name(i) + ": mass must be non-negative and finite, got " + std::to_string(sp.mass[i]));
+      throw InputError(sphere_name(i) + ": mass must be non-negative and finite, got " + number_text(sp.mass[i]));
   }
   if (const std::string problem = state_problem(sp); !problem.empty()) throw InputError(problem);
   for (std::size_t k = 0; k < system.bonds.size(); ++k) {
@@ -115,7 +115,7 @@ Model::Model(const System& system, const ModelSpec& spec) : system_(&system) {
       throw InputError("bond " + std::to_string(k) + ": invalid sphere indices");
     const std::string who = sphere_name(b.i) + ", bond " + std::to_string(k) + " to sphere " + std::to_string(b.j);
     if (!(std::isfinite(b.r0) && b.r0 > 0))
-      throw InputError(who + ": rest length must be positive and finite, got " + std::to_string(b.r0));
+      throw InputError(who + ": rest length must be positive and finite, got " + number_text(b.r0));
     const double ks[5] = {b.k_r, b.k_s, b.k_b1, b.k_b2, b.k_t};
     for (double v : ks)
       if (!(std::isfinite(v) && v >= 0)) throw InputError(who + ": stiffness must be non-negative and finite");

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 
 namespace tangle::analysis {
 namespace {
@@ -166,7 +167,7 @@ std::vector<std::pair<int, int>> pairs_within(const std::vector<Vec3>& points, d
 EntanglementResult entanglement(const System& system, const std::vector<StapleVertices>& staples,
                                 double pinball_radius) {
   if (!(pinball_radius > 0 && std::isfinite(pinball_radius)))
-    throw InputError("entanglement: pinball radius " + std::to_string(pinball_radius) +
+    throw InputError("entanglement: pinball radius " + number_text(pinball_radius) +
                      " must be positive and finite");
   const Spheres& spheres = system.spheres;
   const int n = static_cast<int>(staples.size());

@@ -7,6 +7,7 @@
 
 #include "src/analysis/staple_forces.hpp"
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 
 namespace tangle::analysis {
 namespace {
@@ -44,7 +45,7 @@ ChainClass classify(bool before, bool after) {
 
 std::vector<bool> load_bearing(const std::vector<StapleContact>& contacts, double bearing_fraction) {
   if (!(bearing_fraction >= 0 && std::isfinite(bearing_fraction)))
-    throw InputError("load-bearing contacts: fraction " + std::to_string(bearing_fraction) +
+    throw InputError("load-bearing contacts: fraction " + number_text(bearing_fraction) +
                      " must be finite and non-negative");
   double sum = 0;
   int pressing = 0;

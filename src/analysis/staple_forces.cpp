@@ -6,6 +6,7 @@
 #include <string>
 
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 
 namespace tangle::analysis {
 namespace {
@@ -45,7 +46,7 @@ std::vector<double> staple_forces(const System& system, const std::vector<double
 
 std::vector<int> most_loaded(const std::vector<double>& staple_force, double fraction) {
   if (!(fraction > 0 && fraction <= 1))
-    throw InputError("most loaded staples: force fraction " + std::to_string(fraction) + " must be in (0, 1]");
+    throw InputError("most loaded staples: force fraction " + number_text(fraction) + " must be in (0, 1]");
   const std::vector<int> order = ranking_by_tension(staple_force);
   const double target = fraction * total_tension(staple_force) * (1 - 1e-12);
   std::vector<int> set;
