@@ -1,5 +1,7 @@
 #include "src/io/atomic_file.hpp"
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -13,18 +15,32 @@ void ensure_directory(const std::string& path) {
   if (ec) throw InputError("cannot create output folder '" + path + "': " + ec.message());
 }
 
+namespace {
+
+/// The reason of the last failed system call ("No space left on device").
+std::string system_reason() { return errno != 0 ? std::strerror(errno) : "unknown reason"; }
+
+}  // namespace
+
 void write_file_atomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InvariantError("cannot write '" + tmp + "'");
-    out << text;
-    out.flush();
-    if (!out) throw InvariantError("write to '" + tmp + "' failed");
+  std::error_code ignored;
+  errno = 0;
+  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+  if (!out) throw InvariantError("cannot write '" + tmp + "': " + system_reason());
+  out << text;
+  out.close();  // flushes: a full disk shows here
+  if (!out) {
+    const std::string reason = system_reason();
+    std::filesystem::remove(tmp, ignored);
+    throw InvariantError("writing '" + tmp + "' failed: " + reason + " (the file is not replaced)");
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw InvariantError("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
+  if (ec) {
+    std::filesystem::remove(tmp, ignored);
+    throw InvariantError("cannot rename '" + tmp + "' to '" + path + "': " + ec.message());
+  }
 }
 
 }  // namespace tangle

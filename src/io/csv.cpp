@@ -1,8 +1,10 @@
 #include "src/io/csv.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 
 #include "src/core/errors.hpp"
@@ -68,13 +70,24 @@ CsvRows read_csv(const std::string& path) {
 
 std::string format_number(double value) { return round_trip_text(value); }
 
+namespace {
+
+/// A streamed table that cannot grow (a full disk, a removed folder): the rows written so far stay.
+[[noreturn]] void throw_append_failure(const std::string& path) {
+  throw InvariantError("cannot append to " + path + ": " + (errno != 0 ? std::strerror(errno) : "unknown reason") +
+                       " (the rows written so far are kept)");
+}
+
+}  // namespace
+
 CsvTable::CsvTable(std::string path, std::vector<std::string> columns, CsvWrite mode)
     : path_(std::move(path)), columns_(std::move(columns)), mode_(mode) {
   TANGLE_CHECK(!columns_.empty(), "a CSV table needs columns");
   if (mode_ == CsvWrite::Streamed) {
     write_file_atomically(path_, header());
+    errno = 0;
     stream_.reset(std::fopen(path_.c_str(), "ab"));
-    TANGLE_CHECK(stream_ != nullptr, "cannot append to " + path_);
+    if (!stream_) throw_append_failure(path_);
   }
 }
 
@@ -87,8 +100,9 @@ CsvTable CsvTable::continued(std::string path, std::vector<std::string> columns,
   table.flush();
   table.mode_ = CsvWrite::Streamed;
   table.rows_.clear();
+  errno = 0;
   table.stream_.reset(std::fopen(table.path_.c_str(), "ab"));
-  TANGLE_CHECK(table.stream_ != nullptr, "cannot append to " + table.path_);
+  if (!table.stream_) throw_append_failure(table.path_);
   return table;
 }
 
@@ -105,8 +119,9 @@ void CsvTable::append(std::string row) {
     return;
   }
   row += '\n';
-  TANGLE_CHECK(std::fwrite(row.data(), 1, row.size(), stream_.get()) == row.size() && std::fflush(stream_.get()) == 0,
-               "cannot append to " + path_);
+  errno = 0;
+  if (std::fwrite(row.data(), 1, row.size(), stream_.get()) != row.size() || std::fflush(stream_.get()) != 0)
+    throw_append_failure(path_);
 }
 
 void CsvTable::add_row(const std::vector<double>& values) {

@@ -1,7 +1,9 @@
 // CSV tables written atomically and read back.
 #include <gtest/gtest.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -9,6 +11,7 @@
 
 #include "src/core/errors.hpp"
 #include "src/core/text.hpp"
+#include "src/io/atomic_file.hpp"
 #include "src/io/csv.hpp"
 
 namespace tangle {
@@ -168,6 +171,29 @@ TEST(Csv, FailedAtomicRewriteLeavesTheOldTable) {
   const CsvRows back = read_csv(path);
   ASSERT_EQ(back.rows.size(), 1u);
   EXPECT_EQ(back.number(0, "a"), 1.5);
+}
+
+// A failed write says why (the system's reason, not only "failed") and leaves no temporary
+// file behind: here the rename fails because the path is a folder that is not empty.
+TEST(Csv, FailedWriteGivesTheReasonAndLeavesNoTemporaryFile) {
+  const std::string path = temp_csv("write_failed");
+  std::filesystem::remove_all(path);
+  std::filesystem::create_directories(path + "/inside");
+  try {
+    write_file_atomically(path, "a\n1\n");
+    ADD_FAILURE() << "written over a folder";
+  } catch (const InvariantError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot rename"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(": "), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  std::filesystem::remove_all(path);
+  try {
+    write_file_atomically(path + "/no/such/folder/t.csv", "a\n");
+    ADD_FAILURE() << "written into a missing folder";
+  } catch (const InvariantError& e) {
+    EXPECT_NE(std::string(e.what()).find(std::strerror(ENOENT)), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
