@@ -177,7 +177,8 @@ std::string write_summary(const std::string& out_dir, const std::vector<Param>& 
 }
 
 /// sweep_strength.csv and .png: the plotted figure, the first parameter along x, one column per
-/// combination of the others (an empty cell for a failed case).
+/// combination of the others; a failed case's cell reads "failed" (its reason is in the
+/// summary) and the plot marks it on the x axis.
 void write_pivot(const std::string& out_dir, const std::vector<Param>& params, const SweepSummary& read,
                  const std::vector<Case>& cases, bool plots, RunLog& log) {
   std::vector<std::string> series;
@@ -186,7 +187,9 @@ void write_pivot(const std::string& out_dir, const std::vector<Param>& params, c
     std::string name = read.plotted;
     for (std::size_t p = 1; p < params.size(); ++p) name += " " + params[p].name + "=" + c.values[p];
     if (std::find(series.begin(), series.end(), name) == series.end()) series.push_back(name);
-    cell[{c.values[0], name}] = c.figures.count(read.plotted) ? c.figures.at(read.plotted) : "";
+    cell[{c.values[0], name}] = c.exit_code != 0              ? kFailedCell
+                                : c.figures.count(read.plotted) ? c.figures.at(read.plotted)
+                                                                : "";
   }
   std::vector<std::string> columns = {params[0].name};
   columns.insert(columns.end(), series.begin(), series.end());
@@ -199,7 +202,7 @@ void write_pivot(const std::string& out_dir, const std::vector<Param>& params, c
   pivot.flush();
   if (plots)
     draw_plot_logged({pivot.path(), out_dir + "/sweep_strength.png", params[0].name, series, "Strength",
-                      params[0].name, read.plotted_label, true},
+                      params[0].name, read.plotted_label, true, false, false, false, kFailedCell},
                      log);
 }
 

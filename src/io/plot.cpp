@@ -49,6 +49,7 @@ std::string draw_plot(const PlotRequest& r) {
   if (r.points) args.push_back("--points");
   if (r.log_x) args.push_back("--logx");
   if (r.log_y) args.push_back("--logy");
+  if (!r.failed_cell.empty()) args.insert(args.end(), {"--failed", r.failed_cell});
   return run_script("plot", plot_script_text(), r.csv_path, r.png_path, args);
 }
 

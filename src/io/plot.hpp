@@ -17,7 +17,12 @@ struct PlotRequest {
   bool markers = false;  ///< a marker at every point
   bool points = false;   ///< markers only, no connecting lines (scattered runs)
   bool log_x = false, log_y = false;  ///< logarithmic axes (points <= 0 are left out)
+  /// A cell with this text is a failed point: marked on the x axis, not left out silently.
+  std::string failed_cell{};
 };
+
+/// The cell text of a point whose run failed, in the tables the plots read.
+inline constexpr const char* kFailedCell = "failed";
 
 /// Draws the plot. Returns an empty string on success, otherwise why it was not drawn
 /// (no matplotlib, script failure); a missing plot never fails a run.

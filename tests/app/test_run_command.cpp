@@ -178,7 +178,8 @@ TEST(RunCommand, OverlapLimitStopsTheRunWithExitCodeOneAtTheClosedFormTime) {
 // A sweep of the pair test on the quasi-static path over the aliases theta, mu and rate and the
 // scene key solver.max_overlap: each case's resolved scene holds the keys the aliases name, the
 // strengths of the cases that ran are the recorded ones for their angle, and the case whose
-// overlap limit its latch exceeds is kept as failed with its reason. The sweep exits with 1.
+// overlap limit its latch exceeds is kept as failed with its reason, and marked failed in the
+// plotted table. The sweep exits with 1.
 TEST(SweepCommand, AliasesResolveAndAFailedCaseIsKeptWithItsReason) {
   SweepRequest r;
   r.scene_file = std::string(TANGLE_SOURCE_DIR) + "/configs/pair_strength.toml";
@@ -207,6 +208,18 @@ TEST(SweepCommand, AliasesResolveAndAFailedCaseIsKeptWithItsReason) {
       EXPECT_NE(cell("reason").find("exceeds solver.max_overlap"), std::string::npos) << cell("reason");
       EXPECT_TRUE(std::isnan(rows.number(k, "strength_N")));
     }
+  }
+  const CsvRows pivot = read_csv(r.out_dir + "/sweep_strength.csv");
+  const int ok = pivot.column("strength_over_El2 mu=0 rate=0.04 solver.max_overlap=0.5");
+  const int failed = pivot.column("strength_over_El2 mu=0 rate=0.04 solver.max_overlap=0.001");
+  ASSERT_TRUE(ok >= 0 && failed >= 0);
+  ASSERT_EQ(pivot.rows.size(), 2u);
+  for (std::size_t k = 0; k < rows.rows.size(); ++k) {
+    const std::size_t at = rows.rows[k][rows.column("theta")] == pivot.rows[0][0] ? 0 : 1;
+    if (rows.rows[k][rows.column("status")] == "ok")
+      EXPECT_EQ(pivot.rows[at][ok], rows.rows[k][rows.column("strength_over_El2")]);
+    else
+      EXPECT_EQ(pivot.rows[at][failed], "failed");
   }
 }
 
