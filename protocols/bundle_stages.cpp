@@ -185,7 +185,7 @@ int BundleRun::execute() {
   const StopSignalScope catch_stop;
   start();
   wall_mark_ = last_checkpoint_ = wall_seconds();
-  Progress progress(run_.log, "bundle", b_.max_strain);
+  Progress progress(run_.log, "bundle", b_.max_strain, 2.0, Progress::Total::UpperBound);
   while (p_.stage != Stage::Done) {
     const Stage stage = p_.stage;
     if (stage == Stage::Pour) settle_chunk();

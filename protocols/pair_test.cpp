@@ -263,7 +263,7 @@ class PairTest : public Protocol {
                  number_text(p.pull_speed) + " m/s per clamp, " + path->start_text() +
                  ", up to u/l = " + number_text(p.max_extension));
     bool released = false;
-    Progress progress(run.log, "pair test", u_end);
+    Progress progress(run.log, "pair test", u_end, 2.0, Progress::Total::UpperBound);
     try {
       record.add(0);
       while (true) {

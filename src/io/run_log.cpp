@@ -37,26 +37,37 @@ void RunLog::info(const std::string& line) {
 
 void RunLog::warn(const std::string& line) { info("warning: " + line); }
 
-void RunLog::status(const std::string& line) {
+void RunLog::status(const std::string& line, bool record) {
+  if (record && file_.is_open()) file_ << line << std::endl;
   if (echo_) std::cerr << line << std::endl;
 }
 
-Progress::Progress(RunLog& log, std::string label, double total, double interval_s)
-    : log_(log), label_(std::move(label)), total_(total), interval_(interval_s), start_(wall_seconds()) {}
+Progress::Progress(RunLog& log, std::string label, double total, double interval_s, Total kind,
+                   double record_interval_s)
+    : log_(log),
+      label_(std::move(label)),
+      total_(total),
+      interval_(interval_s),
+      kind_(kind),
+      record_interval_(record_interval_s),
+      start_(wall_seconds()) {}
 
 double Progress::elapsed() const { return wall_seconds() - start_; }
 
 void Progress::update(double done, const std::string& detail) {
   const double now = wall_seconds();
-  if (now - last_print_ < interval_ && done < total_) return;
+  const bool finished = done >= total_;
+  if (now - last_print_ < interval_ && !finished) return;
   last_print_ = now;
+  const bool record = finished || now - last_record_ >= record_interval_;
+  if (record) last_record_ = now;
   const double fraction = total_ > 0 ? std::min(1.0, done / total_) : 1.0;
   const double spent = now - start_;
   const double eta = fraction > 0 ? spent * (1 - fraction) / fraction : NAN;
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%5.1f%%  elapsed %s  ETA %s", 100 * fraction, format_duration(spent).c_str(),
-                format_duration(eta).c_str());
-  log_.status(label_ + ": " + buf + (detail.empty() ? "" : "  " + detail));
+  char buf[112];
+  std::snprintf(buf, sizeof buf, "%5.1f%%  elapsed %s  ETA %s%s", 100 * fraction, format_duration(spent).c_str(),
+                kind_ == Total::UpperBound ? "<= " : "", format_duration(eta).c_str());
+  log_.status(label_ + ": " + buf + (detail.empty() ? "" : "  " + detail), record);
 }
 
 }  // namespace tangle

@@ -13,18 +13,24 @@ class RunLog {
   explicit RunLog(const std::string& path, bool echo = true, bool append = false);
   void info(const std::string& line);
   void warn(const std::string& line);
-  /// A transient status line (progress): echoed, not written to the file.
-  void status(const std::string& line);
+  /// A status line (progress): echoed; written to the file too when `record`.
+  void status(const std::string& line, bool record = false);
 
  private:
   std::ofstream file_;
   bool echo_;
 };
 
-/// Progress with an estimated time to completion, printed at most every `interval_s`.
+/// Progress with an estimated time to completion, printed at most every `interval_s` and
+/// written to the run log's file at most every `record_interval_s` (and at the end).
 class Progress {
  public:
-  Progress(RunLog& log, std::string label, double total, double interval_s = 2.0);
+  /// What `total` is: the work the run does, or a cap it stops at unless it ends earlier (the
+  /// pair test at B's release, the bundle at failure): the ETA is then an upper bound, shown
+  /// as "ETA <= 3m05s".
+  enum class Total { Expected, UpperBound };
+  Progress(RunLog& log, std::string label, double total, double interval_s = 2.0, Total kind = Total::Expected,
+           double record_interval_s = 60.0);
   /// Reports that `done` out of `total` units of work are finished.
   void update(double done, const std::string& detail = "");
   /// Elapsed wall time since construction [s].
@@ -35,8 +41,11 @@ class Progress {
   std::string label_;
   double total_;
   double interval_;
+  Total kind_;
+  double record_interval_;
   double start_;
   double last_print_ = -1e30;
+  double last_record_ = -1e30;
 };
 
 /// Wall-clock seconds from a monotonic clock.
