@@ -4,12 +4,16 @@
 # binaries are rebuilt, the fast suite (ctest -LE long) is run, and the fault is reported as
 # caught (with the number of failing tests) or SURVIVED. The working tree is never touched.
 #
-#   scripts/mutation-check.sh [-j N] [--only NAME[,NAME...]] [--list] [--no-baseline]
+#   scripts/mutation-check.sh [-j N] [--only NAME[,NAME...]] [--skip NAME[,NAME...]]
+#                             [--first-failure] [--list] [--no-baseline]
 #
-#   -j N           build and test jobs (default 2)
-#   --only LIST    run only the named faults
-#   --list         print the faults and exit
-#   --no-baseline  skip the run of the unmodified suite (it must pass for the table to mean anything)
+#   -j N             build and test jobs (default 2)
+#   --only LIST      run only the named faults
+#   --skip LIST      run every fault but the named ones
+#   --first-failure  stop a fault's suite at its first failing test (reported as "caught by 1+
+#                    tests"): the table then says which faults are caught, not by how many tests
+#   --list           print the faults and exit
+#   --no-baseline    skip the run of the unmodified suite (it must pass for the table to mean anything)
 #
 # The scratch copy and its build live in $TANGLE_MUTATION_DIR (default /tmp/tangle-mutation) and
 # are reused by the next run, so only the first build is a full one. Not part of the default
@@ -18,6 +22,8 @@ set -euo pipefail
 
 jobs=2
 only=""
+skip=""
+stop_on_failure=""
 list=0
 baseline=1
 while [ $# -gt 0 ]; do
@@ -25,9 +31,11 @@ while [ $# -gt 0 ]; do
     -j) jobs="$2"; shift 2 ;;
     -j*) jobs="${1#-j}"; shift ;;
     --only) only="$2"; shift 2 ;;
+    --skip) skip="$2"; shift 2 ;;
+    --first-failure) stop_on_failure="--stop-on-failure"; shift ;;
     --list) list=1; shift ;;
     --no-baseline) baseline=0; shift ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
     *) echo "mutation-check: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
@@ -81,9 +89,22 @@ build="$scratch/build"
 targets="tangle test_core test_analysis test_models test_solvers test_validation test_app"
 mkdir -p "$src" "$build"
 
-# The scratch copy: the source as it is in the working tree (tar keeps the modification times,
-# so a reused build rebuilds only what changed).
-tar -C "$root" --exclude=./build --exclude=./.git -cf - . | tar -C "$src" -xf -
+# The scratch copy: the source as it is in the working tree. Only a file whose content differs
+# from the last copy is replaced, with a fresh modification time, so a reused build rebuilds
+# exactly what changed (a file's own time may be older than the last build's objects).
+update_scratch_copy() {
+  local staging="$scratch/staging"
+  rm -rf "$staging" && mkdir -p "$staging"
+  tar -C "$root" --exclude=./build --exclude=./.git -cf - . | tar -C "$staging" -xf -
+  (cd "$staging" && find . -type f) | while read -r f; do
+    if ! cmp -s "$staging/$f" "$src/$f"; then
+      mkdir -p "$(dirname "$src/$f")"
+      cp "$staging/$f" "$src/$f"
+    fi
+  done
+  rm -rf "$staging"
+}
+update_scratch_copy
 
 log="$scratch/log"
 mkdir -p "$log"
@@ -93,9 +114,11 @@ build_targets() { cmake --build "$build" -j"$jobs" --target $targets > "$1" 2>&1
 
 # Runs the fast suite; prints the number of failing tests.
 failing_tests() {
-  (cd "$build" && ctest -LE long -j"$jobs" --timeout 600 > "$1" 2>&1) || true
+  (cd "$build" && ctest -LE long -j"$jobs" --timeout 600 $stop_on_failure > "$1" 2>&1) || true
   if grep -q "100% tests passed" "$1"; then echo 0; return; fi
-  sed -n 's/.*tests passed, \([0-9]*\) tests failed out of.*/\1/p' "$1" | tail -1
+  local n
+  n=$(sed -n 's/.*tests passed, \([0-9]*\) tests failed out of.*/\1/p' "$1" | tail -1)
+  if [ -n "$stop_on_failure" ]; then echo "${n:-1}+"; else echo "$n"; fi
 }
 
 if ! build_targets "$log/build-baseline.txt"; then
@@ -118,6 +141,7 @@ results=()
 survivors=0
 for name in $(names); do
   if [ -n "$only" ] && ! printf ',%s,' "$only" | grep -qF ",$name,"; then continue; fi
+  if [ -n "$skip" ] && printf ',%s,' "$skip" | grep -qF ",$name,"; then continue; fi
   files=()
   applied=1
   while IFS='|' read -r fname file from to; do
