@@ -109,13 +109,15 @@ std::string placement_key(const SceneSpec& scene, const System& system, int p) {
   return "";
 }
 
-/// The scene key of a boundary of the scene ("walls[1].point", "rods[0].x"), or the protocol's
-/// section for one the protocol made.
-std::string boundary_key(const SceneSpec& scene, const Boundary& boundary) {
+/// The scene keys that place a boundary of the scene ("walls[1].point, walls[1].normal"), or ""
+/// for one the protocol made.
+std::string boundary_keys(const SceneSpec& scene, const Boundary& boundary) {
   const bool wall = std::string(boundary.kind()) == "wall";
   for (const ValueTable& entry : scene.entries(wall ? "walls" : "rods"))
-    if (entry.text("name") == boundary.name()) return entry.key(wall ? "point" : "x");
-  return protocol_of(scene).section();
+    if (entry.text("name") == boundary.name())
+      return wall ? entry.key("point") + ", " + entry.key("normal")
+                  : entry.key("x") + ", " + entry.key("y") + ", " + entry.key("radius");
+  return "";
 }
 
 /// Refuses a starting geometry the run could not begin from, naming the particles and the
@@ -146,16 +148,20 @@ void check_initial_geometry(const SceneSpec& scene, const System& system, const 
       const bool through = delta >= s.radius[i];
       if (!through && !(delta > limit * d)) continue;
       const bool wall = std::string(boundary.kind()) == "wall";
-      const std::string where = std::string(boundary.kind()) + " '" + boundary.name() + "'";
+      const std::string keys = boundary_keys(scene, boundary);
+      const std::string where =
+          std::string(boundary.kind()) + " '" + boundary.name() + "'" + (keys.empty() ? "" : " (" + keys + ")");
       const std::string what = !through ? "overlaps " + where + " by more than solver.max_overlap = " +
                                               number_text(limit) + " d"
                                : wall   ? "has its centre on the far side of " + where
                                         : "has its centre inside " + where;
       const std::string particle_key = placement_key(scene, system, s.particle[i]);
-      throw scene.error(through && !particle_key.empty() ? particle_key : boundary_key(scene, boundary),
-                        format("at the start %s %s (overlap %.3g m = %.3g d): move the particle to the free side, "
-                               "or the %s",
-                               model.sphere_name(i).c_str(), what.c_str(), delta, delta / d, boundary.kind()));
+      const std::string place = !particle_key.empty() ? particle_key
+                                : !keys.empty()       ? keys.substr(0, keys.find(','))
+                                                      : protocol_of(scene).section();
+      throw scene.error(place, format("at the start %s %s (overlap %.3g m = %.3g d): move the particle to the free "
+                                      "side, or the %s",
+                                      model.sphere_name(i).c_str(), what.c_str(), delta, delta / d, boundary.kind()));
     }
 }
 
