@@ -1,5 +1,7 @@
 #include "src/analysis/force_curve.hpp"
 
+#include <algorithm>
+
 #include "src/core/errors.hpp"
 
 namespace tangle {
@@ -37,12 +39,15 @@ CurveSummary summarize_curve(const std::vector<double>& u, const std::vector<dou
     if (f >= peak) {
       peak = f;
       u_peak = u[k];
-    } else if (f < (1 - drop_fraction) * peak && peak > noise_fraction * out.force_max) {
+    } else if (f < (1 - drop_fraction) * peak) {
       falling = true;
       current = {u_peak, peak, u[k], f};
     }
   }
   if (falling) out.snaps.push_back(current);
+  out.snaps.erase(std::remove_if(out.snaps.begin(), out.snaps.end(),
+                                 [&](const Snap& snap) { return !(snap.force_peak > noise_fraction * out.force_max); }),
+                  out.snaps.end());
   return out;
 }
 

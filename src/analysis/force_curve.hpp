@@ -16,7 +16,8 @@ struct CurveSummary {
   std::vector<Snap> snaps;          ///< in order of u
 };
 
-/// Peaks below `noise_fraction` of the running maximum are not snaps (loading noise).
+/// Peaks below `noise_fraction` of the curve's maximum are not snaps (loading noise, the first
+/// touches of a curve that climbs far higher).
 CurveSummary summarize_curve(const std::vector<double>& u, const std::vector<double>& force,
                              double drop_fraction = 0.1, double noise_fraction = 0.05);
 
