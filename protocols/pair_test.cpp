@@ -2,7 +2,12 @@
 // links, the far leg and far half crown of A and C clamped and pulled apart along x (explicit:
 // at constant speed; quasi-static: in displacement increments of the clamp separation u),
 // F(u) = 1/2 (R_C.x - R_A.x) recorded until B is released (or the largest extension), strength
-// and snaps summarised. One recording, stopping and output code for both solution paths.
+// and snaps summarised. The strength is the peak of F over the rows where B carries the load
+// (its contact force at least pair_test.load_share of F, past the explicit path's ramp), so the
+// clamps' start-up inertia is none; B is released once it has been latched (entanglement nets, src/analysis) to A or to C
+// no longer for pair_test.release_extension. One recording, stopping and output code for both
+// solution paths.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -10,6 +15,7 @@
 #include "protocols/protocol.hpp"
 #include "protocols/run_setup.hpp"
 #include "protocols/solution_path.hpp"
+#include "src/analysis/entanglement.hpp"
 #include "src/analysis/force_curve.hpp"
 #include "src/core/errors.hpp"
 #include "src/core/text.hpp"
@@ -23,7 +29,7 @@ namespace {
 constexpr const char* kSection = "pair_test";
 constexpr const char* kClampA = "clamp_A";
 constexpr const char* kClampC = "clamp_C";
-constexpr int kParticleB = 1;  ///< A, B, C are placed in this order
+constexpr int kParticleA = 0, kParticleB = 1, kParticleC = 2;  ///< the order they are placed in
 
 /// Forces below this fraction of the maximum are residual-level noise, not load.
 constexpr double kContactNoise = 1e-4;
@@ -34,7 +40,8 @@ struct PairTestSpec {
   double gap_fraction;       ///< g / d [-]
   double pull_speed;         ///< speed of each clamp [m/s] (explicit path)
   double max_extension;      ///< stop at u / l = this at the latest [-]
-  double release_extension;  ///< B is released after this u / l without contact past the peak [-]
+  double release_extension;  ///< B is released after this u / l latched to A or C no longer [-]
+  double load_share;         ///< B carries the load when its contact force is this share of F [-]
   double ramp_extension;     ///< the pull speed is reached smoothly over this u / l [-]
   double sample_extension;   ///< u / l between rows of the force series [-]
 
@@ -44,6 +51,7 @@ struct PairTestSpec {
         pull_speed(t.number("pull_speed")),
         max_extension(t.number("max_extension")),
         release_extension(t.number("release_extension")),
+        load_share(t.number("load_share")),
         ramp_extension(t.number("ramp_extension")),
         sample_extension(t.number("sample_extension")) {}
 };
@@ -74,7 +82,11 @@ double contact_force_on(const System& sys, const Model& model, int b) {
 /// The pulling force: half the difference of the clamps' reactions along x [N].
 double pull_force(const SolutionPath& path) { return 0.5 * (path.reaction(kClampC).x() - path.reaction(kClampA).x()); }
 
-/// The force series of a pull and what it says: the peak, when B last carried load, release.
+/// Is B latched to both A and C (its hold on the chain)?
+bool b_holds(const System& sys) { return analysis::latched(sys, kParticleA, kParticleB) && analysis::latched(sys, kParticleB, kParticleC); }
+
+/// The force series of a pull and what it says: when B first carried the load, the peak over
+/// the loaded rows, when B stopped being latched, release.
 class PairRecord {
  public:
   PairRecord(RunSetup& run, SolutionPath& path, const PairTestSpec& p, double l)
@@ -86,39 +98,66 @@ class PairRecord {
 
   /// Records the row at extension u [m].
   void add(double u) {
+    const System& sys = run_.built.system;
     const double force = pull_force(path_);
-    const double fb = contact_force_on(run_.built.system, *run_.model, kParticleB);
+    const double fb = contact_force_on(sys, *run_.model, kParticleB);
     if (!std::isfinite(force) || !std::isfinite(fb) || !std::isfinite(u))
       throw InvariantError("non-finite force or extension at u/l = " + format("%.4g", u / l_));
-    std::vector<double> row = {u, u / l_, force, force / force_unit(), fb};
+    const bool holds = b_holds(sys);
+    if (us_.empty() && !holds)
+      throw run_.scene.error(std::string(kSection) + ".shape",
+                             "in the latched layout B is not latched to both A and C (no backbone crosses the other's "
+                             "nets): this shape cannot be tested as a pair");
+    // On the explicit path the clamps' ramp accelerates A and C: the force then is inertia.
+    const bool past_ramp = !run_.solver || u >= p_.ramp_extension * l_;
+    const bool loaded = past_ramp && fb > 0 && fb >= p_.load_share * std::abs(force);
+    std::vector<double> row = {u, u / l_, force, force / force_unit(), fb, loaded ? 1.0 : 0.0, holds ? 1.0 : 0.0};
     for (double v : path_.series_values()) row.push_back(v);
     series_.add_row(row);
     us_.push_back(u);
     forces_.push_back(force);
-    const bool at_peak = force > force_max_;
+    loaded_.push_back(loaded);
+    largest_overlap_ = std::max(largest_overlap_, path_.max_overlap());
+    if (loaded && u_load_onset_ < 0) u_load_onset_ = u;
+    const bool at_peak = loaded && force > force_max_;
     if (at_peak) {
       force_max_ = force;
       u_at_max_ = u;
     }
-    // Contact forces at the residual level (a released B resting on a leg) are no contact.
-    if (fb > 0 && fb > kContactNoise * force_max_) {
-      u_last_contact_ = u;
-      engaged_ = true;
+    if (holds) u_unlatched_ = -1;
+    else if (u_unlatched_ < 0) {
+      u_unlatched_ = u;
+      left_ = analysis::latched(sys, kParticleA, kParticleB) ? "C" : "A";
     }
     path_.after_row(at_peak);
     if (run_.scene.output.vtk && u >= next_snapshot_) {
-      snapshots_.add(path_.snapshot_time(), run_.built.system, path_.forces());
+      snapshots_.add(path_.snapshot_time(), sys, path_.forces());
       next_snapshot_ = u_snapshot_ * (std::floor(u / u_snapshot_) + 1);
     }
     if (us_.size() % 50 == 0) series_.flush();
   }
 
-  /// B was loaded, the peak is behind, and B has carried no contact force since for the release
-  /// extension. (Before B's legs touch, the clamps' start-up transient is no peak to be released from.)
-  bool released() const {
-    const double u = us_.back();
-    return engaged_ && force_max_ > 0 && u > u_at_max_ && u - u_last_contact_ > p_.release_extension * l_;
+  /// B has been latched to A or to C no longer for the release extension.
+  bool released() const { return u_unlatched_ >= 0 && us_.back() - u_unlatched_ >= p_.release_extension * l_; }
+
+  /// The forces of the loaded rows, zero elsewhere: the curve whose peak is the strength.
+  std::vector<double> loads() const {
+    std::vector<double> f = forces_;
+    for (std::size_t k = 0; k < f.size(); ++k)
+      if (!loaded_[k] || std::abs(f[k]) < kContactNoise * force_max_) f[k] = 0;
+    return f;
   }
+  /// The largest contact overlap over the recorded rows, over the smallest sphere diameter [-].
+  double largest_overlap_over_d() const {
+    double d = HUGE_VAL;
+    for (double r : run_.built.system.spheres.radius) d = std::min(d, 2 * r);
+    return largest_overlap_ / d;
+  }
+  /// u [m] of the first loaded row (negative: none yet).
+  double load_onset() const { return u_load_onset_; }
+  /// u [m] from which B is latched to A or C no longer (negative: it holds), and which one it left.
+  double unlatched_at() const { return u_unlatched_; }
+  const std::string& left() const { return left_; }
 
   void flush() {
     series_.flush();
@@ -135,7 +174,8 @@ class PairRecord {
 
  private:
   static std::vector<std::string> columns(const SolutionPath& path) {
-    std::vector<std::string> c = {"u_m", "u_over_l", "force_N", "force_over_El2", "contact_force_B_N"};
+    std::vector<std::string> c = {"u_m",           "u_over_l", "force_N", "force_over_El2", "contact_force_B_N",
+                                  "B_carries_load", "B_latched"};
     for (const std::string& name : path.series_columns()) c.push_back(name);
     return c;
   }
@@ -148,25 +188,24 @@ class PairRecord {
   VtkSeries snapshots_;
   double u_snapshot_ = HUGE_VAL, next_snapshot_ = 0;
   std::vector<double> us_, forces_;
-  double force_max_ = 0, u_at_max_ = 0, u_last_contact_ = 0;
-  bool engaged_ = false;  // B has carried a contact force
+  std::vector<bool> loaded_;
+  double force_max_ = 0, u_at_max_ = 0;
+  double u_load_onset_ = -1, u_unlatched_ = -1;
+  double largest_overlap_ = 0;
+  std::string left_;  // the staple B is latched to no longer
 };
 
 /// pair_summary.csv: strength and snaps of the curve, with the path's own figures.
 CurveSummary write_summary(RunSetup& run, const SolutionPath& path, const PairRecord& record, const PairTestSpec& p,
                            double l, bool released) {
   const SceneSpec& scene = run.scene;
-  // Forces below kContactNoise of the maximum (first touch, a released B) are no load: they
-  // would read as snaps of a curve near zero.
-  std::vector<double> loads = record.forces();
-  for (double& f : loads)
-    if (std::abs(f) < kContactNoise * record.force_max()) f = 0;
-  const CurveSummary curve = summarize_curve(record.extensions(), loads);
+  const CurveSummary curve = summarize_curve(record.extensions(), record.loads());
   const double theta = scene.shapes.at(p.shape).values.number("theta");
   const double mu = scene.table("contact")->number("friction");
   std::vector<std::string> columns = {"theta_deg",          "mu",       "strength_N",       "strength_over_El2",
                                       "u_at_peak_m",        "u_at_peak_over_l",   "first_snap_force_N",
-                                      "first_snap_u_over_l", "snaps",    "released",         "wall_time_s"};
+                                      "first_snap_u_over_l", "snaps",    "released",         "largest_overlap_over_d",
+                                      "wall_time_s"};
   const bool snapped = !curve.snaps.empty();
   std::vector<double> values = {theta,
                                 mu,
@@ -178,6 +217,7 @@ CurveSummary write_summary(RunSetup& run, const SolutionPath& path, const PairRe
                                 (snapped ? curve.snaps.front().u_peak : curve.u_max) / l,
                                 double(curve.snaps.size()),
                                 released ? 1.0 : 0.0,
+                                record.largest_overlap_over_d(),
                                 wall_seconds() - run.wall_start};
   if (run.solver) {
     columns.push_back("pull_speed_m_s");
@@ -210,8 +250,13 @@ class PairTest : public Protocol {
                        "Largest extension u / l; the test stops there at the latest."),
                    open(0)),
            bounded(flt(kSection, "release_extension", "0.02", "-",
-                       "Past the peak, B counts as released after this extension u / l without contact force."),
+                       "B counts as released after this extension u / l latched no longer to A or to C (neither "
+                       "staple's backbone crosses the other's nets)."),
                    open(0)),
+           bounded(flt(kSection, "load_share", "0.1", "-",
+                       "B carries the load, and a row counts toward the strength, when the contact force on B is at "
+                       "least this share of the pulling force F (on the explicit path: past the ramp)."),
+                   open(0), closed(1)),
            bounded(flt(kSection, "sample_extension", "1e-3", "-", "Extension u / l between rows of the force series."),
                    open(0)),
            bounded(flt(kSection, "ramp_extension", "0.01", "-",
@@ -299,7 +344,7 @@ class PairTest : public Protocol {
   SweepSummary sweep_summary() const override {
     return {"pair_summary.csv",
             {"strength_N", "strength_over_El2", "u_at_peak_over_l", "first_snap_force_N", "first_snap_u_over_l",
-             "snaps", "released", "wall_time_s"},
+             "snaps", "released", "largest_overlap_over_d", "wall_time_s"},
             "strength_over_El2",
             "F_max / (E l^2)"};
   }
@@ -342,15 +387,30 @@ class PairTest : public Protocol {
 
   static void log_result(RunSetup& run, const SolutionPath& path, const CurveSummary& curve, const PairRecord& record,
                          double l, bool released) {
+    const double load_share = run.scene.table(kSection)->number("load_share");
     run.log.info("pair strength " + format("%.5g", curve.force_max) + " N (F/(E l^2) = " +
-                 format("%.4e", curve.force_max / record.force_unit()) + ") at u/l = " + format("%.4g", curve.u_max / l));
+                 format("%.4e", curve.force_max / record.force_unit()) + ") at u/l = " + format("%.4g", curve.u_max / l) +
+                 "; largest contact overlap " + format("%.3g", record.largest_overlap_over_d()) + " d");
     if (!curve.snaps.empty())
       run.log.info("first snap at u/l = " + format("%.4g", curve.snaps.front().u_peak / l) + ", F = " +
                    format("%.5g", curve.snaps.front().force_peak) + " N; " + std::to_string(curve.snaps.size()) +
                    " snaps");
+    run.log.info(record.load_onset() >= 0
+                     ? "B first carried the load at u/l = " + format("%.4g", record.load_onset() / l) +
+                           " (contact force on B >= pair_test.load_share = " + number_text(load_share) +
+                           " of F" + (run.solver ? ", past the clamps' ramp" : "") +
+                           "): the strength is the peak from there"
+                     : "B never carried the load (contact force on B below pair_test.load_share = " +
+                           number_text(load_share) + " of F): strength 0");
     const double u_last = record.extensions().back();
-    run.log.info(released ? "B released at u/l = " + format("%.4g", u_last / l)
-                          : "stopped at the largest extension u/l = " + format("%.4g", u_last / l) + " (B not released)");
+    const std::string unlatched = format("%.4g", record.unlatched_at() / l);
+    run.log.info(released ? "B released at u/l = " + format("%.4g", u_last / l) + ": latched to " + record.left() +
+                                " no longer since u/l = " + unlatched + " (pair_test.release_extension)"
+                 : record.unlatched_at() >= 0
+                     ? "stopped at the largest extension u/l = " + format("%.4g", u_last / l) + " (B latched to " +
+                           record.left() + " no longer since u/l = " + unlatched + ")"
+                     : "stopped at the largest extension u/l = " + format("%.4g", u_last / l) +
+                           " (B not released: still latched to A and C)");
     run.log.info(path.end_text() + " in " + format_duration(wall_seconds() - run.wall_start) + "; outputs in " +
                  run.out_dir);
   }

@@ -125,6 +125,10 @@ bool pierces(const System& system, int piercing, const StapleVertices& staple) {
   return backbone_crosses(system.spheres, system.particles[piercing], staple_nets(system.spheres, staple));
 }
 
+bool latched(const System& system, int a, int b) {
+  return pierces(system, a, staple_vertices(system, b)) || pierces(system, b, staple_vertices(system, a));
+}
+
 std::vector<std::pair<int, int>> pairs_within(const std::vector<Vec3>& points, double radius) {
   TANGLE_CHECK(radius > 0 && std::isfinite(radius), "pair search radius must be positive and finite");
   std::vector<std::pair<int, int>> pairs;

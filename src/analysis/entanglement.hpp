@@ -60,6 +60,10 @@ std::array<Triangle, 2> staple_nets(const Spheres& spheres, const StapleVertices
 /// Does a segment of particle `piercing`'s backbone cross one of the staple's nets?
 bool pierces(const System& system, int piercing, const StapleVertices& staple);
 
+/// Are staples a and b (particle indices) latched: does either one's backbone cross the other's
+/// nets? The pair test's B holds on while it is latched to both A and C.
+bool latched(const System& system, int a, int b);
+
 /// Pairs (i, j), i < j, of points no farther apart than radius, sorted; by a cell list.
 std::vector<std::pair<int, int>> pairs_within(const std::vector<Vec3>& points, double radius);
 

@@ -6,6 +6,7 @@
 #include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
 #include "protocols/pair_layout.hpp"
+#include "src/analysis/entanglement.hpp"
 #include "protocols/scene.hpp"
 #include "tests/core/scene_fixtures.hpp"
 
@@ -141,6 +142,28 @@ TEST(PairLayout, BuiltStaplesStartApartButLatched) {
     EXPECT_LE(closest, 0.1 * d) << "theta " << theta << ", " << kind;
     EXPECT_FALSE(built.groups.at("clamp_A").empty());
     EXPECT_EQ(built.groups.at("clamp_A").size(), built.groups.at("clamp_C").size());
+  }
+}
+
+// The pair protocol's release criterion on constructed pairs: in the latched layout B is latched
+// to A and to C (a backbone crosses the other's nets) and A is not latched to C; B lifted clear
+// of the others by three crown lengths is latched to neither.
+TEST(PairLayout, ReleaseCriterionTellsLatchedFromUnlatched) {
+  std::vector<std::pair<double, std::string>> cases;
+  for (double theta : {20.0, 60.0, 90.0, 120.0}) cases.push_back({theta, "kind = \"staple\""});
+  cases.push_back({60.0, z_staple_lines(90)});
+  for (const auto& [theta, kind] : cases) {
+    SCOPED_TRACE("theta " + std::to_string(theta) + ", " + kind);
+    const SceneSpec scene = load_scene_text(pair_scene(theta, kind), "<pair>");
+    BuiltScene built = build_scene(scene);
+    System& sys = built.system;
+    EXPECT_TRUE(analysis::latched(sys, 0, 1));
+    EXPECT_TRUE(analysis::latched(sys, 1, 2));
+    EXPECT_FALSE(analysis::latched(sys, 0, 2));
+    const Particle& b = sys.particles[1];
+    for (int i = b.first_sphere; i < b.first_sphere + b.sphere_count; ++i) sys.spheres.x[i].z() += 3 * 12.27e-3;
+    EXPECT_FALSE(analysis::latched(sys, 0, 1));
+    EXPECT_FALSE(analysis::latched(sys, 1, 2));
   }
 }
 
