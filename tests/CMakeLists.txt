@@ -123,7 +123,7 @@ gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "Long*" PROPER
 
 # `tangle validate --quick`, one study per test (label validation): each asserts the tolerances
 # of its report section and exits 1 when one fails.
-foreach(study error-time mass convergence extreme analytic)
+foreach(study error-time mass convergence extreme analytic paper)
   add_test(NAME validate.quick.${study}
     COMMAND $<TARGET_FILE:tangle> validate --quick --study ${study} --out ${CMAKE_CURRENT_BINARY_DIR}/validate_quick/${study})
   set_tests_properties(validate.quick.${study} PROPERTIES LABELS validation TIMEOUT 900)

@@ -29,6 +29,10 @@ struct StudyContext {
 std::vector<std::string> pair_sets(double theta_deg, double mu, const std::vector<std::string>& extra = {});
 /// The same on the quasi-static path.
 std::vector<std::string> quasistatic_sets(double theta_deg, double mu, const std::vector<std::string>& extra = {});
+/// Why a run's end is acceptable, or empty when it is not: converged, or stopped (or refused)
+/// with a named diagnosis, with finite outputs. A stop on a non-finite state is a NaN that
+/// arose inside a solver: not acceptable either.
+std::string acceptable_end(const PairRun& run);
 /// A one-cell summary of a run for tables: "8.379 N" or "stopped: <diagnosis, shortened>".
 std::string run_cell(const PairRun& run);
 
@@ -43,5 +47,8 @@ void study_convergence(StudyContext& c);
 void study_extreme_cases(StudyContext& c);
 /// Section 5: analytic benchmarks with their errors.
 void study_analytic_benchmarks(StudyContext& c);
+/// Section 6: the pair strength against theta of the reference study, on both paths, for the
+/// paper's contacts, stiff contacts and stiff contacts with plastic elbows, against the experiment.
+void study_paper_figure(StudyContext& c);
 
 }  // namespace tangle::validation

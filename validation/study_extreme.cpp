@@ -33,18 +33,6 @@ std::vector<ExtremeCase> extreme_cases() {
   };
 }
 
-/// Why a run's end is acceptable, or empty when it is not: converged, or stopped (or refused)
-/// with a named diagnosis, with finite outputs. A stop on a non-finite state is a NaN that
-/// arose inside a solver: not acceptable either.
-std::string acceptable_end(const PairRun& r) {
-  if (!r.finite_outputs || r.diagnosis.find("non-finite") != std::string::npos) return "";
-  if (r.converged()) return "converged";
-  if ((r.outcome == Outcome::Stopped || r.outcome == Outcome::Refused) && !r.diagnosis.empty() &&
-      r.diagnosis.rfind("no diagnosis", 0) != 0)
-    return std::string(outcome_name(r.outcome)) + " with a diagnosis";
-  return "";
-}
-
 }  // namespace
 
 void study_extreme_cases(StudyContext& c) {

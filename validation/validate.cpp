@@ -27,7 +27,7 @@ const std::vector<Study>& studies() {
   static const std::vector<Study> table = {
       {"error-time", study_error_against_time}, {"mass", study_mass_independence},
       {"convergence", study_convergence},       {"extreme", study_extreme_cases},
-      {"analytic", study_analytic_benchmarks},
+      {"analytic", study_analytic_benchmarks},  {"paper", study_paper_figure},
   };
   return table;
 }
@@ -70,6 +70,15 @@ std::vector<std::string> quasistatic_sets(double theta_deg, double mu, const std
 std::string run_cell(const PairRun& r) {
   if (r.converged()) return format("%.5g N", r.strength);
   return std::string(outcome_name(r.outcome)) + ": " + shortened(r.diagnosis, 160);
+}
+
+std::string acceptable_end(const PairRun& r) {
+  if (!r.finite_outputs || r.diagnosis.find("non-finite") != std::string::npos) return "";
+  if (r.converged()) return "converged";
+  if ((r.outcome == Outcome::Stopped || r.outcome == Outcome::Refused) && !r.diagnosis.empty() &&
+      r.diagnosis.rfind("no diagnosis", 0) != 0)
+    return std::string(outcome_name(r.outcome)) + " with a diagnosis";
+  return "";
 }
 
 void StudyContext::plot(const std::string& name, const std::vector<std::string>& columns,
