@@ -84,7 +84,7 @@ tangle_layer(tangle_validation SOURCES validation/*.cpp DEPENDS tangle_protocols
 
 # --- The command-line tool (cli/; main.cpp is the only user of CLI11) ---
 # The commands beside the parser are a library, so that tests can drive them.
-add_library(tangle_cli STATIC cli/analyze.cpp cli/sweep.cpp cli/versions.cpp)
+add_library(tangle_cli STATIC cli/analyze.cpp cli/lammps.cpp cli/sweep.cpp cli/versions.cpp)
 target_link_libraries(tangle_cli PUBLIC tangle_validation)
 target_compile_options(tangle_cli PRIVATE ${TANGLE_WARNINGS})
 add_executable(tangle cli/main.cpp)

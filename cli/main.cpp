@@ -5,6 +5,8 @@
 //   tangle sweep SCENE.toml --param NAME=v1,v2,... [--param ...] [--jobs N] [--out DIR] [--set ...]
 //   tangle validate [--quick | --full] [--study NAME ...] [--out DIR] [--time-limit S]
 //   tangle analyze RUN_DIR [--at STRAIN,STRAIN,...] [--out DIR]
+//   tangle export-lammps [SCENE.toml] --out DIR [--set KEY=VALUE ...]
+//   tangle compare-lammps RUN_DIR LAMMPS_DIR [--out DIR]
 //   tangle keys
 // Exit codes: 0 ok, 1 run failure, 2 bad input (scene or command line), 3 stopped by a signal
 // after writing a checkpoint.
@@ -21,6 +23,7 @@
 #include <unistd.h>
 
 #include "cli/analyze.hpp"
+#include "cli/lammps.hpp"
 #include "cli/sweep.hpp"
 #include "cli/versions.hpp"
 #include "protocols/run.hpp"
@@ -173,6 +176,20 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false);
   analyze_cmd->add_option("--out", analyze.out_dir, "Output folder (default: RUN_DIR/analysis)");
 
+  tangle::ExportLammpsRequest export_request;
+  CLI::App* export_cmd = app.add_subcommand(
+      "export-lammps", "Write the scene as a LAMMPS deck (BPM + GRANULAR) that runs tangle's explicit path");
+  export_cmd->add_option("scene", export_request.scene_file, "Scene file (TOML); omitted: the default scene");
+  export_cmd->add_option("--set", export_request.sets, set_help)->allow_extra_args(false);
+  export_cmd->add_option("--out", export_request.out_dir, "Output folder of the deck")->required()->check(kNotEmpty);
+
+  tangle::CompareLammpsRequest compare_request;
+  CLI::App* compare_cmd = app.add_subcommand(
+      "compare-lammps", "Put a LAMMPS run of an exported deck beside the tangle run of the same scene");
+  compare_cmd->add_option("run_dir", compare_request.run_dir, "Output folder of the tangle run")->required();
+  compare_cmd->add_option("lammps_dir", compare_request.lammps_dir, "Folder the deck ran in")->required();
+  compare_cmd->add_option("--out", compare_request.out_dir, "Output folder (default: LAMMPS_DIR)")->check(kNotEmpty);
+
   app.add_subcommand("keys", "Print the reference of every scene key (Markdown)");
 
   try {
@@ -196,6 +213,8 @@ int main(int argc, char** argv) {
       return tangle::validation::run_validation(validate);
     }
     if (*analyze_cmd) return tangle::run_analysis(analyze);
+    if (*export_cmd) return tangle::run_export_lammps(export_request);
+    if (*compare_cmd) return tangle::run_compare_lammps(compare_request);
     if (*sweep_cmd) {
       sweep.executable = own_executable(argv[0]);
       return tangle::run_sweep(sweep);

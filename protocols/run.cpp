@@ -260,17 +260,19 @@ std::unique_ptr<Model> assemble_run_model(const SceneSpec& scene, const System& 
   return std::make_unique<Model>(system, model_of(scene));
 }
 
+double explicit_time_step(const SceneSpec& scene, BuiltScene& built, Model& model) {
+  return ExplicitSolver(built.system, model, prescribed_groups(scene, built), explicit_options(*scene.table("solver")))
+      .time_step();
+}
+
 CheckedScene check_job(const SceneSpec& scene) {
   const Protocol& protocol = protocol_of(scene);
   check_work_before_building(scene, protocol);
   BuiltScene built = build_run_system(scene);
   const std::unique_ptr<Model> model = assemble_run_model(scene, built.system);
   check_initial_geometry(scene, built.system, *model);
-  if (!quasistatic_path(scene)) {
-    const ExplicitSolver solver(built.system, *model, prescribed_groups(scene, built),
-                                explicit_options(*scene.table("solver")));
-    check_step_count(scene, protocol.extent(scene), solver.time_step(), false);
-  }
+  if (!quasistatic_path(scene))
+    check_step_count(scene, protocol.extent(scene), explicit_time_step(scene, built, *model), false);
   CheckedScene c;
   c.particles = built.system.particles.size();
   c.spheres = built.system.spheres.size();

@@ -30,6 +30,10 @@ BuiltScene build_run_system(const SceneSpec& scene);
 /// The model a run assembles on that system (its terms, with the neighbour skin of [solver]).
 std::unique_ptr<Model> assemble_run_model(const SceneSpec& scene, const System& system);
 
+/// The explicit path's time step for the scene's system and model [s] (solver.time_step, or
+/// solver.safety times the stable estimate).
+double explicit_time_step(const SceneSpec& scene, BuiltScene& built, Model& model);
+
 /// What `tangle check` reports of a scene it could build.
 struct CheckedScene {
   std::size_t particles = 0, spheres = 0, bonds = 0, exclusions = 0;
