@@ -1,6 +1,7 @@
 // Every numeric key of the shipped kinds of scene at the extremes a careless or hostile user
 // can type: the scene is either accepted by `tangle check` (and then buildable within the
-// work limits) or refused with an InputError naming that key, never another exception.
+// work limits) or refused with an InputError naming that key, never another exception; and
+// (label long) every accepted one runs to an end by itself, with no non-finite output.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include "tests/app/csv_table.hpp"
 #include "protocols/scene.hpp"
 #include "src/core/errors.hpp"
+#include "src/io/process.hpp"
 #include "src/scene/default_scene.hpp"
 
 namespace tangle {
@@ -69,11 +71,13 @@ std::vector<std::string> numeric_keys(const std::string& resolved_toml) {
   return keys;
 }
 
+const std::vector<std::string> kExtremes = {"nan", "inf", "-inf", "1e308", "-1e308", "1e-308",
+                                           "5e-324", "0", "-0.0", "-1", "1e29", "4294967297"};
+
 void expect_accepted_or_refused_by_key(const std::string& text, const std::string& name) {
   const std::vector<std::string> keys = numeric_keys(load_scene_text(text, name).resolved_toml);
   ASSERT_GT(keys.size(), 15u) << name;
-  const std::vector<std::string> extremes = {"nan", "inf",   "-inf",   "1e308", "-1e308", "1e-308",
-                                             "5e-324", "0", "-0.0", "-1",   "1e29",  "4294967297"};
+  const std::vector<std::string>& extremes = kExtremes;
   for (const std::string& key : keys)
     for (const std::string& value : extremes) {
       SCOPED_TRACE(name + ": " + key + " = " + value);
@@ -121,6 +125,56 @@ TEST(HostileInput, ShortDurationIsSimulatedInWholeStepsWithoutAHiddenMinimum) {
   EXPECT_LT(steps, 200);
   EXPECT_EQ(rows.size(), static_cast<std::size_t>(std::lround(steps)) + 1);
   EXPECT_NEAR(rows.back().at("time_s"), 1e-6, 0.5 * dt + 1e-18);
+}
+
+/// Runs, as `tangle run` processes with a time limit, every extreme value of every numeric key
+/// that `check` accepts, each shortened by `shorten`: each ends by itself with exit 0, 1 or 2,
+/// and a run that succeeds writes no non-finite number.
+void expect_accepted_extremes_run_cleanly(const std::string& text, const std::string& name,
+                                          const std::vector<std::string>& shorten) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "tangle_hostile_runs";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string scene_file = (dir / "scene.toml").string();
+  std::ofstream(scene_file) << text;
+  std::vector<std::string> base = shorten;
+  base.insert(base.end(), {"output.vtk=false", "output.plots=false"});
+  int runs = 0;
+  for (const std::string& key : numeric_keys(load_scene_text(text, name).resolved_toml))
+    for (const std::string& value : kExtremes) {
+      std::vector<std::string> sets = base;
+      sets.push_back(key + "=" + value);
+      try {
+        check_job(load_scene_text(text, name, sets));
+      } catch (const InputError&) {
+        continue;  // refused by name: the test above
+      }
+      SCOPED_TRACE(name + ": " + key + " = " + value);
+      const std::string out = (dir / ("run_" + std::to_string(runs++))).string();
+      std::vector<std::string> argv = {TANGLE_EXECUTABLE, "run", scene_file, "--out", out};
+      for (const std::string& set : sets) argv.insert(argv.end(), {"--set", set});
+      const ProcessEnd end = wait_process(start_process(argv, out + ".console"), 600);
+      ASSERT_FALSE(end.timed_out) << "no end within 600 s";
+      EXPECT_TRUE(end.exit_code == 0 || end.exit_code == 1 || end.exit_code == 2) << "exit " << end.exit_code;
+      if (end.exit_code != 0) continue;
+      for (const auto& e : fs::directory_iterator(out))
+        if (e.path().extension() == ".csv") {
+          const std::string csv = file_text(e.path().string());
+          EXPECT_EQ(csv.find("nan"), std::string::npos) << e.path();
+          EXPECT_EQ(csv.find("inf"), std::string::npos) << e.path();
+        }
+    }
+  EXPECT_GT(runs, 20) << name << ": most extremes of some keys are legitimate values";
+}
+
+TEST(LongHostileInput, AcceptedExtremesOfThePairSceneRunToAnEnd) {
+  expect_accepted_extremes_run_cleanly(default_scene_text(), "<default>", {"pair_test.max_extension=0.02"});
+}
+
+TEST(LongHostileInput, AcceptedExtremesOfTheDynamicsSceneRunToAnEnd) {
+  const std::string path = std::string(TANGLE_SOURCE_DIR) + "/configs/examples/staples_in_box.toml";
+  expect_accepted_extremes_run_cleanly(file_text(path), path, {"solver.duration=2e-4"});
 }
 
 }  // namespace
