@@ -562,7 +562,8 @@ void BundleRun::read_state(const std::string& path, bool resume) {
   }
   open_tables();
   p_.snapshots.clear();
-  p_.wall[1] = p_.wall[2] = 0;
+  // The wall times are this run's: the stages that made the pile are in its own run's summary.
+  p_.wall[0] = p_.wall[1] = p_.wall[2] = 0;
   run_.log.info(format("from the pile state %s, written after the %s stage", path.c_str(), stage_name(p_.stage)));
   if (p_.stage == Stage::Pour) begin_claws();
   else if (p_.stage == Stage::Claws) begin_pull();

@@ -126,7 +126,8 @@ TEST(BundleTest, SignalsEndRunsThatDoNotCheckpointAndASecondSignalEndsAnyRun) {
   EXPECT_TRUE(end.exit_code == 128 + SIGTERM || end.exit_code == kExitInterrupted) << end.exit_code;
 }
 
-// A clawed pile saved by one run is pulled by another at another rate: no pour, no claws.
+// A clawed pile saved by one run is pulled by another at another rate: no pour, no claws, and
+// only the pull's wall time.
 TEST(BundleTest, PileStateIsPulledAgainAtAnotherRate) {
   const std::string first = fresh_dir("first"), again = fresh_dir("again");
   ASSERT_EQ(run_job(load_scene_text(kSmallPile, "<small pile>"), first), 0);
@@ -137,6 +138,11 @@ TEST(BundleTest, PileStateIsPulledAgainAtAnotherRate) {
   EXPECT_EQ(log.find("poured pile:"), std::string::npos) << "the pour is not redone";
   EXPECT_EQ(physical_summary(again).at("packing_fraction"), physical_summary(first).at("packing_fraction"));
   EXPECT_EQ(physical_summary(again).at("pull_speed_m_s"), 0.15);
+  // Its wall times are its own: no pour, no claws.
+  const test::Table times = test::read_csv(again + "/bundle_summary.csv");
+  EXPECT_EQ(times[0].at("wall_pour_s"), 0.0);
+  EXPECT_EQ(times[0].at("wall_claws_s"), 0.0);
+  EXPECT_EQ(times[0].at("wall_time_s"), times[0].at("wall_pull_s"));
   // A state of another pile is refused.
   const SceneSpec other = load_scene_text(kSmallPile, "<small pile>", {"bundle_test.count=11"});
   EXPECT_THROW(run_job(other, fresh_dir("other"), {OutputFolder::Fresh, first + "/clawed.state"}), InputError);
