@@ -206,16 +206,12 @@ void study_paper_figure(StudyContext& c) {
     setting_section(c, s, points);
     if (s.key == "c") plastic = points;
     if (c.quick) continue;
-    // The quasi-static strength, or the explicit one where the quasi-static run stopped.
-    auto strength_at = [&](double theta) -> const PairRun& {
-      const std::vector<double> th = thetas(false);
-      const Point& p = points[std::find(th.begin(), th.end(), theta) - th.begin()][1];
-      return p.quasistatic->converged() ? *p.quasistatic : *p.explicit_run;
-    };
-    const PairRun &closed = strength_at(20), &right = strength_at(90);
+    const std::vector<double> th = thetas(false);
+    const PairRun& closed = *points.front()[1].quasistatic;
+    const PairRun& right = *points[std::find(th.begin(), th.end(), 90.0) - th.begin()][1].quasistatic;
     rep.check(closed.converged() && right.converged() && closed.strength > right.strength,
               s.name + ": at mu = 0.3 the strength rises as theta closes from 90 to 20 deg (" + strength_cell(right) +
-                  " to " + strength_cell(closed) + "; quasi-static, else explicit)");
+                  " to " + strength_cell(closed) + ")");
   }
   if (!plastic.empty()) calibration_section(c, plastic);
 }
