@@ -270,6 +270,13 @@ class PairTest : public Protocol {
     if (!scene.particles.empty())
       problems.add(scene, "particles", "[pair_test] places its own particles: remove [[particles]]");
     if (!scene.groups.empty()) problems.add(scene, "groups", "[pair_test] makes its own groups: remove [[groups]]");
+    // A row past the end would be one step of the pull as long as the whole run, or longer.
+    if (p.sample_extension > p.max_extension)
+      problems.add(scene, "pair_test.sample_extension",
+                   "a row of the force series every " + number_text(p.sample_extension) +
+                       " l is beyond the largest extension pair_test.max_extension = " + number_text(p.max_extension) +
+                       " l",
+                   "-", number_text(p.sample_extension));
     const auto shape = scene.shapes.find(p.shape);
     if (shape == scene.shapes.end()) {
       std::vector<std::string> names;
