@@ -102,6 +102,10 @@ update_scratch_copy() {
       cp "$staging/$f" "$src/$f"
     fi
   done
+  # Files the tree no longer has, and the saved originals of an interrupted run, go.
+  (cd "$src" && find . -type f) | while read -r f; do
+    [ -e "$staging/$f" ] || rm -f "$src/$f"
+  done
   rm -rf "$staging"
 }
 update_scratch_copy
