@@ -248,43 +248,38 @@ std::string outputs(const SceneSpec& scene, const std::vector<std::string>& grou
   return out.str();
 }
 
-}  // namespace
-
-LammpsDeck lammps_deck(const SceneSpec& scene) {
-  if (scene.table("bundle_test"))
-    throw scene.error("bundle_test",
-                      "the staged bundle protocol (pour, claws, walls off, pull) has no LAMMPS export: it switches "
-                      "stages on criteria a LAMMPS input script does not evaluate");
-  BuiltScene built = build_run_system(scene);
-  const System& sys = built.system;
-  const ModelSpec spec = model_spec(scene);
-  refuse_what_lammps_cannot_express(scene, spec, sys);
-  const AtomTypes atoms(sys.spheres);
-  const BondTypes bonds(sys.bonds);
-  LammpsDeck deck;
-  deck.data = data_file(scene, sys, atoms, bonds);  // the system as built, before a solver touches it
-  const std::unique_ptr<Model> model = assemble_run_model(scene, sys);
-  deck.time_step = explicit_time_step(scene, built, *model);
+/// The steps of the run and between rows of its series: the pair test's sample interval, or
+/// at most 2000 rows.
+void run_length(const SceneSpec& scene, LammpsDeck& deck) {
   deck.steps = std::max(1L, std::lround(protocol_of(scene).extent(scene).time / deck.time_step));
   deck.sample_every = std::max(1L, deck.steps / 2000);
   if (const ValueTable* pair = scene.table("pair_test")) {
     const ShapeSpec& shape = scene.shapes.at(pair->text("shape"));
     const double l = find_shape_kind(shape.kind)->reference_length(shape.values);
-    deck.sample_every =
-        std::max(1L, std::lround(pair->number("sample_extension") * l / (2 * pair->number("pull_speed")) / deck.time_step));
+    deck.sample_every = std::max(
+        1L, std::lround(pair->number("sample_extension") * l / (2 * pair->number("pull_speed")) / deck.time_step));
   }
-  if (bonds.anisotropic)
-    deck.notes.push_back("bpm/rotational has one bending stiffness: k_b is tangle's k_b1 = E I1 / s (bending in the "
-                         "backbone's plane); bending out of the plane (k_b2 = E I2 / s) is as stiff in LAMMPS");
-  if (scene.table("solver")->text("kind") == "quasistatic")
-    deck.notes.push_back("the scene asks for the quasi-static path: the deck runs the explicit path's dynamics");
-  if (!spec.self_contact)
-    deck.notes.push_back("no contact within a particle (contact.self_contact = false): neigh_modify exclude "
-                         "molecule/intra");
+}
 
+/// The approximations and choices the deck's header states.
+std::vector<std::string> deck_notes(const SceneSpec& scene, const ModelSpec& spec, const BondTypes& bonds) {
+  std::vector<std::string> notes;
+  if (bonds.anisotropic)
+    notes.push_back("bpm/rotational has one bending stiffness: k_b is tangle's k_b1 = E I1 / s (bending in the "
+                    "backbone's plane); bending out of the plane (k_b2 = E I2 / s) is as stiff in LAMMPS");
+  if (scene.table("solver")->text("kind") == "quasistatic")
+    notes.push_back("the scene asks for the quasi-static path: the deck runs the explicit path's dynamics");
+  if (!spec.self_contact)
+    notes.push_back("no contact within a particle (contact.self_contact = false): neigh_modify exclude "
+                    "molecule/intra");
+  return notes;
+}
+
+/// The header, the system's settings, the bonds and the contacts between spheres.
+std::string model_commands(const SceneSpec& scene, const ModelSpec& spec, const LammpsDeck& deck,
+                           const AtomTypes& atoms, const BondTypes& bonds, double skin) {
   double r_max = 0;
   for (double r : atoms.radius) r_max = std::max(r_max, r);
-  const double skin = model->skin();
   std::ostringstream in;
   in << "# LAMMPS input (BPM and GRANULAR packages): scene '" << scene.name << "' from " << scene.source
      << ", exported by tangle " TANGLE_VERSION " (docs/design.md section 10).\n"
@@ -304,9 +299,9 @@ LammpsDeck lammps_deck(const SceneSpec& scene) {
     in << "bond_coeff " << t + 1 << " " << num(c[0]) << " " << num(c[1]) << " " << num(c[2]) << " " << num(c[3])
        << " 1.0 1.0 1.0 1.0 0.0 0.0 0.0 0.0\n";
   }
-  in << "\n# Contacts: " << spec.law
-     << (spec.law == "hertz" ? " k_n = K_n / (2 R_eff)" : " k_n = K_n") << ", restitution damping, linear history"
-     << " friction k_t = tangential_ratio K_n without tangential damping.\npair_style granular\n";
+  in << "\n# Contacts: " << spec.law << (spec.law == "hertz" ? " k_n = K_n / (2 R_eff)" : " k_n = K_n")
+     << ", restitution damping, linear history friction k_t = tangential_ratio K_n without tangential damping.\n"
+     << "pair_style granular\n";
   for (std::size_t a = 0; a < atoms.radius.size(); ++a)
     for (std::size_t b = a; b < atoms.radius.size(); ++b) {
       const double ra = atoms.radius[a], rb = atoms.radius[b];
@@ -316,17 +311,23 @@ LammpsDeck lammps_deck(const SceneSpec& scene) {
   in << "neighbor " << num(skin) << " bin\nneigh_modify every 1 delay 0 check yes"
      << (spec.self_contact ? "" : " exclude molecule/intra all") << "\n"
      << "timestep " << num(deck.time_step) << "\n\n";
+  return in.str();
+}
 
-  std::vector<std::string> group_ids;
+/// The groups and their motions, the integrator of the others, gravity, walls and rods; the
+/// groups' LAMMPS IDs are returned in `ids`.
+std::string motion_commands(const SceneSpec& scene, const ModelSpec& spec, const BuiltScene& built,
+                            const AtomTypes& atoms, std::vector<std::string>& ids) {
+  std::ostringstream in;
   std::string moved;
   for (const GroupSpec& g : scene.groups) {
-    group_ids.push_back(lammps_id(g.name));
-    in << "group " << group_ids.back() << " id " << id_ranges(built.groups.at(g.name)) << "\n";
-    moved += " " + group_ids.back();
+    ids.push_back(lammps_id(g.name));
+    in << "group " << ids.back() << " id " << id_ranges(built.groups.at(g.name)) << "\n";
+    moved += " " + ids.back();
   }
   if (moved.empty()) in << "fix integrate all nve/bpm/sphere\n";
   else in << "group mobile subtract all" << moved << "\nfix integrate mobile nve/bpm/sphere\n";
-  for (std::size_t k = 0; k < scene.groups.size(); ++k) in << group_motion(scene.groups[k], group_ids[k]);
+  for (std::size_t k = 0; k < scene.groups.size(); ++k) in << group_motion(scene.groups[k], ids[k]);
   if (spec.gravity && spec.gravity->norm() > 0) {
     const Vec3 g = *spec.gravity;
     in << "fix gravity all gravity " << num(g.norm()) << " vector " << num(g.x() / g.norm()) << " "
@@ -339,10 +340,33 @@ LammpsDeck lammps_deck(const SceneSpec& scene) {
     for (const WallSpec& w : spec.walls) in << wall_fix(w, spec, group, atoms.radius[t]);
     for (const RodSpec& r : spec.rods) in << rod_fix(r, spec, group, atoms.radius[t]);
   }
-  in << "\n" << outputs(scene, group_ids, deck.sample_every)
-     << "thermo " << deck.sample_every * 10 << "\nthermo_style custom step time ke v_kinetic_energy_J\n"
-     << "run " << deck.steps << "\n";
-  deck.input = in.str();
+  return in.str();
+}
+
+}  // namespace
+
+LammpsDeck lammps_deck(const SceneSpec& scene) {
+  if (scene.table("bundle_test"))
+    throw scene.error("bundle_test",
+                      "the staged bundle protocol (pour, claws, walls off, pull) has no LAMMPS export: it switches "
+                      "stages on criteria a LAMMPS input script does not evaluate");
+  BuiltScene built = build_run_system(scene);
+  const ModelSpec spec = model_spec(scene);
+  refuse_what_lammps_cannot_express(scene, spec, built.system);
+  const AtomTypes atoms(built.system.spheres);
+  const BondTypes bonds(built.system.bonds);
+  LammpsDeck deck;
+  deck.data = data_file(scene, built.system, atoms, bonds);  // the system as built, before a solver touches it
+  const std::unique_ptr<Model> model = assemble_run_model(scene, built.system);
+  deck.time_step = explicit_time_step(scene, built, *model);
+  run_length(scene, deck);
+  deck.notes = deck_notes(scene, spec, bonds);
+  std::vector<std::string> group_ids;
+  deck.input = model_commands(scene, spec, deck, atoms, bonds, model->skin());
+  deck.input += motion_commands(scene, spec, built, atoms, group_ids);  // fills group_ids
+  deck.input += "\n" + outputs(scene, group_ids, deck.sample_every) + "thermo " +
+                std::to_string(deck.sample_every * 10) + "\nthermo_style custom step time ke v_kinetic_energy_J\nrun " +
+                std::to_string(deck.steps) + "\n";
   return deck;
 }
 
