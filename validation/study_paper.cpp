@@ -63,13 +63,10 @@ std::vector<std::string> joined(std::vector<std::string> a, const std::vector<st
   return a;
 }
 
-/// F / (E l^2) of the default staple (E = 200 GPa, l = 12.27 mm) for a force [N].
-double normalised(double force) { return force / (200e9 * 12.27e-3 * 12.27e-3); }
-
 /// "34.6 N (1.15e-06), overlap 0.64 d" or the run's outcome and diagnosis.
 std::string strength_cell(const PairRun& r) {
   if (!r.converged()) return run_cell(r);
-  std::string cell = format("%.4g N (%.3g)", r.strength, normalised(r.strength));
+  std::string cell = format("%.4g N (%.3g)", r.strength, r.summary.at("strength_over_El2"));
   if (r.summary.count("largest_overlap_over_d")) cell += format(", overlap %.2g d", r.summary.at("largest_overlap_over_d"));
   return cell;
 }
