@@ -112,7 +112,7 @@ target_link_libraries(test_app PRIVATE tangle_cli GTest::gtest_main)
 target_compile_definitions(test_app PRIVATE TANGLE_EXECUTABLE="$<TARGET_FILE:tangle>")
 add_dependencies(test_app tangle)
 target_compile_options(test_app PRIVATE ${TANGLE_WARNINGS})
-gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "-Validation*:Long*:Analyze*")
+gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "-Validation*:Long*:Analyze*:LammpsRun*")
 # `tangle analyze` on one small bundle run, which AnalyzeSetup makes first.
 gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "AnalyzeSetup.*" PROPERTIES FIXTURES_SETUP analyze_run)
 gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "Analyze.*" PROPERTIES FIXTURES_REQUIRED analyze_run)
@@ -120,6 +120,15 @@ gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "Analyze.*" PR
 # CI does not run (label long; scripts/test.sh runs ctest -LE long).
 gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "Validation*" PROPERTIES LABELS validation)
 gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "Long*" PROPERTIES LABELS long TIMEOUT 3600)
+# The exported deck run by LAMMPS (BPM + GRANULAR): only where a LAMMPS is found (-DTANGLE_LAMMPS=PATH
+# or `lmp` on PATH at configure time); label long.
+find_program(TANGLE_LAMMPS lmp)
+if(TANGLE_LAMMPS)
+  add_test(NAME LammpsRun.ExportedPairTestGivesTangleStrength
+    COMMAND test_app --gtest_filter=LammpsRun.ExportedPairTestGivesTangleStrength)
+  set_tests_properties(LammpsRun.ExportedPairTestGivesTangleStrength PROPERTIES LABELS long TIMEOUT 3600
+    ENVIRONMENT "TANGLE_LAMMPS=${TANGLE_LAMMPS}")
+endif()
 
 # `tangle validate --quick`, one study per test (label validation): each asserts the tolerances
 # of its report section and exits 1 when one fails.

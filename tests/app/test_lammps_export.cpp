@@ -1,14 +1,13 @@
 // The LAMMPS deck of a scene: its data file and input script parsed back, every mapped
 // coefficient checked against a value computed here from the scene's material, wire and
-// contact keys; refusals named by key; the reader of the series a deck writes; and, when a
-// LAMMPS with BPM is on PATH (label long), the deck run against tangle's explicit path.
+// contact keys; refusals named by key; the reader of the series a deck writes; and, when CMake
+// found a LAMMPS (label long), the deck run against tangle's explicit path.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -228,28 +227,13 @@ TEST(LammpsExport, ComparisonReadsTheSeriesAndReportsTheDifference) {
   EXPECT_THROW(read_lammps_series(lmp + "/broken.txt"), InputError);
 }
 
-/// `lmp` on PATH, if it has the BPM package.
-std::string lammps_with_bpm() {
-  const char* path = std::getenv("PATH");
-  if (!path) return "";
-  std::istringstream dirs(path);
-  for (std::string dir; std::getline(dirs, dir, ':');) {
-    const fs::path lmp = fs::path(dir) / "lmp";
-    if (!fs::exists(lmp)) continue;
-    const std::string console = (fs::temp_directory_path() / "tangle_lmp_help.txt").string();
-    wait_process(start_process({lmp.string(), "-h"}, console), 60);
-    std::ifstream in(console);
-    const std::string help((std::istreambuf_iterator<char>(in)), {});
-    if (help.find("BPM") != std::string::npos && help.find("GRANULAR") != std::string::npos) return lmp.string();
-  }
-  return "";
-}
-
 // The exported pair test run by LAMMPS gives tangle's explicit strength within 2 % (theta 90,
-// mu 0 and 0.3, Hertz and Hooke), at the same rate and masses.
-TEST(LongLammps, ExportedPairTestGivesTangleStrength) {
-  const std::string lmp = lammps_with_bpm();
-  if (lmp.empty()) GTEST_SKIP() << "no `lmp` with the BPM and GRANULAR packages on PATH";
+// mu 0 and 0.3, Hertz and Hooke), at the same rate and masses. Registered (label long) only when
+// CMake found a LAMMPS, whose path it passes as TANGLE_LAMMPS.
+TEST(LammpsRun, ExportedPairTestGivesTangleStrength) {
+  const char* found = std::getenv("TANGLE_LAMMPS");
+  ASSERT_TRUE(found && *found) << "TANGLE_LAMMPS names no LAMMPS binary";
+  const std::string lmp = found;
   for (const std::vector<std::string>& sets :
        {std::vector<std::string>{"contact.friction=0"}, {"contact.friction=0.3"},
         {"contact.friction=0.3", "contact.law=hooke", "contact.normal_stiffness=1e6"}}) {
