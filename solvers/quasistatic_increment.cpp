@@ -53,13 +53,17 @@ constexpr std::size_t kLagDepth = 4;
 
 QuasiStaticSolver::Start QuasiStaticSolver::take_start() const {
   const Spheres& s = system_.spheres;
-  return {s.x, s.q, model_.save(), gradient_, forces_, model_.energy(s), group_reactions()};
+  std::vector<Vec3> positions;
+  for (const DrivenBoundary& b : boundaries_) positions.push_back(model_.boundary_contacts()->boundaries()[b.index]->position());
+  return {s.x, s.q, model_.save(), gradient_, forces_, model_.energy(s), drive_reactions(), positions};
 }
 
 void QuasiStaticSolver::roll_back(const Start& start) {
   Spheres& s = system_.spheres;
   s.x = start.x;
   s.q = start.q;
+  for (std::size_t k = 0; k < boundaries_.size(); ++k)
+    model_.boundary_contacts()->boundaries()[boundaries_[k].index]->set_position(start.boundary_positions[k]);
   model_.restore(start.model);
   gradient_ = start.gradient;
   forces_ = start.forces;
@@ -137,8 +141,7 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
 
 Spheres QuasiStaticSolver::predict(double du, double bound) {
   Spheres& s = system_.spheres;
-  for (const DrivenGroup& g : groups_)
-    for (int i : g.spheres) s.x[i] += du * g.rate;
+  drive(du);
   // The predicted state: the free spheres on the last smooth increment's secant (first-order
   // continuation; where there is none, where they were).
   Spheres predicted = s;

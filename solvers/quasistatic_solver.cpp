@@ -165,10 +165,12 @@ void ProximalProblem::restore() {
 }
 
 QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<DrivenGroup> groups,
-                                     const QuasiStaticOptions& options, ProblemScales scales)
+                                     const QuasiStaticOptions& options, ProblemScales scales,
+                                     std::vector<DrivenBoundary> boundaries)
     : system_(system),
       model_(model),
       groups_((options.validate(), std::move(groups))),
+      boundaries_(std::move(boundaries)),
       options_(options),
       nonlinear_(options.nonlinear),
       scales_(scales),
@@ -182,29 +184,56 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
       min_increment_(options.min_increment * options.load_scale),
       max_increment_(options.max_increment * options.load_scale) {
   TANGLE_CHECK(scales.force > 0 && scales.length > 0, "problem scales must be positive");
-  model_.check_state(system_.spheres);
   prescribed_.assign(system_.spheres.size(), 0);
   for (const DrivenGroup& g : groups_) {
-    max_rate_ = std::max(max_rate_, g.rate.norm());
+    drive_rates_.push_back(g.rate);
     for (int i : g.spheres) prescribed_[i] = 1;
   }
+  const BoundaryTerm* boundary_term = model_.boundary_contacts();
+  for (const DrivenBoundary& b : boundaries_) {
+    TANGLE_CHECK(boundary_term && b.index < boundary_term->boundaries().size(),
+                 "driven boundary '" + b.name + "' is not in the model");
+    drive_rates_.push_back(b.rate);
+  }
+  for (const Vec3& rate : drive_rates_) max_rate_ = std::max(max_rate_, rate.norm());
   model_.set_friction_smoothing(options_.friction_smoothing);
-  model_.find_contacts(system_.spheres);
   if ((model_.has_contact() || model_.has_boundaries()) && max_rate_ > 0) increment_cap_ = model_.skin() / max_rate_;
+  restart();
+}
+
+void QuasiStaticSolver::restart() {
+  model_.check_state(system_.spheres);
+  model_.find_contacts(system_.spheres);
   model_.begin_increment(system_.spheres);
   model_.lag_normal_forces(system_.spheres);
+  load_ = 0;
+  jump_load_ = HUGE_VAL;
+  secant_x_.clear();
+  secant_w_.clear();
   update_reactions();
+}
+
+void QuasiStaticSolver::drive(double du) {
+  Spheres& s = system_.spheres;
+  for (const DrivenGroup& g : groups_)
+    for (int i : g.spheres) s.x[i] += du * g.rate;
+  for (const DrivenBoundary& b : boundaries_) model_.boundary_contacts()->boundaries()[b.index]->translate(du * b.rate);
 }
 
 void QuasiStaticSolver::update_reactions() {
   gradient_ = problem_.full_gradient();
   forces_.assign(system_.spheres.size(), Vec3::Zero());
   for (std::size_t i = 0; i < forces_.size(); ++i) forces_[i] = -gradient_.segment<3>(kDofsPerSphere * i);
+  boundary_reactions_.clear();
+  for (const DrivenBoundary& b : boundaries_)
+    boundary_reactions_.push_back(
+        model_.boundary_contacts()->reaction(system_.spheres, model_.increment_start(), b.index));
 }
 
 double QuasiStaticSolver::load_force() const {
+  const std::vector<Vec3> r = drive_reactions();
   double p = 0;
-  for (const DrivenGroup& g : groups_) p += reaction(g.name).dot(g.rate);
+  for (std::size_t k = 0; k < r.size(); ++k) p += r[k].dot(drive_rates_[k]);
   return p;
 }
 
@@ -215,7 +244,9 @@ Vec3 QuasiStaticSolver::reaction(const std::string& name) const {
       for (int i : g.spheres) r += gradient_.segment<3>(kDofsPerSphere * i);
       return r;
     }
-  throw InvariantError("no driven group named '" + name + "'");
+  for (std::size_t k = 0; k < boundaries_.size(); ++k)
+    if (boundaries_[k].name == name) return boundary_reactions_[k];
+  throw InvariantError("no driven group or boundary named '" + name + "'");
 }
 
 std::vector<ContactState> QuasiStaticSolver::states_now() const {
@@ -321,16 +352,17 @@ double QuasiStaticSolver::free_motion(const std::vector<Vec3>& from) const {
   return m;
 }
 
-std::vector<Vec3> QuasiStaticSolver::group_reactions() const {
+std::vector<Vec3> QuasiStaticSolver::drive_reactions() const {
   std::vector<Vec3> r;
   for (const DrivenGroup& g : groups_) r.push_back(reaction(g.name));
+  r.insert(r.end(), boundary_reactions_.begin(), boundary_reactions_.end());
   return r;
 }
 
 double QuasiStaticSolver::drive_work(const std::vector<Vec3>& start, double du) const {
+  const std::vector<Vec3> end = drive_reactions();
   double work = 0;
-  for (std::size_t k = 0; k < groups_.size(); ++k)
-    work += 0.5 * (start[k] + reaction(groups_[k].name)).dot(du * groups_[k].rate);
+  for (std::size_t k = 0; k < end.size(); ++k) work += 0.5 * (start[k] + end[k]).dot(du * drive_rates_[k]);
   return work;
 }
 
@@ -348,8 +380,7 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
   // sphere, each lagged and committed like an increment, until the net forces meet the
   // tolerance at a stable state (docs/design.md §6.5).
   Spheres& s = system_.spheres;
-  for (const DrivenGroup& g : groups_)
-    for (int i : g.spheres) s.x[i] += du * g.rate;
+  drive(du);
   const Eigen::VectorXd fscale = problem_.dof_force_scales();
   Eigen::VectorXd g;
   const double cap = options_.snap_step * scales_.length;  // arc length of a step [m]
@@ -473,7 +504,7 @@ void QuasiStaticSolver::snap_at_floor(double du, const std::string& why, Increme
   const Spheres& s = system_.spheres;
   const std::vector<Vec3> x_start = s.x;
   const double e_start = model_.energy(s);
-  const std::vector<Vec3> r_start = group_reactions();
+  const std::vector<Vec3> r_start = drive_reactions();
   IncrementRecord relax;
   try {
     relax_snap(du, relax, true);
@@ -510,6 +541,18 @@ void QuasiStaticSolver::next_increment_after(const IncrementRecord& rec, double 
     jump_load_ = HUGE_VAL;
   else if (std::isfinite(jump_load_))
     du_ = std::min(du_, std::max(0.5 * (jump_load_ - load_), min_increment_));
+}
+
+const IncrementRecord& QuasiStaticSolver::equilibrate() {
+  const double t0 = now_seconds();
+  IncrementRecord rec;
+  const Attempt a = try_increment(0.0, rec, true);
+  if (!a.ok) snap_at_floor(0.0, a.why, rec);
+  rec.load = load_;
+  rec.index = last_.index;
+  rec.wall_seconds = now_seconds() - t0;
+  last_ = rec;
+  return last_;
 }
 
 const IncrementRecord& QuasiStaticSolver::advance() {

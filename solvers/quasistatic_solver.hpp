@@ -3,7 +3,8 @@
 // lambda, each solved as "gradient = 0" over the free dofs by energy minimisation
 // (NewtonMinimizer, CHOLMOD) or by KINSOL on the same residual and Jacobian (ModelProblem).
 // Driven group g is displaced rigidly by rate_g * lambda (no rotation); a group with rate 0 is a
-// clamp. One increment (quasistatic_increment.cpp) takes named steps: predict (drive the groups,
+// clamp. Driven boundaries (rods, walls) are translated the same way; their contacts carry
+// friction in the increment like sphere contacts. One increment (quasistatic_increment.cpp) takes named steps: predict (drive the groups,
 // start the free spheres on the secant), settle the friction lag (a fixed point, Anderson-
 // accelerated, with the contact search), leave saddles (descent along negative curvature),
 // accept (the jump and slide tests) and commit. A jump past a limit point is bracketed and
@@ -115,6 +116,15 @@ struct DrivenGroup {
   Vec3 rate = Vec3::Zero();  ///< displacement per unit load parameter [-]
 };
 
+/// Prescribed rigid translation of a boundary of the model (a claw's rod, a moving wall):
+/// displacement rate * lambda. Its reaction is the force the prescription applies to hold it,
+/// the sum of its contact forces on the spheres (BoundaryTerm::reaction).
+struct DrivenBoundary {
+  std::string name;
+  std::size_t index = 0;     ///< position in the model's BoundaryTerm::boundaries()
+  Vec3 rate = Vec3::Zero();  ///< displacement per unit load parameter [-]
+};
+
 /// One accepted increment.
 struct IncrementRecord {
   int index = 0;                ///< 1, 2, ...
@@ -182,10 +192,20 @@ class QuasiStaticSolver {
   /// contacts; the current state is the first equilibrium (the Model's increment start is set
   /// to it).
   QuasiStaticSolver(System& system, Model& model, std::vector<DrivenGroup> groups, const QuasiStaticOptions& options,
-                    ProblemScales scales);
+                    ProblemScales scales, std::vector<DrivenBoundary> boundaries = {});
 
   /// Solves one increment (adaptive size, retries). Throws InvariantError at the floor.
   const IncrementRecord& advance();
+
+  /// Starts again from the current state, which the caller replaced (a pile state read from a
+  /// file, boundaries moved or removed): contacts searched, the Model's increment start and
+  /// lagged forces set there, the load parameter at 0, no secant.
+  void restart();
+  /// Balances the current state at the current drive (an increment of size 0), however far it
+  /// moves: the first solve of a state made elsewhere, e.g. a pile settled on the explicit
+  /// path, whose record's max_motion says how far from equilibrium it was. Not counted as an
+  /// increment. Throws InvariantError when no equilibrium is found.
+  const IncrementRecord& equilibrate();
 
   double load() const { return load_; }
   double next_increment() const { return du_; }
@@ -200,11 +220,11 @@ class QuasiStaticSolver {
   /// The run so far (with cross_check, the KINSOL fallbacks of its dry runs are counted too).
   const QuasiStaticSummary& summary() const { return summary_; }
 
-  /// Reaction on a group at the last equilibrium [N]: the force the prescription applies,
-  /// sum of the gradient over the group's translations.
-  Vec3 reaction(const std::string& group) const;
-  /// Force conjugate to the load parameter at the last equilibrium, P = sum_g R_g . rate_g
-  /// (dW = P d lambda; for the pair test the pair force) [N].
+  /// Reaction on a driven group or boundary at the last equilibrium [N]: the force the
+  /// prescription applies (for a group the sum of the gradient over its translations).
+  Vec3 reaction(const std::string& name) const;
+  /// Force conjugate to the load parameter at the last equilibrium, P = sum_g R_g . rate_g over
+  /// the driven groups and boundaries (dW = P d lambda; for the pair test the pair force) [N].
   double load_force() const;
   /// Per sphere: minus the gradient (the net model force) at the last equilibrium [N].
   const std::vector<Vec3>& forces() const { return forces_; }
@@ -232,7 +252,8 @@ class QuasiStaticSolver {
     Eigen::VectorXd gradient;
     std::vector<Vec3> forces;
     double energy = 0;
-    std::vector<Vec3> reactions;  ///< of each driven group
+    std::vector<Vec3> reactions;  ///< of each drive (drive_reactions())
+    std::vector<Vec3> boundary_positions;  ///< of each driven boundary
   };
   /// How the friction-lag fixed point of an increment ended.
   struct LagOutcome {
@@ -248,8 +269,10 @@ class QuasiStaticSolver {
   Attempt try_increment(double du, IncrementRecord& rec, bool accept_jump, bool dry_run = false);
   Start take_start() const;
   void roll_back(const Start& start);
-  /// Drives the groups by du and starts the free spheres on the last smooth increment's secant
-  /// where that moves no sphere beyond a tenth of `bound` and lowers the energy; returns the
+  /// Moves the driven groups and boundaries by du times their rates.
+  void drive(double du);
+  /// Drives the groups and boundaries by du and starts the free spheres on the last smooth
+  /// increment's secant where that moves no sphere beyond a tenth of `bound` and lowers the energy; returns the
   /// predicted state (the secant's, whichever start the minimisation takes).
   Spheres predict(double du, double bound);
   /// Solves at fixed lag until the lagged normal forces settle, searching the contacts again
@@ -262,7 +285,7 @@ class QuasiStaticSolver {
   void record(double du, const Start& start, const SolveResult& last, double slide, bool snap, IncrementRecord& rec);
 
   // ---- limit points and step size (quasistatic_solver.cpp) ----------------------------------
-  /// Drives the groups by du and relaxes the state past the limit point along the overdamped
+  /// Drives the groups and boundaries by du and relaxes the state past the limit point along the overdamped
   /// frictional path, at fixed drive, to an equilibrium; `end_when_stalled`: also ends when a
   /// step is balanced before its commit.
   void relax_snap(double du, IncrementRecord& rec, bool end_when_stalled);
@@ -294,7 +317,8 @@ class QuasiStaticSolver {
   /// Work of the drive over an increment du from the reactions `start` to the current ones
   /// (trapezoid) [J].
   double drive_work(const std::vector<Vec3>& start, double du) const;
-  std::vector<Vec3> group_reactions() const;
+  /// The reactions of the drives: the groups', then the boundaries' (their rates: drive_rates_).
+  std::vector<Vec3> drive_reactions() const;
   /// Stick/slip state of each pair at the current state, in the increment from the Model's start.
   std::vector<ContactState> states_now() const;
   std::string contact_diagnosis(const std::string& dofs) const;
@@ -305,6 +329,9 @@ class QuasiStaticSolver {
   System& system_;
   Model& model_;
   std::vector<DrivenGroup> groups_;
+  std::vector<DrivenBoundary> boundaries_;
+  std::vector<Vec3> drive_rates_;          // of the groups, then the boundaries
+  std::vector<Vec3> boundary_reactions_;   // at the last equilibrium
   QuasiStaticOptions options_;
   QuasiStaticOptions::Nonlinear nonlinear_;  // of the solves now: options_.nonlinear but in a cross-check
   ProblemScales scales_;

@@ -407,6 +407,46 @@ TEST(QuasistaticProblem, MotionBoundHoldsTheFreeSpheresOnlyAndTheProximalProblem
   EXPECT_FALSE(model.left_region());
 }
 
+// A driven boundary: a rod along x clamped at its left end sphere, pressed at its right end by
+// a frictionless wall driven towards -x (far below the rod's buckling load). The load force is
+// the Hertz force of the wall contact, F = K_n delta^1.5 / sqrt(4 r), where the wall's travel
+// lambda closes the contact and shortens the rod's bonds in series: lambda = delta + F L / EA.
+TEST(QuasistaticSolver, DrivenWallPressesAClampedRodWithTheHertzForce) {
+  std::ostringstream t;
+  rod_scene_header(t);
+  const double r = 0.5 * d, half = 5 * d;
+  t << "[[particles]]\nname = \"rod\"\nshape = \"rod\"\n"
+    << "[[groups]]\nname = \"clamp\"\nparticles = [\"rod\"]\nbox_min = [-1.0, -1.0, -1.0]\nbox_max = ["
+    << -kEndBox << ", 1.0, 1.0]\n"
+    << "[[walls]]\nname = \"driven\"\npoint = [" << half + r << ", 0.0, 0.0]\nnormal = [-1.0, 0.0, 0.0]\n"
+    << "[contact]\nfriction = 0.0\n";
+  const SceneSpec scene = parse_scene_text(t.str(), "<clamped rod and a wall>", scene_schema());
+  BuiltScene built = build_scene(scene);
+  Model model(built.system, model_spec(scene));
+  double x_min = HUGE_VAL, x_max = -HUGE_VAL;
+  for (const Vec3& x : built.system.spheres.x) x_min = std::min(x_min, x.x()), x_max = std::max(x_max, x.x());
+  ASSERT_NEAR(x_max, half, 1e-12);
+  ASSERT_EQ(built.groups.at("clamp").size(), 1u);
+  const double du = 0.01 * d;
+  QuasiStaticSolver press(built.system, model, {{"clamp", built.groups.at("clamp"), Vec3::Zero()}}, fixed_steps(du),
+                          default_scales(built.system, model), {{"driven", 0, Vec3(-1, 0, 0)}});
+  const double K_n = 1e5, EA = 200e9 * M_PI * d * d / 4, k_chain = EA / (x_max - x_min);
+  auto hertz = [&](double delta) { return K_n * std::pow(delta, 1.5) / std::sqrt(4 * r); };
+  for (int k = 1; k <= 10; ++k) {
+    press.advance();
+    const double lambda = k * du;
+    double lo = 0, hi = lambda;  // delta with delta + F(delta) / k_chain = lambda
+    for (int it = 0; it < 200; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (mid + hertz(mid) / k_chain < lambda ? lo : hi) = mid;
+    }
+    const double F = hertz(0.5 * (lo + hi));
+    EXPECT_NEAR(press.load_force(), F, 1e-6 * F) << "lambda = " << lambda / d << " d";
+    EXPECT_NEAR(press.reaction("driven").x(), -F, 1e-6 * F);
+  }
+  EXPECT_THROW(press.reaction("no such boundary"), InvariantError);
+}
+
 TEST(QuasistaticSolver, OptionsNameTheSceneKey) {
   QuasiStaticOptions o = fixed_steps(1e-6);
   o.friction_iterations = 0;
