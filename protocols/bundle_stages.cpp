@@ -118,6 +118,8 @@ class BundleRun {
   void end_settling();
   void begin_claws();
   void lower_claws();
+  void stop_blocked_rods();
+  void log_blocked_rods();
   void begin_pull();
   void pull_sample();
   void finish();
@@ -291,21 +293,57 @@ void BundleRun::begin_claws() {
                        drop, b_.claw_speed));
 }
 
-/// The claws go down until their tips reach the clearance above the floor, then stop.
+/// The claws go down until their tips reach the clearance above the floor, then stop; a rod
+/// that meets a staple it cannot push aside stops where it is.
 void BundleRun::lower_claws() {
   for (long k = 0; k < chunk_steps_ && p_.lowering; ++k) {
     solver_.step();
+    stop_blocked_rods();
     if (solver_.time() + 0.5 * solver_.time_step() >= p_.claws_stop) {
       for (const auto* claw : {&claw_a_, &claw_b_})
         for (std::size_t c : *claw) solver_.set_boundary_motion(c, Vec3::Zero(), 0);
       p_.lowering = false;
       p_.stage_start = solver_.time();
+      log_blocked_rods();
     }
   }
   run_.check_health(format("lowering the claws, t = %.6g s", solver_.time()));
   status(format("claws: lowering, %.0f %% of the way", 100 * std::min(1.0, (solver_.time() - p_.stage_start) /
                                                                              (p_.claws_stop - p_.stage_start))));
   stage_row(staple_kinetic_energy() / (weight_ * d_), largest_net_force() / weight_);
+}
+
+/// Stops each moving rod that presses a sphere by more than claw_stop_overlap d (decided on
+/// the state alone, so a resumed run stops it at the same step).
+void BundleRun::stop_blocked_rods() {
+  const BoundaryTerm& term = *model_.boundary_contacts();
+  const Spheres& s = sys_.spheres;
+  for (std::size_t c = 0; c < term.candidate_count(); ++c) {
+    const std::size_t k = term.candidate_boundary(c);
+    const Boundary& rod = *term.boundaries()[k];
+    if (!(rod.velocity.z() < 0)) continue;
+    const int i = term.candidate_sphere(c);
+    if (rod.overlap(s.x[i], s.radius[i]) > b_.claw_stop_overlap * 2 * s.radius[i])
+      solver_.set_boundary_motion(k, Vec3::Zero(), 0);
+  }
+}
+
+/// Says which rods stopped above the clearance.
+void BundleRun::log_blocked_rods() {
+  const auto& boundaries = model_.boundary_contacts()->boundaries();
+  std::string stopped;
+  int count = 0;
+  for (const auto* claw : {&claw_a_, &claw_b_})
+    for (std::size_t k : *claw) {
+      const double tip = dynamic_cast<const Rod&>(*boundaries[k]).bottom();
+      if (tip > b_.claw_clearance + 1e-3 * d_) {
+        stopped += (count++ ? ", " : "") + boundaries[k]->name() + format(" at %.3g m", tip);
+      }
+    }
+  if (count)
+    run_.log.info(format("claws: %d rods stopped above the clearance, each where it pressed a staple it could not "
+                         "push aside by %g d: %s",
+                         count, b_.claw_stop_overlap, stopped.c_str()));
 }
 
 void BundleRun::begin_pull() {

@@ -89,6 +89,11 @@ class BundleTest : public Protocol {
                    open(0)),
            bounded(f("claw_clearance", "1e-3", "m", "Height of the claws' tips above the floor when lowered."),
                    closed(0)),
+           bounded(f("claw_stop_overlap", "0.2", "-",
+                     "A rod being lowered stops where it presses a sphere by more than this fraction of the sphere "
+                     "diameter: it has met a staple it cannot push aside (one held against the floor under its "
+                     "tip), which it would otherwise crush."),
+                   open(0), open(1)),
            bounded(f("pull_speed", "0.2", "m/s", "Rate at which the claw separation grows (each claw at half of it)."),
                    open(0)),
            bounded(f("pull_damping", "0.0", "-", "Cundall local damping while pulling."), closed(0), open(1)),
@@ -242,6 +247,7 @@ BundleSpec::BundleSpec(const ValueTable& t)
       claw_separation(t.number("claw_separation")),
       claw_speed(t.number("claw_speed")),
       claw_clearance(t.number("claw_clearance")),
+      claw_stop_overlap(t.number("claw_stop_overlap")),
       pull_speed(t.number("pull_speed")),
       pull_damping(t.number("pull_damping")),
       ramp_strain(t.number("ramp_strain")),

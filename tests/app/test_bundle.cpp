@@ -148,6 +148,20 @@ TEST(BundleTest, PileStateIsPulledAgainAtAnotherRate) {
   EXPECT_THROW(run_job(other, fresh_dir("other"), {OutputFolder::Fresh, first + "/clawed.state"}), InputError);
 }
 
+// Claws lowered to the floor meet staples lying under their tips: those rods stop where they
+// press a staple by claw_stop_overlap d; driven on, they crush it past the overlap limit.
+TEST(BundleTest, RodThatMeetsAStapleItCannotPushAsideStopsAboveTheFloor) {
+  const std::vector<std::string> to_floor = {"bundle_test.claw_clearance=0", "bundle_test.max_strain=0.02"};
+  const std::string dir = fresh_dir("blocked");
+  ASSERT_EQ(run_job(load_scene_text(kSmallPile, "<small pile>", to_floor), dir), 0);
+  const std::string log = read_text(dir + "/run.log");
+  EXPECT_NE(log.find("rods stopped above the clearance"), std::string::npos) << log;
+  EXPECT_LT(physical_summary(dir).at("max_overlap_over_d"), 0.5);
+  std::vector<std::string> driven_on = to_floor;
+  driven_on.push_back("bundle_test.claw_stop_overlap=0.99");
+  EXPECT_THROW(run_job(load_scene_text(kSmallPile, "<small pile>", driven_on), fresh_dir("crushed")), InvariantError);
+}
+
 TEST(BundleTest, ClawsOutsideThePileAreRefusedNamingTheKey) {
   try {
     load_scene_text(kSmallPile, "<small pile>", {"bundle_test.claw_separation=40e-3"});
