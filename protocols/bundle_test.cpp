@@ -146,14 +146,32 @@ class BundleTest : public Protocol {
     const double settling = 2 * b.settle_time * std::sqrt(2 * b.box.z() / g);
     const double lowering = (b.rain ? 1 + b.rain_height : 1) * b.box.z() / b.claw_speed;
     const double pull = (b.max_strain + b.ramp_strain) * b.claw_separation / b.pull_speed;
-    return {settling + lowering + pull, 0,
+    return {settling + lowering + pull, b.max_strain,
             "bundle_test.settle_time and weight_ratio (the free-fall time), bundle_test.claw_speed, "
             "bundle_test.max_strain, ramp_strain and pull_speed"};
   }
 
-  std::optional<LoadParameter> load(const SceneSpec&) const override { return std::nullopt; }
+  /// The growth u of the claws' separation; increments are strains u / L0.
+  std::optional<LoadParameter> load(const SceneSpec& scene) const override {
+    const BundleSpec b(*scene.table(kSection));
+    return LoadParameter{b.pull_speed, b.claw_separation, 2 * b.ramp_strain * b.claw_separation / b.pull_speed};
+  }
 
-  int run(RunSetup& run) const override { return run_bundle_stages(run, BundleSpec(*run.scene.table(kSection))); }
+  /// Each claw moves by half the growth of the separation, A towards -x and B towards +x.
+  std::vector<std::pair<std::string, Vec3>> driven_boundaries(const SceneSpec& scene) const override {
+    const BundleSpec b(*scene.table(kSection));
+    std::vector<std::pair<std::string, Vec3>> claws;
+    for (const char* claw : {"A", "B"})
+      for (int k = 0; k < b.claw_rods; ++k)
+        claws.emplace_back(std::string("claw_") + claw + "_" + std::to_string(k + 1),
+                           Vec3(claw[0] == 'A' ? -0.5 : 0.5, 0, 0));
+    return claws;
+  }
+
+  int run(RunSetup& run) const override {
+    const BundleSpec b(*run.scene.table(kSection));
+    return run.quasistatic ? run_bundle_pull_quasistatic(run, b) : run_bundle_stages(run, b);
+  }
 
   std::vector<std::pair<std::string, std::string>> sweep_aliases(const SceneSpec& scene) const override {
     const BundleSpec b(*scene.table(kSection));

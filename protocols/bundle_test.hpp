@@ -75,7 +75,10 @@ struct FailureWatch {
 /// The weight W of one staple that the weight ratio sets, E l^2 / ratio [N], and the crown l.
 double staple_weight(const SceneSpec& scene, const BundleSpec& b);
 
-/// Runs the stages (bundle_stages.cpp); returns the exit code.
+/// Runs the stages on the explicit path (bundle_stages.cpp); returns the exit code.
 int run_bundle_stages(RunSetup& run, const BundleSpec& spec);
+/// Pulls a clawed pile state on the quasi-static path (bundle_pull_quasistatic.cpp); returns
+/// the exit code.
+int run_bundle_pull_quasistatic(RunSetup& run, const BundleSpec& spec);
 
 }  // namespace tangle

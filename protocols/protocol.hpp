@@ -58,6 +58,9 @@ class Protocol {
   virtual RunExtent extent(const SceneSpec& scene) const = 0;
   /// Its load parameter; none: the protocol cannot run on the quasi-static path.
   virtual std::optional<LoadParameter> load(const SceneSpec& scene) const = 0;
+  /// The boundaries its load parameter moves on the quasi-static path, by name, each with its
+  /// displacement per unit load (the groups' drive comes from their velocities).
+  virtual std::vector<std::pair<std::string, Vec3>> driven_boundaries(const SceneSpec&) const { return {}; }
   /// Runs it on the built scene and its solution path; returns the exit code. Throws
   /// InvariantError (with a diagnosis) for a failed run, after writing what it recorded.
   virtual int run(RunSetup& run) const = 0;

@@ -36,6 +36,19 @@ std::vector<DrivenGroup> driven_groups(const SceneSpec& scene, const BuiltScene&
   return groups;
 }
 
+/// The quasi-static path's boundary drives: the protocol's, found in the model by name.
+std::vector<DrivenBoundary> driven_boundaries(const SceneSpec& scene, const Protocol& protocol, const Model& model) {
+  std::vector<DrivenBoundary> driven;
+  const BoundaryTerm* term = model.boundary_contacts();
+  for (const auto& [name, rate] : protocol.driven_boundaries(scene)) {
+    std::size_t k = 0;
+    while (term && k < term->boundaries().size() && term->boundaries()[k]->name() != name) ++k;
+    TANGLE_CHECK(term && k < term->boundaries().size(), "the protocol drives a boundary '" + name + "' the model lacks");
+    driven.push_back({name, k, rate});
+  }
+  return driven;
+}
+
 std::vector<PrescribedGroup> prescribed_groups(const SceneSpec& scene, const BuiltScene& built) {
   std::vector<PrescribedGroup> groups;
   for (const GroupSpec& g : scene.groups)
@@ -201,7 +214,7 @@ RunSetup::RunSetup(const SceneSpec& s, const std::string& dir, const RunStart& h
     QuasiStaticOptions options = quasistatic_options(solver_keys, load->length);
     const ProblemScales scales = default_scales(built.system, *model);
     quasistatic = std::make_unique<QuasiStaticSolver>(built.system, *model, driven_groups(scene, built, *load),
-                                                      options, scales);
+                                                      options, scales, driven_boundaries(scene, protocol, *model));
     log.info(format("quasi-static path (%s): %d free dofs, increments u/l %.3g (%.3g..%.3g), tolerance %.3g of "
                     "F = %.4g N, L = %.4g m, skin %.3g m",
                     options.nonlinear == QuasiStaticOptions::Nonlinear::Kinsol ? "kinsol" : "newton",

@@ -258,5 +258,80 @@ TEST(BundleFailure, SustainedLossFailsShortDipsDoNot) {
   EXPECT_EQ(path.failure, BundleFailure::PathLost);
 }
 
+// ---- the quasi-static pull -------------------------------------------------------------
+
+/// A clawed pile of the small scene, settled by the default criteria and pulled only briefly
+/// on the explicit path: its folder.
+std::string clawed_small_pile(const std::string& name, const std::vector<std::string>& overrides = {}) {
+  const std::string dir = fresh_dir(name);
+  std::vector<std::string> o = {"bundle_test.max_strain=0.01", "bundle_test.settle_force=0.1",
+                                "bundle_test.settle_energy=1e-3", "bundle_test.settle_time=4"};
+  o.insert(o.end(), overrides.begin(), overrides.end());
+  EXPECT_EQ(run_job(load_scene_text(kSmallPile, "<small pile>", o), dir), 0);
+  return dir;
+}
+
+std::vector<std::string> quasistatic_pull(const std::vector<std::string>& more = {}) {
+  std::vector<std::string> o = {"solver.kind=quasistatic", "bundle_test.max_strain=0.03"};
+  o.insert(o.end(), more.begin(), more.end());
+  return o;
+}
+
+// The clawed pile is balanced where the explicit path left it (it was near an equilibrium), then
+// pulled in increments; the force is the claws' reaction; neither the staples' mass (density
+// x 100 with the weight kept) nor the pull speed changes the strength.
+TEST(BundleQuasiStatic, ClawedPileIsPulledAndItsStrengthIgnoresMassAndRate) {
+  const std::string pile = clawed_small_pile("qs_pile") + "/clawed.state";
+  const std::string dir = fresh_dir("qs_pull"), heavy = fresh_dir("qs_heavy");
+  ASSERT_EQ(run_job(load_scene_text(kSmallPile, "<small pile>", quasistatic_pull()), dir, {OutputFolder::Fresh, pile}), 0);
+  const auto s = physical_summary(dir);
+  EXPECT_LT(s.at("handoff_motion_over_d"), 0.2);
+  EXPECT_GT(s.at("handoff_motion_over_d"), 0.0);
+  EXPECT_GT(s.at("strength_N"), 0.0);
+  EXPECT_GT(s.at("increments"), 3.0);
+  const test::Table force = test::read_csv(dir + "/bundle_force.csv");
+  ASSERT_GE(force.size(), 4u);
+  for (const auto& row : force) {
+    EXPECT_NEAR(row.at("force_N"), 0.5 * (row.at("claw_B_N") - row.at("claw_A_N")), 1e-9 * s.at("strength_N"));
+    for (const auto& [k, v] : row) ASSERT_TRUE(std::isfinite(v)) << k;
+  }
+  EXPECT_TRUE(fs::exists(dir + "/increments.csv"));
+  EXPECT_NE(read_text(dir + "/run.log").find("handoff: the saved pile balanced"), std::string::npos);
+  const std::vector<std::string> heavier_slower =
+      quasistatic_pull({"materials.steel.density=785000", "bundle_test.pull_speed=0.02"});
+  ASSERT_EQ(run_job(load_scene_text(kSmallPile, "<small pile>", heavier_slower), heavy, {OutputFolder::Fresh, pile}), 0);
+  EXPECT_NEAR(physical_summary(heavy).at("strength_N"), s.at("strength_N"), 1e-6 * s.at("strength_N"));
+  EXPECT_EQ(physical_summary(heavy).at("increments"), s.at("increments"));
+}
+
+// KINSOL on the same increments from the same starts finds the Newton minimiser's strength.
+TEST(BundleQuasiStatic, NewtonAndKinsolGiveTheSameBundleStrength) {
+  const std::string pile = clawed_small_pile("qs_cross_pile") + "/clawed.state";
+  const std::string dir = fresh_dir("qs_cross");
+  const SceneSpec scene =
+      load_scene_text(kSmallPile, "<small pile>", quasistatic_pull({"solver.cross_check=true", "bundle_test.max_strain=0.01"}));
+  ASSERT_EQ(run_job(scene, dir, {OutputFolder::Fresh, pile}), 0);
+  const auto s = physical_summary(dir);
+  ASSERT_EQ(s.at("cross_check_peak_compared"), 1.0);
+  EXPECT_NEAR(s.at("cross_check_strength_N"), s.at("strength_N"), 1e-6 * s.at("strength_N"));
+}
+
+// The quasi-static path pulls a clawed pile only, and a pile saved before it settled is a
+// diagnosis (exit 1) naming the sphere that moved, not a strength.
+TEST(BundleQuasiStatic, OnlyASettledClawedPileIsPulled) {
+  const SceneSpec pull = load_scene_text(kSmallPile, "<small pile>", quasistatic_pull());
+  EXPECT_THROW(run_job(pull, fresh_dir("qs_nothing")), InputError);
+  const std::string settled = clawed_small_pile("qs_poured");
+  EXPECT_THROW(run_job(pull, fresh_dir("qs_from_poured"), {OutputFolder::Fresh, settled + "/poured.state"}), InputError);
+  const std::string unsettled = clawed_small_pile("qs_unsettled", {"bundle_test.settle_time=0.05"});
+  try {
+    run_job(pull, fresh_dir("qs_from_unsettled"), {OutputFolder::Fresh, unsettled + "/clawed.state"});
+    FAIL() << "a pile saved before it settled was pulled";
+  } catch (const InvariantError& e) {
+    EXPECT_NE(std::string(e.what()).find("not near an equilibrium"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sphere"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace tangle

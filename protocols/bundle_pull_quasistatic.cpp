@@ -1,0 +1,236 @@
+// The bundle pull on the quasi-static path (docs/design.md §4.3, §6.1): a clawed pile saved by
+// the explicit stages is read (positions, rotations, contact and friction history; velocities
+// are dropped), balanced where it was saved (the handoff: how far that first solve moves a
+// sphere says how near equilibrium the saved pile was), its side walls removed and balanced
+// again, then pulled in increments of the claws' separation, each a frictional equilibrium
+// under gravity, until the bundle fails. Neither mass nor loading rate enters.
+#include <cmath>
+#include <memory>
+
+#include "protocols/bundle_pile.hpp"
+#include "protocols/bundle_test.hpp"
+#include "protocols/run_setup.hpp"
+#include "protocols/solution_path.hpp"
+#include "src/core/errors.hpp"
+#include "src/core/text.hpp"
+#include "src/io/csv.hpp"
+#include "src/io/stop_request.hpp"
+
+namespace tangle {
+namespace {
+
+/// The handoff may move a sphere at most this many diameters: further, the saved pile was not
+/// settled (or was disturbed), and a strength pulled from it would not be the explicit pile's.
+constexpr double kHandoffMotion = 0.5;
+
+class QuasiStaticBundlePull {
+ public:
+  QuasiStaticBundlePull(RunSetup& run, const BundleSpec& spec);
+  int execute();
+
+ private:
+  void read_pile();
+  /// Balances the state as it is; returns the largest motion of a sphere [m] and names it.
+  double balance(std::string& sphere);
+  void hand_over();
+  /// Records the last equilibrium as a row; returns whether the pull ends there.
+  bool add_row();
+  void finish();
+  double claw_force(const std::vector<std::size_t>& claw) const;
+
+  RunSetup& run_;
+  const BundleSpec& b_;
+  QuasiStaticSolver& qs_;
+  System& sys_;
+  const BundleScales sc_;
+  BundleBoundaries roles_;
+  BundleOutputs out_;
+  BundleProgress p_;
+  std::unique_ptr<SolutionPath> path_;
+  std::unique_ptr<CsvTable> force_, states_;
+  double handoff_motion_ = 0, walls_off_motion_ = 0;
+};
+
+QuasiStaticBundlePull::QuasiStaticBundlePull(RunSetup& run, const BundleSpec& spec)
+    : run_(run),
+      b_(spec),
+      qs_(*run.quasistatic),
+      sys_(run.built.system),
+      sc_(run.scene, spec),
+      roles_(*run.model->boundary_contacts()),
+      out_(run, spec, roles_, sc_) {}
+
+int QuasiStaticBundlePull::execute() {
+  const StopSignalScope catch_stop;
+  read_pile();
+  hand_over();
+  path_ = make_solution_path(run_, 0);
+  std::vector<std::string> columns = bundle_force_columns();
+  for (const std::string& c : path_->series_columns()) columns.push_back(c);
+  force_ = std::make_unique<CsvTable>(run_.path("bundle_force.csv"), columns, CsvWrite::Streamed);
+  run_.log.info(format("pull: claws moving apart along x, %s, up to strain %g", path_->start_text().c_str(),
+                       b_.max_strain));
+  const double start = wall_seconds();
+  Progress progress(run_.log, "bundle pull", b_.max_strain, 2.0, Progress::Total::UpperBound);
+  try {
+    bool done = add_row();
+    while (!done) {
+      if (stop_requested()) {
+        path_->flush();
+        run_.log.info(format("stopped by signal %d at strain %.4g; the force series so far is in %s (a quasi-static "
+                             "pull writes no checkpoints: pull the pile state again with --from)",
+                             stop_signal(), qs_.load() / b_.claw_separation, run_.path("bundle_force.csv").c_str()));
+        return kExitInterrupted;
+      }
+      path_->advance();
+      done = add_row();
+      p_.wall[2] = wall_seconds() - start;
+      progress.update(qs_.load() / b_.claw_separation, format("peak %.4g N, increment %ld", p_.watch.peak,
+                                                              qs_.increments()));
+    }
+  } catch (...) {
+    path_->flush();
+    run_.log.info("stopped: the force series up to the failure is in " + run_.path("bundle_force.csv"));
+    throw;
+  }
+  p_.wall[2] = wall_seconds() - start;
+  path_->flush();
+  finish();
+  return 0;
+}
+
+void QuasiStaticBundlePull::read_pile() {
+  if (run_.resuming())
+    throw InputError("a quasi-static bundle pull writes no checkpoints and cannot be resumed: pull its pile state "
+                     "again with --from");
+  if (run_.start.state.empty())
+    throw InputError("the quasi-static path pulls a clawed pile: pour it and drive in the claws on the explicit path "
+                     "(solver.kind = \"explicit\"), then pull its DIR/clawed.state with --set solver.kind=quasistatic "
+                     "--from DIR/clawed.state");
+  StateReader in(run_.start.state);
+  read_spheres(in, sys_);
+  run_.model->read_state(in);
+  p_.read(in);
+  in.finish();
+  if (p_.stage != BundleStage::Claws)
+    throw InputError("state file " + run_.start.state + ": the quasi-static path pulls a clawed pile (clawed.state), "
+                     "not one written after the " + stage_name(p_.stage) + " stage");
+  for (auto& boundary : run_.model->boundary_contacts()->boundaries()) boundary->velocity = Vec3::Zero();
+  states_ = std::make_unique<CsvTable>(run_.path(kBundleStatesTable), std::vector<std::string>{"stage", "strain",
+                                                                                               "time_s", "file"},
+                                       CsvWrite::Streamed);
+  p_.snapshots.clear();
+  p_.wall[0] = p_.wall[1] = p_.wall[2] = 0;
+  p_.stage = BundleStage::Pull;
+  p_.watch = FailureWatch{b_.failure_fraction, b_.failure_strain};
+  p_.max_overlap = p_.floor_friction_at_peak = 0;
+  p_.next_snapshot = b_.snapshot_strain;
+  run_.log.info("from the pile state " + run_.start.state + ", written after the claws stage (velocities dropped)");
+}
+
+double QuasiStaticBundlePull::balance(std::string& sphere) {
+  const std::vector<Vec3> before = sys_.spheres.x;
+  qs_.restart();
+  qs_.equilibrate();
+  double largest = 0;
+  int moved = 0;
+  for (std::size_t i = 0; i < before.size(); ++i) {
+    const double motion = (sys_.spheres.x[i] - before[i]).norm();
+    if (motion > largest) largest = motion, moved = static_cast<int>(i);
+  }
+  sphere = run_.model->sphere_name(moved);
+  return largest;
+}
+
+void QuasiStaticBundlePull::hand_over() {
+  std::string sphere;
+  handoff_motion_ = balance(sphere) / sc_.d;
+  const IncrementRecord& first = qs_.last();
+  run_.log.info(format("handoff: the saved pile balanced under gravity in %d solves (%d iterations); largest motion "
+                       "%.3g d (%s)",
+                       first.solves, first.iterations, handoff_motion_, sphere.c_str()));
+  if (handoff_motion_ > kHandoffMotion)
+    throw InvariantError(format("the pile state %s is not near an equilibrium: balancing it moved %s by %.3g d "
+                                "(more than %g d); settle the pile longer on the explicit path "
+                                "(bundle_test.settle_energy, settle_force)",
+                                run_.start.state.c_str(), sphere.c_str(), handoff_motion_, kHandoffMotion));
+  auto& boundaries = run_.model->boundary_contacts()->boundaries();
+  for (std::size_t k : roles_.side_walls) boundaries[k]->active = false;
+  walls_off_motion_ = balance(sphere) / sc_.d;
+  run_.log.info(format("side walls removed: the pile balanced again, largest motion %.3g d (%s)", walls_off_motion_,
+                       sphere.c_str()));
+  out_.snapshot(p_, 0, qs_.forces(), "", "");
+}
+
+double QuasiStaticBundlePull::claw_force(const std::vector<std::size_t>& claw) const {
+  double total = 0;
+  for (std::size_t k : claw) total += qs_.reaction(run_.model->boundary_contacts()->boundaries()[k]->name()).x();
+  return total;
+}
+
+bool QuasiStaticBundlePull::add_row() {
+  const double strain = qs_.load() / b_.claw_separation;
+  run_.check_health(format("strain %.4g", strain), qs_.max_overlap());
+  const double fa = claw_force(roles_.claw_a), fb = claw_force(roles_.claw_b), force = 0.5 * (fb - fa);
+  const double friction = roles_.floor_friction(*run_.model->boundary_contacts(), sc_.k_t);
+  const double overlap = qs_.max_overlap() / sc_.d;
+  const bool connected = roles_.claws_connected(sys_, *run_.model);
+  const IncrementRecord& r = qs_.last();
+  std::vector<double> row = {strain, qs_.load(), force, force / sc_.force_unit, fa, fb, friction,
+                             connected ? 1.0 : 0.0, overlap, double(r.stick + r.slip)};
+  for (double v : path_->series_values()) row.push_back(v);
+  force_->add_row(row);
+  p_.max_overlap = std::max(p_.max_overlap, overlap);
+  const double peak_before = p_.watch.peak;
+  const bool failed = p_.watch.add(strain, force, connected);
+  const bool at_peak = p_.watch.peak > peak_before;
+  if (at_peak) p_.floor_friction_at_peak = friction;
+  path_->after_row(at_peak);
+  if (strain >= p_.next_snapshot) {
+    out_.snapshot(p_, strain, qs_.forces(), "", "");
+    out_.write_pile_state(p_, *states_, format("pull_%03d.state", int(p_.state_rows)), strain, 0);
+    while (p_.next_snapshot <= strain) p_.next_snapshot += b_.snapshot_strain;
+  }
+  return failed || strain >= b_.max_strain;
+}
+
+void QuasiStaticBundlePull::finish() {
+  p_.stage = BundleStage::Done;
+  const double strain = qs_.load() / b_.claw_separation;
+  out_.snapshot(p_, strain, qs_.forces(), "bundle_final.png",
+                format("%d staples, quasi-static pull, strain %.3g", b_.count, strain));
+  out_.write_pile_state(p_, *states_, "final.state", strain, 0);
+  std::vector<std::pair<std::string, double>> summary = bundle_result(run_.scene, b_, p_, sc_.weight);
+  summary.insert(summary.end(), {{"handoff_motion_over_d", handoff_motion_},
+                                 {"walls_off_motion_over_d", walls_off_motion_}});
+  const std::vector<std::string> names = path_->summary_columns();
+  const std::vector<double> values = path_->summary_values();
+  for (std::size_t k = 0; k < names.size(); ++k) summary.emplace_back(names[k], values[k]);
+  summary.insert(summary.end(), {{"wall_pour_s", 0.0}, {"wall_claws_s", 0.0}, {"wall_pull_s", p_.wall[2]},
+                                 {"wall_time_s", p_.wall[2]}});
+  std::vector<std::string> columns;
+  std::vector<double> row;
+  for (const auto& [c, v] : summary) {
+    columns.push_back(c);
+    row.push_back(v);
+  }
+  CsvTable table(run_.path("bundle_summary.csv"), columns);
+  table.add_row(row);
+  table.flush();
+  run_.plot("bundle_force.csv", "bundle_force.png", "strain", "force_N",
+            format("Bundle of %d staples, theta = %g deg, quasi-static", b_.count, summary[0].second),
+            "strain u / L0", "F [N]");
+  run_.log.info(bundle_result_text(p_, sc_.force_unit));
+  run_.log.info(path_->end_text() + format("; wall time %s; outputs in %s", format_duration(p_.wall[2]).c_str(),
+                                           run_.out_dir.c_str()));
+}
+
+}  // namespace
+
+int run_bundle_pull_quasistatic(RunSetup& run, const BundleSpec& spec) {
+  TANGLE_CHECK(run.quasistatic, "the quasi-static bundle pull needs the quasi-static path");
+  QuasiStaticBundlePull pull(run, spec);
+  return pull.execute();
+}
+
+}  // namespace tangle
