@@ -32,22 +32,48 @@ struct SparseCholesky::Impl {
   std::vector<int> input_outer, input_inner, source;
   bool sources_valid = false;
 
-  Impl() {
+  explicit Impl(const CholeskyOptions& o) {
     cholmod_common& c = llt.cholmod();
     c.print = 0;  // silent: failures ("not positive definite") are reported by return values
-    // CHOLMOD picks supernodal or simplicial from the analysis (supernodal pays off on large
-    // fronts; the chains of spheres of a few particles factorise several times faster
-    // simplicially, where supernodal spends its time in BLAS calls on tiny blocks); both
-    // compute LL^T, so a non-positive pivot fails either way.
-    c.supernodal = CHOLMOD_AUTO;
+    // Supernodal pays off on large fronts; chains of spheres with sparse contacts factorise
+    // faster simplicially, where supernodal spends its time in BLAS calls on small blocks.
+    // Both compute LL^T, so a non-positive pivot fails either way.
+    using Kind = CholeskyOptions::Kind;
+    c.supernodal = o.kind == Kind::Auto ? CHOLMOD_AUTO : o.kind == Kind::Supernodal ? CHOLMOD_SUPERNODAL
+                                                                                     : CHOLMOD_SIMPLICIAL;
     c.final_asis = 0;
     c.final_ll = 1;
+    using Ordering = CholeskyOptions::Ordering;
+    if (o.ordering != Ordering::Auto) {
+      c.nmethods = 1;
+      c.method[0].ordering = o.ordering == Ordering::Amd     ? CHOLMOD_AMD
+                             : o.ordering == Ordering::Metis ? CHOLMOD_METIS
+                             : o.ordering == Ordering::Nesdis ? CHOLMOD_NESDIS
+                                                              : CHOLMOD_NATURAL;
+      c.postorder = o.ordering != Ordering::Natural;
+    }
   }
 };
 
 SparseCholesky::SparseCholesky(const CholeskyOptions& options)
-    : options_(options), impl_(std::make_unique<Impl>()) {
-  options_.validate();
+    : options_((options.validate(), options)), impl_(std::make_unique<Impl>(options)) {}
+
+CholeskyAnalysis SparseCholesky::analysis() const {
+  CholeskyAnalysis a;
+  if (!impl_->analysed) return a;
+  cholmod_common& c = impl_->llt.cholmod();
+  a.factor_nonzeros = c.lnz;
+  a.flops = c.fl;
+  const int method = c.method[c.selected].ordering;
+  a.ordering = method == CHOLMOD_AMD     ? "amd"
+               : method == CHOLMOD_METIS ? "metis"
+               : method == CHOLMOD_NESDIS ? "nesdis"
+               : method == CHOLMOD_NATURAL ? "natural"
+                                           : "other";
+  // CHOLMOD_AUTO chooses supernodal when flops per nonzero of L reach supernodal_switch.
+  a.supernodal = c.supernodal == CHOLMOD_SUPERNODAL ||
+                 (c.supernodal == CHOLMOD_AUTO && a.factor_nonzeros > 0 && a.flops / a.factor_nonzeros >= c.supernodal_switch);
+  return a;
 }
 
 SparseCholesky::~SparseCholesky() = default;

@@ -21,11 +21,28 @@
 namespace tangle {
 
 struct CholeskyOptions {
+  /// Fill-reducing ordering of the analysis: CHOLMOD's default choice (AMD, then METIS where
+  /// AMD fills much, keeping the better), or one method alone.
+  enum class Ordering { Auto, Amd, Metis, Nesdis, Natural } ordering = Ordering::Auto;
+  /// Factor kind: CHOLMOD's choice from the analysis' flop count per nonzero, or forced.
+  /// Simplicial by default: the Hessians of chains of spheres with sparse contacts fill little,
+  /// and on them the supernodal factor, which CHOLMOD picks for a settled pile, is slower
+  /// (BM_BundlePileFactorize in bench/bench_bundle.cpp).
+  enum class Kind { Auto, Supernodal, Simplicial } kind = Kind::Simplicial;
   double initial_shift = 1e-6;  ///< first shift, relative to the mean diagonal; > 0
   double shift_growth = 10.0;   ///< factor between shifts; > 1
   double max_shift = 1e6;       ///< largest shift tried, relative to the mean diagonal; >= initial_shift
   /// Throws InputError naming the offending option and its value.
   void validate() const;
+};
+
+/// What the last symbolic analysis found: the nonzeros of L and the flops of one numerical
+/// factorisation, the ordering chosen and whether the factor is supernodal.
+struct CholeskyAnalysis {
+  double factor_nonzeros = 0;
+  double flops = 0;
+  std::string ordering;
+  bool supernodal = false;
 };
 
 struct CholeskyStats {
@@ -78,6 +95,8 @@ class SparseCholesky {
   double mean_diagonal() const { return mean_diagonal_; }
   const std::string& last_error() const { return last_error_; }
   const CholeskyStats& stats() const { return stats_; }
+  /// Of the last symbolic analysis (zeros before the first).
+  CholeskyAnalysis analysis() const;
   const CholeskyOptions& options() const { return options_; }
 
  private:
