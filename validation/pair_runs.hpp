@@ -76,6 +76,11 @@ class PairRunner {
 
   int runs() const { return static_cast<int>(cache_.size()); }
   int jobs() const { return jobs_; }
+  /// The tangle binary the runs use, the report's folder and the time limit of a run [s]
+  /// (for studies that run other protocols).
+  const std::string& executable() const { return executable_; }
+  const std::string& out_dir() const { return out_dir_; }
+  double time_limit() const { return time_limit_; }
 
  private:
   /// A new run's folder and command; the run is kept in the cache under `key`.

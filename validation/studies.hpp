@@ -50,5 +50,8 @@ void study_analytic_benchmarks(StudyContext& c);
 /// Section 6: the pair strength against theta of the reference study, on both paths, for the
 /// paper's contacts, stiff contacts and stiff contacts with plastic elbows, against the experiment.
 void study_paper_figure(StudyContext& c);
+/// Section 7: the bundle pull of one small pile on the quasi-static path and on the explicit
+/// path at falling rates and masses (full only).
+void study_bundle_paths(StudyContext& c);
 
 }  // namespace tangle::validation

@@ -28,6 +28,7 @@ const std::vector<Study>& studies() {
       {"error-time", study_error_against_time}, {"mass", study_mass_independence},
       {"convergence", study_convergence},       {"extreme", study_extreme_cases},
       {"analytic", study_analytic_benchmarks},  {"paper", study_paper_figure},
+      {"bundle", study_bundle_paths},
   };
   return table;
 }
