@@ -63,7 +63,12 @@ QuasiStaticBundlePull::QuasiStaticBundlePull(RunSetup& run, const BundleSpec& sp
 int QuasiStaticBundlePull::execute() {
   const StopSignalScope catch_stop;
   read_pile();
-  hand_over();
+  try {
+    hand_over();
+  } catch (const StopRequested& e) {
+    run_.log.info(std::string(e.what()) + " while balancing the pile state; nothing pulled yet");
+    return kExitInterrupted;
+  }
   path_ = make_solution_path(run_, 0);
   std::vector<std::string> columns = bundle_force_columns();
   for (const std::string& c : path_->series_columns()) columns.push_back(c);
@@ -75,19 +80,20 @@ int QuasiStaticBundlePull::execute() {
   try {
     bool done = add_row();
     while (!done) {
-      if (stop_requested()) {
-        path_->flush();
-        run_.log.info(format("stopped by signal %d at strain %.4g; the force series so far is in %s (a quasi-static "
-                             "pull writes no checkpoints: pull the pile state again with --from)",
-                             stop_signal(), qs_.load() / b_.claw_separation, run_.path("bundle_force.csv").c_str()));
-        return kExitInterrupted;
-      }
+      throw_if_stop_requested("between increments");
       path_->advance();
       done = add_row();
       p_.wall[2] = wall_seconds() - start;
       progress.update(qs_.load() / b_.claw_separation, format("peak %.4g N, increment %ld", p_.watch.peak,
                                                               qs_.increments()));
     }
+  } catch (const StopRequested& e) {
+    path_->flush();
+    run_.log.info(std::string(e.what()) + format(" at strain %.4g; the force series so far is in %s (a quasi-static "
+                                                 "pull writes no checkpoints: pull the pile state again with --from)",
+                                                 qs_.load() / b_.claw_separation,
+                                                 run_.path("bundle_force.csv").c_str()));
+    return kExitInterrupted;
   } catch (...) {
     path_->flush();
     run_.log.info("stopped: the force series up to the failure is in " + run_.path("bundle_force.csv"));

@@ -8,6 +8,7 @@
 #include "models/rotation.hpp"
 #include "solvers/quasistatic_solver.hpp"
 #include "src/core/text.hpp"
+#include "src/io/stop_request.hpp"
 
 namespace tangle {
 namespace {
@@ -172,6 +173,7 @@ QuasiStaticSolver::LagOutcome QuasiStaticSolver::settle_lag(IncrementRecord& rec
     bool settled = false;
     AndersonMixer mixer(kLagDepth);
     while (solves < options_.friction_iterations) {
+      throw_if_stop_requested("in a solve of an increment");
       ++solves;
       out.last = solve_once();
       rec.add(out.last);

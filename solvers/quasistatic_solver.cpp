@@ -7,6 +7,7 @@
 
 #include "src/core/errors.hpp"
 #include "src/core/text.hpp"
+#include "src/io/stop_request.hpp"
 
 namespace tangle {
 namespace {
@@ -395,6 +396,7 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
   };
   bool stalled = false;  // the last step ended balanced before its commit
   for (int step = 0; step < options_.snap_steps; ++step) {
+    throw_if_stop_requested("in relaxation step " + std::to_string(step + 1) + " of a snap");
     if (model_.update_contacts(s)) ++rec.rebuilds;
     model_.lag_normal_forces(s);
     const double force = centre_force();

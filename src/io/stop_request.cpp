@@ -30,4 +30,8 @@ bool stop_requested() { return g_signal != 0; }
 int stop_signal() { return g_signal; }
 void request_stop(int signal) { g_signal = signal; }
 
+void throw_if_stop_requested(const std::string& where) {
+  if (g_signal != 0) throw StopRequested("stopped by signal " + std::to_string(g_signal) + " " + where);
+}
+
 }  // namespace tangle

@@ -316,6 +316,37 @@ TEST(BundleQuasiStatic, NewtonAndKinsolGiveTheSameBundleStrength) {
   EXPECT_NEAR(s.at("cross_check_strength_N"), s.at("strength_N"), 1e-6 * s.at("strength_N"));
 }
 
+// A stop signal ends a quasi-static pull within its current solve, in the balance of the pile
+// as in the pull, with exit 3 and the rows written so far.
+TEST(BundleQuasiStatic, StopSignalEndsThePullWithinASolve) {
+  const std::string pile = clawed_small_pile("qs_stop_pile") + "/clawed.state";
+  const SceneSpec pull = load_scene_text(kSmallPile, "<small pile>", quasistatic_pull());
+  const std::string balancing = fresh_dir("qs_stop_balancing");
+  request_stop(SIGTERM);
+  const int code = run_job(pull, balancing, {OutputFolder::Fresh, pile});
+  request_stop(0);
+  EXPECT_EQ(code, kExitInterrupted);
+  EXPECT_NE(read_text(balancing + "/run.log").find("stopped by signal 15 in a solve of an increment while balancing"),
+            std::string::npos)
+      << read_text(balancing + "/run.log");
+
+  const std::string scene = fresh_dir("qs_stop_scene") + ".toml";
+  { std::ofstream(scene) << kSmallPile; }
+  const std::string pulling = fresh_dir("qs_stop_pulling");
+  const pid_t pid = start_process({TANGLE_EXECUTABLE, "run", scene, "--out", pulling, "--from", pile, "--set",
+                                   "solver.kind=quasistatic", "--set", "bundle_test.max_strain=0.3"},
+                                  pulling + ".log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(pulling + "/bundle_force.csv") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  kill(pid, SIGTERM);
+  ASSERT_EQ(wait_process(pid, 120).exit_code, kExitInterrupted) << read_text(pulling + ".log");
+  EXPECT_NE(read_text(pulling + "/run.log").find("the force series so far is in"), std::string::npos);
+  EXPECT_GE(test::read_csv(pulling + "/bundle_force.csv").size(), 1u);
+  EXPECT_FALSE(fs::exists(pulling + "/bundle_summary.csv"));
+}
+
 // The quasi-static path pulls a clawed pile only, and a pile saved before it settled is a
 // diagnosis (exit 1) naming the sphere that moved, not a strength.
 TEST(BundleQuasiStatic, OnlyASettledClawedPileIsPulled) {
