@@ -33,6 +33,8 @@ class QuasiStaticBundlePull {
   /// Balances the state as it is; returns the largest motion of a sphere [m] and names it.
   double balance(std::string& sphere);
   void hand_over();
+  /// The increments to failure or the largest strain; returns the exit code.
+  int pull();
   /// Records the last equilibrium as a row; returns whether the pull ends there.
   bool add_row();
   void finish();
@@ -75,6 +77,12 @@ int QuasiStaticBundlePull::execute() {
   force_ = std::make_unique<CsvTable>(run_.path("bundle_force.csv"), columns, CsvWrite::Streamed);
   run_.log.info(format("pull: claws moving apart along x, %s, up to strain %g", path_->start_text().c_str(),
                        b_.max_strain));
+  const int code = pull();
+  if (code == 0) finish();
+  return code;
+}
+
+int QuasiStaticBundlePull::pull() {
   const double start = wall_seconds();
   Progress progress(run_.log, "bundle pull", b_.max_strain, 2.0, Progress::Total::UpperBound);
   try {
@@ -84,8 +92,8 @@ int QuasiStaticBundlePull::execute() {
       path_->advance();
       done = add_row();
       p_.wall[2] = wall_seconds() - start;
-      progress.update(qs_.load() / b_.claw_separation, format("peak %.4g N, increment %ld", p_.watch.peak,
-                                                              qs_.increments()));
+      progress.update(qs_.load() / b_.claw_separation,
+                      format("peak %.4g N, increment %ld", p_.watch.peak, qs_.increments()));
     }
   } catch (const StopRequested& e) {
     path_->flush();
@@ -101,7 +109,6 @@ int QuasiStaticBundlePull::execute() {
   }
   p_.wall[2] = wall_seconds() - start;
   path_->flush();
-  finish();
   return 0;
 }
 
