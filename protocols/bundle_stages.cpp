@@ -53,8 +53,6 @@ class BundleRun {
   void finish();
   // measurements
   double staple_kinetic_energy() const;
-  void add_staple_forces(std::vector<Vec3>& net) const;
-  static double largest_norm(const std::vector<Vec3>& v);
   double largest_net_force() const;
   double claw_force(char claw) const;
   double separation() const;
@@ -139,18 +137,10 @@ void BundleRun::start() {
 }
 
 /// One chunk of a settling stage; ends it when the pile has settled or the time is up.
-/// The net force criterion is on each staple's net force averaged over the chunk: a staple that
-/// still slides or falls has a mean net force, one that only rattles in its cage of contacts
-/// (pressed by a stopped rod, say) has none, however large its force at one step.
 void BundleRun::settle_chunk() {
-  std::vector<Vec3> net(sys_.particles.size(), Vec3::Zero());
-  for (long k = 0; k < chunk_steps_; ++k) {
-    solver_.step();
-    add_staple_forces(net);
-  }
+  for (long k = 0; k < chunk_steps_; ++k) solver_.step();
   run_.check_health(format("%s stage, t = %.6g s", stage_name(p_.stage), solver_.time()));
-  const double ke = staple_kinetic_energy() / (sc_.weight * sc_.d);
-  const double force = largest_norm(net) / double(chunk_steps_) / sc_.weight;
+  const double ke = staple_kinetic_energy() / (sc_.weight * sc_.d), force = largest_net_force() / sc_.weight;
   stage_row(ke, force);
   status(format("%s: t = %.4g s (at most %.4g s), kinetic energy %.3g W d (settled below %g), net force %.3g W "
                 "(below %g)",
@@ -343,23 +333,14 @@ void BundleRun::finish() {
 
 double BundleRun::staple_kinetic_energy() const { return solver_.kinetic_energy() / std::max(1, b_.count); }
 
-/// Adds the net force on each staple now (the sum over its spheres) to net [N].
-void BundleRun::add_staple_forces(std::vector<Vec3>& net) const {
-  const std::vector<Vec3>& f = solver_.forces();
-  for (std::size_t i = 0; i < f.size(); ++i) net[sys_.spheres.particle[i]] += f[i];
-}
-
-double BundleRun::largest_norm(const std::vector<Vec3>& v) {
-  double largest = 0;
-  for (const Vec3& x : v) largest = std::max(largest, x.norm());
-  return largest;
-}
-
-/// The largest norm of the net force on one staple now [N].
+/// The largest norm of the net force on one staple (sum over its spheres) [N].
 double BundleRun::largest_net_force() const {
   std::vector<Vec3> net(sys_.particles.size(), Vec3::Zero());
-  add_staple_forces(net);
-  return largest_norm(net);
+  const std::vector<Vec3>& f = solver_.forces();
+  for (std::size_t i = 0; i < f.size(); ++i) net[sys_.spheres.particle[i]] += f[i];
+  double largest = 0;
+  for (const Vec3& n : net) largest = std::max(largest, n.norm());
+  return largest;
 }
 
 /// The x reaction of claw 'A' or 'B': the sum of its rods' contact forces on the spheres [N].

@@ -74,9 +74,7 @@ class BundleTest : public Protocol {
                      "Settled when the mean kinetic energy per staple is below this times W d (W the weight of a "
                      "staple, d the sphere diameter) ..."),
                    open(0)),
-           bounded(f("settle_force", "0.1", "-",
-                     "... and the largest net force on a staple, averaged over the interval between two checks, "
-                     "below this times W."),
+           bounded(f("settle_force", "0.1", "-", "... and the largest net force on a staple below this times W."),
                    open(0)),
            bounded(f("settle_time", "40", "-",
                      "Longest settling stage, in free-fall times sqrt(2 H / g) of the box height H; a stage that "
