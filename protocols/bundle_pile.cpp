@@ -171,6 +171,30 @@ void BundleOutputs::write_pile_state(BundleProgress& p, CsvTable& states, const 
   p.state_rows = static_cast<std::int64_t>(states.rows());
 }
 
+void BundleOutputs::write_result(const BundleProgress& p,
+                                 const std::vector<std::pair<std::string, double>>& path_columns,
+                                 const std::string& path) {
+  std::vector<std::pair<std::string, double>> summary = bundle_result(run.scene, b, p, scales.weight);
+  summary.insert(summary.end(), path_columns.begin(), path_columns.end());
+  summary.insert(summary.end(), {{"wall_pour_s", p.wall[0]},
+                                 {"wall_claws_s", p.wall[1]},
+                                 {"wall_pull_s", p.wall[2]},
+                                 {"wall_time_s", p.wall[0] + p.wall[1] + p.wall[2]}});
+  std::vector<std::string> columns;
+  std::vector<double> values;
+  for (const auto& [c, v] : summary) {
+    columns.push_back(c);
+    values.push_back(v);
+  }
+  CsvTable table(run.path("bundle_summary.csv"), columns);
+  table.add_row(values);
+  table.flush();
+  run.plot("bundle_force.csv", "bundle_force.png", "strain", "force_N",
+           format("Bundle of %d staples, theta = %g deg%s", b.count, summary[0].second, path.c_str()),
+           "strain u / L0", "F [N]");
+  run.log.info(bundle_result_text(p, scales.force_unit));
+}
+
 std::vector<std::pair<std::string, double>> bundle_result(const SceneSpec& scene, const BundleSpec& b,
                                                           const BundleProgress& p, double weight) {
   const ShapeSpec& shape = scene.shapes.at(b.shape);

@@ -84,6 +84,10 @@ struct BundleOutputs {
   /// A pile state (spheres, the model's history and boundaries, the progress) in `file`, listed
   /// in `states` with its stage, strain and time.
   void write_pile_state(BundleProgress& p, CsvTable& states, const std::string& file, double strain, double time);
+  /// The end of a pull: bundle_summary.csv (the physical columns, the path's own, the wall times
+  /// of the stages), the plot of F against the strain titled with `path`, the result in the log.
+  void write_result(const BundleProgress& p, const std::vector<std::pair<std::string, double>>& path_columns,
+                    const std::string& path);
 };
 
 /// The columns of bundle_force.csv on both paths, before the path's own.

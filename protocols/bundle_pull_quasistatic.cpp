@@ -213,27 +213,12 @@ void QuasiStaticBundlePull::finish() {
   out_.snapshot(p_, strain, qs_.forces(), "bundle_final.png",
                 format("%d staples, quasi-static pull, strain %.3g", b_.count, strain));
   out_.write_pile_state(p_, *states_, "final.state", strain, 0);
-  std::vector<std::pair<std::string, double>> summary = bundle_result(run_.scene, b_, p_, sc_.weight);
-  summary.insert(summary.end(), {{"handoff_motion_over_d", handoff_motion_},
-                                 {"walls_off_motion_over_d", walls_off_motion_}});
+  std::vector<std::pair<std::string, double>> columns = {{"handoff_motion_over_d", handoff_motion_},
+                                                         {"walls_off_motion_over_d", walls_off_motion_}};
   const std::vector<std::string> names = path_->summary_columns();
   const std::vector<double> values = path_->summary_values();
-  for (std::size_t k = 0; k < names.size(); ++k) summary.emplace_back(names[k], values[k]);
-  summary.insert(summary.end(), {{"wall_pour_s", 0.0}, {"wall_claws_s", 0.0}, {"wall_pull_s", p_.wall[2]},
-                                 {"wall_time_s", p_.wall[2]}});
-  std::vector<std::string> columns;
-  std::vector<double> row;
-  for (const auto& [c, v] : summary) {
-    columns.push_back(c);
-    row.push_back(v);
-  }
-  CsvTable table(run_.path("bundle_summary.csv"), columns);
-  table.add_row(row);
-  table.flush();
-  run_.plot("bundle_force.csv", "bundle_force.png", "strain", "force_N",
-            format("Bundle of %d staples, theta = %g deg, quasi-static", b_.count, summary[0].second),
-            "strain u / L0", "F [N]");
-  run_.log.info(bundle_result_text(p_, sc_.force_unit));
+  for (std::size_t k = 0; k < names.size(); ++k) columns.emplace_back(names[k], values[k]);
+  out_.write_result(p_, columns, ", quasi-static");
   run_.log.info(path_->end_text() + format("; wall time %s; outputs in %s", format_duration(p_.wall[2]).c_str(),
                                            run_.out_dir.c_str()));
 }

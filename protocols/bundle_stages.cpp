@@ -304,26 +304,11 @@ void BundleRun::pull_sample() {
 void BundleRun::finish() {
   snapshot("bundle_final.png");
   write_pile_state("final.state", separation() / b_.claw_separation);
-  std::vector<std::pair<std::string, double>> summary = bundle_result(run_.scene, b_, p_, sc_.weight);
-  summary.insert(summary.end(), {{"pull_speed_m_s", b_.pull_speed},
-                                 {"mass_scale", run_.scene.table("solver")->number("mass_scale")},
-                                 {"steps", double(solver_.steps())},
-                                 {"wall_pour_s", p_.wall[0]},
-                                 {"wall_claws_s", p_.wall[1]},
-                                 {"wall_pull_s", p_.wall[2]},
-                                 {"wall_time_s", p_.wall[0] + p_.wall[1] + p_.wall[2]}});
-  std::vector<std::string> columns;
-  std::vector<double> values;
-  for (const auto& [c, v] : summary) {
-    columns.push_back(c);
-    values.push_back(v);
-  }
-  CsvTable table(run_.path("bundle_summary.csv"), columns);
-  table.add_row(values);
-  table.flush();
-  run_.plot("bundle_force.csv", "bundle_force.png", "strain", "force_N",
-            format("Bundle of %d staples, theta = %g deg", b_.count, summary[0].second), "strain u / L0", "F [N]");
-  run_.log.info(bundle_result_text(p_, sc_.force_unit));
+  out_.write_result(p_,
+                    {{"pull_speed_m_s", b_.pull_speed},
+                     {"mass_scale", run_.scene.table("solver")->number("mass_scale")},
+                     {"steps", double(solver_.steps())}},
+                    "");
   run_.log.info(format("%ld steps; wall time pour %s, claws %s, pull %s; outputs in %s", solver_.steps(),
                        format_duration(p_.wall[0]).c_str(), format_duration(p_.wall[1]).c_str(),
                        format_duration(p_.wall[2]).c_str(), run_.out_dir.c_str()));
