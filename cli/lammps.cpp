@@ -41,9 +41,9 @@ double interpolated(const LammpsSeries& s, int xc, int yc, double x) {
 int run_export_lammps(const ExportLammpsRequest& r) {
   const SceneSpec scene = r.scene_file.empty() ? load_scene_text(default_scene_text(), "<default>", r.sets)
                                                : load_scene_file(r.scene_file, r.sets);
-  const LammpsDeck deck = export_lammps(scene, r.out_dir);
+  const LammpsDeck deck = export_lammps(scene, r.out_dir, r.pile_state);
   std::cout << "tangle: scene '" << scene.name << "' written as a LAMMPS deck in " << r.out_dir
-            << " (tangle.data, in.tangle): " << deck.steps << " steps of " << number_text(deck.time_step)
+            << " (tangle.data, in.tangle" << (deck.pile.empty() ? "" : ", " + std::string(kLammpsPileFile)) << "): " << deck.steps << " steps of " << number_text(deck.time_step)
             << " s, a row every " << deck.sample_every << " steps\n";
   for (const std::string& note : deck.notes) std::cout << "note: " << note << "\n";
   std::cout << "run it there: lmp -in in.tangle (LAMMPS with the BPM and GRANULAR packages)\n";
@@ -51,10 +51,12 @@ int run_export_lammps(const ExportLammpsRequest& r) {
 }
 
 int run_compare_lammps(const CompareLammpsRequest& r) {
-  const bool pair = std::filesystem::exists(r.run_dir + "/pair_force.csv");
-  const Compared c = pair ? Compared{"u_m", "force_N", "pair_force.csv", kLammpsPairSeries, "strength"}
-                          : Compared{"time_s", "kinetic_energy_J", "dynamics.csv", kLammpsDynamicsSeries,
-                                     "largest kinetic energy"};
+  const auto run_has = [&](const char* file) { return std::filesystem::exists(r.run_dir + "/" + file); };
+  const Compared c =
+      run_has("pair_force.csv")     ? Compared{"u_m", "force_N", "pair_force.csv", kLammpsPairSeries, "strength"}
+      : run_has("bundle_force.csv") ? Compared{"strain", "force_N", "bundle_force.csv", kLammpsBundleSeries, "strength"}
+                                    : Compared{"time_s", "kinetic_energy_J", "dynamics.csv", kLammpsDynamicsSeries,
+                                               "largest kinetic energy"};
   const std::string out = r.out_dir.empty() ? r.lammps_dir : r.out_dir;
   const CsvRows ours = read_csv(r.run_dir + "/" + c.tangle_file);
   const LammpsSeries theirs = read_lammps_series(r.lammps_dir + "/" + c.lammps_file);

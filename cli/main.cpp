@@ -5,7 +5,7 @@
 //   tangle sweep SCENE.toml --param NAME=v1,v2,... [--param ...] [--jobs N] [--out DIR] [--set ...]
 //   tangle validate [--quick | --full] [--study NAME ...] [--out DIR] [--time-limit S]
 //   tangle analyze RUN_DIR [--at STRAIN,STRAIN,...] [--out DIR]
-//   tangle export-lammps [SCENE.toml] --out DIR [--set KEY=VALUE ...]
+//   tangle export-lammps [SCENE.toml] --out DIR [--from STATE] [--set KEY=VALUE ...]
 //   tangle compare-lammps RUN_DIR LAMMPS_DIR [--out DIR]
 //   tangle keys
 // Exit codes: 0 ok, 1 run failure, 2 bad input (scene or command line), 3 stopped by a signal
@@ -182,6 +182,8 @@ int main(int argc, char** argv) {
   export_cmd->add_option("scene", export_request.scene_file, "Scene file (TOML); omitted: the default scene");
   export_cmd->add_option("--set", export_request.sets, set_help)->allow_extra_args(false);
   export_cmd->add_option("--out", export_request.out_dir, "Output folder of the deck")->required()->check(kNotEmpty);
+  export_cmd->add_option("--from", export_request.pile_state,
+                         "A bundle scene: the clawed pile the deck pulls (DIR/clawed.state of a tangle run)");
 
   tangle::CompareLammpsRequest compare_request;
   CLI::App* compare_cmd = app.add_subcommand(

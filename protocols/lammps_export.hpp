@@ -15,6 +15,7 @@ namespace tangle {
 struct LammpsDeck {
   std::string data;                ///< tangle.data
   std::string input;               ///< in.tangle
+  std::string pile;                ///< tangle.pile: the `set` commands of a bundle's pile state
   std::vector<std::string> notes;  ///< approximations, stated at the top of in.tangle
   double time_step = 0;            ///< [s]
   long steps = 0;                  ///< the run's length
@@ -24,13 +25,18 @@ struct LammpsDeck {
 /// The file names a deck writes its series to, in the folder LAMMPS runs in.
 constexpr const char* kLammpsPairSeries = "pair_force.lammps.txt";
 constexpr const char* kLammpsDynamicsSeries = "dynamics.lammps.txt";
+constexpr const char* kLammpsBundleSeries = "bundle_force.lammps.txt";
+/// The file of a bundle deck that puts the spheres where the pile state has them.
+constexpr const char* kLammpsPileFile = "tangle.pile";
 
-/// The deck of a loaded scene. Throws InputError naming the key of a feature LAMMPS cannot
-/// express.
-LammpsDeck lammps_deck(const SceneSpec& scene);
+/// The deck of a loaded scene; a bundle scene's deck pulls the clawed pile saved in
+/// `pile_state` (its clawed.state), which no other scene takes. Throws InputError naming the
+/// key of a feature LAMMPS cannot express.
+LammpsDeck lammps_deck(const SceneSpec& scene, const std::string& pile_state = "");
 
-/// Writes DIR/tangle.data, DIR/in.tangle and DIR/scene.resolved.toml; returns the deck.
-LammpsDeck export_lammps(const SceneSpec& scene, const std::string& dir);
+/// Writes DIR/tangle.data, DIR/in.tangle, DIR/scene.resolved.toml and a bundle's DIR/tangle.pile;
+/// returns the deck.
+LammpsDeck export_lammps(const SceneSpec& scene, const std::string& dir, const std::string& pile_state = "");
 
 /// A series a deck wrote (`fix ave/time` text: a "# step NAME ..." header line, then rows).
 struct LammpsSeries {

@@ -124,10 +124,11 @@ gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "Long*" PROPER
 # or `lmp` on PATH at configure time); label long.
 find_program(TANGLE_LAMMPS lmp)
 if(TANGLE_LAMMPS)
-  add_test(NAME LammpsRun.ExportedPairTestGivesTangleStrength
-    COMMAND test_app --gtest_filter=LammpsRun.ExportedPairTestGivesTangleStrength)
-  set_tests_properties(LammpsRun.ExportedPairTestGivesTangleStrength PROPERTIES LABELS long TIMEOUT 3600
-    ENVIRONMENT "TANGLE_LAMMPS=${TANGLE_LAMMPS}")
+  foreach(lammps_test ExportedPairTestGivesTangleStrength ExportedBundlePullGivesTangleStrength)
+    add_test(NAME LammpsRun.${lammps_test} COMMAND test_app --gtest_filter=LammpsRun.${lammps_test})
+    set_tests_properties(LammpsRun.${lammps_test} PROPERTIES LABELS long TIMEOUT 3600
+      ENVIRONMENT "TANGLE_LAMMPS=${TANGLE_LAMMPS}")
+  endforeach()
 endif()
 
 # `tangle validate --quick`, one study per test (label validation): each asserts the tolerances

@@ -9,11 +9,13 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli/lammps.hpp"
+#include "bundle_scenes.hpp"
 #include "protocols/lammps_export.hpp"
 #include "protocols/run.hpp"
 #include "protocols/scene.hpp"
@@ -147,8 +149,10 @@ TEST(LammpsExport, PairSceneCoefficientsAreTheSceneKeysMapped) {
 }
 
 // Walls and rods of an example scene: an axis-aligned floor is `fix wall/gran` with the plane's
-// k_n = K_n / (2 r) (a plane as a sphere of infinite radius), a rod a cylinder region with
-// R_eff = r R / (r + R); gravity as the scene gives it.
+// k_n = K_n / (2 r) (a plane as a sphere of infinite radius); a rod is a cylinder region, on
+// whose side LAMMPS' Hertz force k_n sqrt(R_L) delta^1.5 (R_L = 2 r R / (r + 2 R): LAMMPS takes
+// a cylinder's curvature radius as 2R) equals tangle's K_n delta^1.5 / sqrt(4 r R / (r + R));
+// gravity as the scene gives it.
 TEST(LammpsExport, WallsRodsAndGravityOfAnExampleScene) {
   // Its theta = 60 staples' elbow spheres overlap as built: exported without self-contact.
   const SceneSpec scene = load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/examples/staples_in_box.toml",
@@ -169,8 +173,9 @@ TEST(LammpsExport, WallsRodsAndGravityOfAnExampleScene) {
   const std::vector<std::string> rods = lines_starting(deck.input, "fix rod_");
   ASSERT_FALSE(rods.empty());
   const ValueTable& rod = scene.entries("rods").at(0);
-  const double R = rod.number("radius"), r = 0.5 * kD, r_eff = r * R / (r + R);
-  EXPECT_NEAR(std::stod(words(rods[0])[6]) / (K_n / (2 * r_eff)), 1, 1e-12) << rods[0];
+  const double R = rod.number("radius"), r = 0.5 * kD, delta = 1e-5;
+  const double lammps = std::stod(words(rods[0])[6]) * std::sqrt(2 * r * R / (r + 2 * R)) * std::pow(delta, 1.5);
+  EXPECT_NEAR(lammps / (K_n * std::pow(delta, 1.5) / std::sqrt(4 * r * R / (r + R))), 1, 1e-12) << rods[0];
   const std::vector<std::string> gravity = words(lines_starting(deck.input, "fix gravity ").at(0));
   EXPECT_NEAR(std::stod(gravity[4]), scene.table("gravity")->vec("acceleration").norm(), 1e-12);
 }
@@ -187,11 +192,136 @@ TEST(LammpsExport, FeaturesLammpsCannotExpressAreRefusedByKey) {
   };
   refused(pair_scene({"shapes.staple.yield_stress=5e8"}), "shapes.staple.yield_stress");
   refused(pair_scene({"solver.local_damping=0.1"}), "solver.local_damping");
-  refused(pair_scene({"shapes.staple.theta=20"}), "contact.self_contact");  // elbow spheres overlap as built
-  refused(load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/bundle.toml"), "bundle_test");
+  refused(load_scene_file(std::string(TANGLE_SOURCE_DIR) + "/configs/bundle.toml"), "bundle_test");  // no pile
   // Without self-contact the closed staple is exported, every same-particle pair excluded.
   const LammpsDeck deck = lammps_deck(pair_scene({"shapes.staple.theta=20", "contact.self_contact=false"}));
   EXPECT_NE(deck.input.find("neigh_modify every 1 delay 0 check yes exclude molecule/intra all"), std::string::npos);
+}
+
+// A closed staple (theta 20) has elbow spheres that overlap as built, which tangle keeps out of
+// contact. BPM keeps only bonded pairs out, so the deck joins exactly the overlapping pairs of
+// one particle (found here from the data file's geometry) by bonds of zero stiffness.
+TEST(LammpsExport, OverlappingSpheresOfOneStapleAreJoinedByBondsOfZeroStiffness) {
+  const LammpsDeck deck = lammps_deck(pair_scene({"shapes.staple.theta=20"}));
+  const DataFile data(deck.data);
+  int zero_type = 0;
+  for (const std::string& line : lines_starting(deck.input, "bond_coeff ")) {
+    const std::vector<std::string> w = words(line);
+    if (std::stod(w[2]) == 0 && std::stod(w[3]) == 0 && std::stod(w[4]) == 0 && std::stod(w[5]) == 0)
+      zero_type = std::stoi(w[1]);
+  }
+  ASSERT_GT(zero_type, 0) << deck.input;
+  std::set<std::pair<int, int>> joined;
+  for (const DataFile::BondRow& b : data.bonds)
+    if (b.type == zero_type) joined.insert(std::minmax(b.i, b.j));
+  std::set<std::pair<int, int>> overlapping;
+  for (std::size_t i = 0; i < data.atoms.size(); ++i)
+    for (std::size_t j = i + 2; j < data.atoms.size(); ++j)
+      if (data.atoms[i].molecule == data.atoms[j].molecule &&
+          (data.atoms[i].x - data.atoms[j].x).norm() < 0.5 * (data.atoms[i].diameter + data.atoms[j].diameter) - 1e-12)
+        overlapping.insert({int(i), int(j)});
+  EXPECT_FALSE(overlapping.empty());
+  EXPECT_EQ(joined, overlapping);
+  EXPECT_EQ(deck.input.find("exclude molecule/intra"), std::string::npos);
+}
+
+/// The words of the `set atom` lines of a bundle deck's pile, by atom (0-based).
+std::map<int, std::map<std::string, std::vector<double>>> pile_settings(const std::string& pile) {
+  std::map<int, std::map<std::string, std::vector<double>>> atoms;
+  for (const std::string& line : lines_starting(pile, "set atom ")) {
+    const std::vector<std::string> w = words(line);
+    auto& atom = atoms[std::stoi(w[2]) - 1];
+    std::string key;
+    for (std::size_t k = 3; k < w.size(); ++k)
+      if (std::isalpha(static_cast<unsigned char>(w[k][0]))) key = w[k];
+      else atom[key].push_back(std::stod(w[k]));
+  }
+  return atoms;
+}
+
+/// The rotation LAMMPS' `set quat a b c theta` (theta in degrees) gives.
+Quat lammps_rotation(const std::vector<double>& v) {
+  return Quat(Eigen::AngleAxisd(v.at(3) * M_PI / 180, Vec3(v.at(0), v.at(1), v.at(2)).normalized()));
+}
+
+// The deck of a bundle pulls the clawed pile it is given: the data file holds the staples as
+// built (the bonds' stress-free reference), then every sphere is set where the pile has it,
+// rotated so that each bond's built vector, turned by its sphere's rotation, is the pile's bond
+// vector (a settled pile is barely bent); the side walls are gone, the floor stays; each claw's
+// three rods are round-ended cylinders at x = -+L0/2 that move apart at pull_speed / 2; the run
+// lasts the pull, and its series names the claws' forces as bundle_force.csv does.
+TEST(LammpsExport, BundleDeckPullsTheClawedPileWhereTheStateHasIt) {
+  const std::vector<std::string> sets = {"contact.self_contact=false", "bundle_test.max_strain=0.01"};
+  const SceneSpec scene = load_scene_text(kSmallPile, "<small pile>", sets);
+  const std::string run = (fs::temp_directory_path() / "tangle_lammps_bundle_run").string();
+  fs::remove_all(run);
+  ASSERT_EQ(run_job(scene, run), 0);
+  const LammpsDeck deck = lammps_deck(scene, run + "/clawed.state");
+  const DataFile data(deck.data);
+  const auto pile = pile_settings(deck.pile);
+  ASSERT_EQ(pile.size(), data.atoms.size());
+  double largest_mismatch = 0, largest_motion = 0, lowest = HUGE_VAL;
+  for (const DataFile::BondRow& b : data.bonds) {
+    const Vec3 built = data.atoms[b.j].x - data.atoms[b.i].x;
+    const Vec3 now = Vec3(pile.at(b.j).at("x")[0], pile.at(b.j).at("y")[0], pile.at(b.j).at("z")[0]) -
+                     Vec3(pile.at(b.i).at("x")[0], pile.at(b.i).at("y")[0], pile.at(b.i).at("z")[0]);
+    largest_mismatch = std::max(largest_mismatch, (lammps_rotation(pile.at(b.i).at("quat")) * built - now).norm() / built.norm());
+  }
+  for (const auto& [i, atom] : pile) {
+    const Vec3 x(atom.at("x")[0], atom.at("y")[0], atom.at("z")[0]);
+    largest_motion = std::max(largest_motion, (x - data.atoms[i].x).norm());
+    lowest = std::min(lowest, x.z());
+    ASSERT_EQ(atom.at("omega").size(), 3u);
+    ASSERT_EQ(atom.at("vx").size(), 1u);
+  }
+  EXPECT_LT(largest_mismatch, 0.01) << "the built bond vectors turned by the spheres' rotations";
+  EXPECT_GT(largest_motion, 10 * kD) << "the pile settled below where it was inserted";
+  EXPECT_GT(lowest, 0.25 * kD) << "every sphere above the floor";
+
+  const double L0 = 20e-3, v = 0.3, R = 0.6e-3;  // kSmallPile's claw separation, pull speed; the rods' radius
+  EXPECT_EQ(lines_starting(deck.input, "run 0").size(), 1u);
+  EXPECT_EQ(lines_starting(deck.input, "include tangle.pile").size(), 1u);
+  EXPECT_EQ(lines_starting(deck.input, "fix wall_floor all wall/gran").size(), 1u);
+  EXPECT_TRUE(lines_starting(deck.input, "fix wall_side").empty()) << "the side walls are removed for the pull";
+  for (const char claw : {'A', 'B'}) {
+    const double sign = claw == 'A' ? -1 : 1;
+    for (int k = 1; k <= 3; ++k) {
+      const std::string id = std::string("rod_claw_") + claw + "_" + std::to_string(k);
+      const std::vector<std::string> region = words(lines_starting(deck.input, "region " + id + " ").at(0));
+      ASSERT_EQ(region[2], "cylinder");
+      EXPECT_NEAR(std::stod(region[4]), sign * L0 / 2, 1e-12);
+      EXPECT_NEAR(std::stod(region[6]), R, 1e-15);
+      // The rounded end's centre z_b at or above the claws' clearance, inside the box; the flat
+      // end 2R/3 below z_b.
+      const double flat = std::stod(region[7]), bottom = flat + 2 * R / 3;
+      EXPECT_GE(bottom, 1e-3 - 1e-12);
+      EXPECT_LT(bottom, 8e-3);
+      const std::string dx = lines_starting(deck.input, "variable dx_" + id + " ").at(0);
+      EXPECT_NE(dx.find(std::string("\"") + (claw == 'A' ? "-" : "") + "0.15*("), std::string::npos) << dx;
+      EXPECT_NE(lines_starting(deck.input, "fix " + id + " all wall/gran/region").at(0).find(" contacts"),
+                std::string::npos);
+    }
+  }
+  const std::string series = lines_starting(deck.input, "fix bundle_series ").at(0);
+  EXPECT_NE(series.find("# step strain separation_m force_N claw_A_N claw_B_N kinetic_energy_J time_s"),
+            std::string::npos);
+  const double ramp_strain = 0.01;  // the default
+  EXPECT_NEAR(deck.steps * deck.time_step, (0.01 + ramp_strain) * L0 / v, 2 * deck.time_step);
+
+  auto refused = [&](const std::string& state, const std::vector<std::string>& more, const std::string& named) {
+    std::vector<std::string> all = sets;
+    all.insert(all.end(), more.begin(), more.end());
+    try {
+      lammps_deck(load_scene_text(kSmallPile, "<small pile>", all), state);
+      ADD_FAILURE() << "exported: " << named;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(named), std::string::npos) << e.what();
+    }
+  };
+  refused(run + "/poured.state", {}, "not one written after the pour stage");
+  refused(run + "/clawed.state", {"bundle_test.pull_damping=0.1"}, "bundle_test.pull_damping");
+  refused("", {}, "--from DIR/clawed.state");
+  EXPECT_THROW(lammps_deck(pair_scene(), run + "/clawed.state"), InputError);
 }
 
 // The reader of a deck's series and the comparison with tangle's run: a LAMMPS series made
@@ -228,7 +358,8 @@ TEST(LammpsExport, ComparisonReadsTheSeriesAndReportsTheDifference) {
 }
 
 // The exported pair test run by LAMMPS gives tangle's explicit strength within 2 % (theta 90,
-// mu 0 and 0.3, Hertz and Hooke), at the same rate and masses. Registered (label long) only when
+// mu 0 and 0.3, Hertz and Hooke; theta 60, whose overlapping elbow spheres the deck keeps out of
+// contact by bonds of zero stiffness), at the same rate and masses. Registered (label long) only when
 // CMake found a LAMMPS, whose path it passes as TANGLE_LAMMPS.
 TEST(LammpsRun, ExportedPairTestGivesTangleStrength) {
   const char* found = std::getenv("TANGLE_LAMMPS");
@@ -236,7 +367,8 @@ TEST(LammpsRun, ExportedPairTestGivesTangleStrength) {
   const std::string lmp = found;
   for (const std::vector<std::string>& sets :
        {std::vector<std::string>{"contact.friction=0"}, {"contact.friction=0.3"},
-        {"contact.friction=0.3", "contact.law=hooke", "contact.normal_stiffness=1e6"}}) {
+        {"contact.friction=0.3", "contact.law=hooke", "contact.normal_stiffness=1e6"},
+        {"contact.friction=0.3", "shapes.staple.theta=60"}}) {
     std::vector<std::string> all = {"output.vtk=false", "output.plots=false", "pair_test.max_extension=0.15"};
     all.insert(all.end(), sets.begin(), sets.end());
     std::string name;
@@ -259,6 +391,28 @@ TEST(LammpsRun, ExportedPairTestGivesTangleStrength) {
     for (const auto& row : theirs.rows) theirs_max = std::max(theirs_max, row[theirs.column("force_N")]);
     EXPECT_NEAR(theirs_max / ours.number(0, "strength_N"), 1, 0.02);
   }
+}
+
+// The exported bundle pull run by LAMMPS from the same clawed pile (12 staples, rods with
+// rounded ends moving apart) follows tangle's explicit F(strain): the strength within 5 %.
+TEST(LammpsRun, ExportedBundlePullGivesTangleStrength) {
+  const char* found = std::getenv("TANGLE_LAMMPS");
+  ASSERT_TRUE(found && *found) << "TANGLE_LAMMPS names no LAMMPS binary";
+  const SceneSpec scene = load_scene_text(kSmallPile, "<small pile>", {"contact.self_contact=false"});
+  const std::string run = (fs::temp_directory_path() / "tangle_lammps_bundle_pull").string();
+  const std::string dir = (fs::temp_directory_path() / "tangle_lammps_bundle_deck").string();
+  fs::remove_all(run);
+  fs::remove_all(dir);
+  ASSERT_EQ(run_job(scene, run), 0);
+  export_lammps(scene, dir, run + "/clawed.state");
+  const ProcessEnd end = wait_process(
+      start_process({"/bin/sh", "-c", "cd " + dir + " && " + std::string(found) + " -in in.tangle"}, dir + "/console.txt"),
+      3000);
+  ASSERT_EQ(end.exit_code, 0) << "see " << dir << "/console.txt";
+  const LammpsSeries theirs = read_lammps_series(dir + "/" + kLammpsBundleSeries);
+  double theirs_max = 0;
+  for (const auto& row : theirs.rows) theirs_max = std::max(theirs_max, row[theirs.column("force_N")]);
+  EXPECT_NEAR(theirs_max / read_csv(run + "/bundle_summary.csv").number(0, "strength_N"), 1, 0.05);
 }
 
 }  // namespace
