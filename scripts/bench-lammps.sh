@@ -2,15 +2,19 @@
 # The speed race on identical work: a scene run by tangle's explicit path and by LAMMPS on the
 # deck `tangle export-lammps` writes for it (same atoms, bonds, contacts, steps and time step),
 # on 1 and 2 threads each (tangle: OpenMP threads; LAMMPS: MPI ranks). Each process is timed
-# whole, setup and output included, and its step count read from its log (tangle's "N steps
-# in" line, LAMMPS's "Loop time ... for N steps"). Prints ns per sphere-step for both and their
+# whole, setup and output included, and its step count read from its log (tangle's "N steps"
+# line, LAMMPS's "Loop time ... for N steps"). Prints ns per sphere-step for both and their
 # ratio. Not part of the test suite.
 #
-#   scripts/bench-lammps.sh [--lmp PATH] [--threads "1 2"] [--out DIR] [SCENE.toml] [--set KEY=VALUE ...]
+#   scripts/bench-lammps.sh [--lmp PATH] [--threads "1 2"] [--out DIR] [SCENE.toml] [--from STATE]
+#                           [--set KEY=VALUE ...]
 #
 # Without a scene: the default pair test pulled to u/l = 0.2 with the release switched off, so
-# both programs make the same steps. Needs build/tangle and a LAMMPS with BPM and GRANULAR
-# (`lmp` on PATH, or --lmp), and mpirun for more than one rank.
+# both programs make the same steps. A bundle scene needs --from DIR/clawed.state: both pull that
+# pile (set bundle_test.failure_strain above max_strain, so that tangle pulls to max_strain as
+# LAMMPS does).
+# Needs build/tangle and a LAMMPS with BPM and GRANULAR (`lmp` on PATH, or --lmp), and mpirun
+# for more than one rank.
 set -euo pipefail
 
 root=$(git -C "$(dirname "$0")" rev-parse --show-toplevel)
@@ -26,7 +30,8 @@ while [ $# -gt 0 ]; do
     --threads) threads="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
     --set) sets+=(--set "$2"); shift 2 ;;
-    -h|--help) sed -n '2,13p' "$0"; exit 0 ;;
+    --from) sets+=(--from "$2"); shift 2 ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     -*) echo "bench-lammps: unknown argument '$1'" >&2; exit 2 ;;
     *) scene=("$1"); shift ;;
   esac
@@ -48,7 +53,7 @@ for t in $threads; do
   start=$(date +%s.%N)
   OMP_NUM_THREADS=$t "$tangle" run "${scene[@]}" "${sets[@]}" --out "$out/tangle_$t" > "$out/tangle_$t.txt" 2>&1
   t_wall=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN {printf "%.3f", b - a}')
-  t_steps=$(sed -n 's/^\([0-9]*\) steps in .*/\1/p' "$out/tangle_$t/run.log" | tail -1)
+  t_steps=$(sed -n 's/^\([0-9]*\) steps[ ;].*/\1/p' "$out/tangle_$t/run.log" | tail -1)
   if [ "$t" = 1 ]; then runner=("$lmp"); else runner=(mpirun --allow-run-as-root --oversubscribe -np "$t" "$lmp"); fi
   start=$(date +%s.%N)
   (cd "$out/deck" && OMP_NUM_THREADS=1 "${runner[@]}" -in in.tangle -log "log_$t.lammps" > "console_$t.txt" 2>&1)
