@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <set>
 
 #include "protocols/bundle_pile.hpp"
 #include "protocols/bundle_test.hpp"
@@ -53,7 +54,8 @@ class BundleRun {
   void finish();
   // measurements
   double staple_kinetic_energy() const;
-  double largest_net_force() const;
+  double largest_net_force(int* staple = nullptr) const;
+  std::string describe_staple(int staple) const;
   double claw_force(char claw) const;
   double separation() const;
   // outputs and states
@@ -140,7 +142,8 @@ void BundleRun::start() {
 void BundleRun::settle_chunk() {
   for (long k = 0; k < chunk_steps_; ++k) solver_.step();
   run_.check_health(format("%s stage, t = %.6g s", stage_name(p_.stage), solver_.time()));
-  const double ke = staple_kinetic_energy() / (sc_.weight * sc_.d), force = largest_net_force() / sc_.weight;
+  int unbalanced = 0;
+  const double ke = staple_kinetic_energy() / (sc_.weight * sc_.d), force = largest_net_force(&unbalanced) / sc_.weight;
   stage_row(ke, force);
   status(format("%s: t = %.4g s (at most %.4g s), kinetic energy %.3g W d (settled below %g), net force %.3g W "
                 "(below %g)",
@@ -157,9 +160,9 @@ void BundleRun::settle_chunk() {
                          stage_name(p_.stage), solver_.time(), ke, force));
   else
     run_.log.warn(format("%s did not settle within %g free-fall times (t = %.6g s): kinetic energy %.3g W d per "
-                         "staple (limit %g), net force %.3g W (limit %g); going on",
+                         "staple (limit %g), net force %.3g W (limit %g) on %s; going on",
                          stage_name(p_.stage), b_.settle_time, solver_.time(), ke, b_.settle_energy, force,
-                         b_.settle_force));
+                         b_.settle_force, describe_staple(unbalanced).c_str()));
   end_settling();
 }
 
@@ -318,14 +321,48 @@ void BundleRun::finish() {
 
 double BundleRun::staple_kinetic_energy() const { return solver_.kinetic_energy() / std::max(1, b_.count); }
 
-/// The largest norm of the net force on one staple (sum over its spheres) [N].
-double BundleRun::largest_net_force() const {
+/// The largest norm of the net force on one staple (sum over its spheres) [N], and which staple.
+double BundleRun::largest_net_force(int* staple) const {
   std::vector<Vec3> net(sys_.particles.size(), Vec3::Zero());
   const std::vector<Vec3>& f = solver_.forces();
   for (std::size_t i = 0; i < f.size(); ++i) net[sys_.spheres.particle[i]] += f[i];
   double largest = 0;
-  for (const Vec3& n : net) largest = std::max(largest, n.norm());
+  for (std::size_t p = 0; p < net.size(); ++p)
+    if (net[p].norm() > largest) {
+      largest = net[p].norm();
+      if (staple) *staple = static_cast<int>(p);
+    }
   return largest;
+}
+
+/// A staple for a diagnosis: its name, centre, net force and speed, the staples and the
+/// boundaries it touches.
+std::string BundleRun::describe_staple(int staple) const {
+  const Spheres& s = sys_.spheres;
+  Vec3 centre = Vec3::Zero(), net = Vec3::Zero(), momentum = Vec3::Zero();
+  double mass = 0;
+  int spheres = 0;
+  for (std::size_t i = 0; i < s.size(); ++i)
+    if (s.particle[i] == staple) {
+      centre += s.x[i], net += solver_.forces()[i], momentum += s.mass[i] * s.v[i], mass += s.mass[i], ++spheres;
+    }
+  centre /= std::max(1, spheres);
+  std::set<std::string> touching;
+  const BoundaryTerm& term = *model_.boundary_contacts();
+  for (std::size_t c = 0; c < term.candidate_count(); ++c)
+    if (term.history(c).fn > 0 && s.particle[term.candidate_sphere(c)] == staple)
+      touching.insert(term.boundaries()[term.candidate_boundary(c)]->name());
+  std::set<int> neighbours;
+  for (const auto& [i, j] : model_.pairs())
+    if ((s.particle[i] == staple) != (s.particle[j] == staple) && (s.x[i] - s.x[j]).norm() < s.radius[i] + s.radius[j])
+      neighbours.insert(s.particle[i] == staple ? s.particle[j] : s.particle[i]);
+  std::string walls;
+  for (const std::string& name : touching) walls += (walls.empty() ? "" : ", ") + name;
+  return format("staple '%s' at (%.4g, %.4g, %.4g) m, net force (%.3g, %.3g, %.3g) W, speed %.3g m/s, touching %zu "
+                "staples%s",
+                sys_.particles[staple].name.c_str(), centre.x(), centre.y(), centre.z(), net.x() / sc_.weight,
+                net.y() / sc_.weight, net.z() / sc_.weight, momentum.norm() / mass, neighbours.size(),
+                walls.empty() ? "" : (" and " + walls).c_str());
 }
 
 /// The x reaction of claw 'A' or 'B': the sum of its rods' contact forces on the spheres [N].

@@ -355,6 +355,20 @@ TEST(BundleQuasiStatic, OnlyASettledClawedPileIsPulled) {
   const std::string settled = clawed_small_pile("qs_poured");
   EXPECT_THROW(run_job(pull, fresh_dir("qs_from_poured"), {OutputFolder::Fresh, settled + "/poured.state"}), InputError);
   const std::string unsettled = clawed_small_pile("qs_unsettled", {"bundle_test.settle_time=0.05"});
+  // The stage that did not settle names the staple least in balance: its net force is the
+  // largest the warning states.
+  const std::string log = read_text(unsettled + "/run.log");
+  const std::size_t warning = log.find("did not settle");
+  ASSERT_NE(warning, std::string::npos) << log;
+  const std::string line = log.substr(warning, log.find('\n', warning) - warning);
+  double largest = 0, fx = 0, fy = 0, fz = 0;
+  const std::size_t stated = line.rfind("net force ", line.find(" W (limit "));
+  ASSERT_EQ(std::sscanf(line.c_str() + stated, "net force %lf W (limit", &largest), 1) << line;
+  const std::size_t vector = line.find("net force (");
+  ASSERT_NE(vector, std::string::npos) << line;
+  ASSERT_EQ(std::sscanf(line.c_str() + vector, "net force (%lf, %lf, %lf) W", &fx, &fy, &fz), 3) << line;
+  EXPECT_NEAR(std::sqrt(fx * fx + fy * fy + fz * fz), largest, 0.01 * largest) << line;
+  EXPECT_NE(line.find("on staple '"), std::string::npos) << line;
   try {
     run_job(pull, fresh_dir("qs_from_unsettled"), {OutputFolder::Fresh, unsettled + "/clawed.state"});
     FAIL() << "a pile saved before it settled was pulled";
