@@ -175,21 +175,25 @@ std::pair<std::string, std::string> ramp_formulas(double ramp) {
           format("(time<%s)*(3*(time/%s)^2-2*(time/%s)^3)+(time>=%s)", T.c_str(), T.c_str(), T.c_str(), T.c_str())};
 }
 
+/// `variable` lines of a motion along x, y and z, named PREFIX{x,y,z}_ID: velocity times `formula`
+/// (a displacement or a speed factor of ramp_formulas), "0" along an axis it does not move on.
+std::string motion_variables(const std::string& prefix, const std::string& id, const Vec3& velocity,
+                             const std::string& formula) {
+  std::ostringstream out;
+  for (int a = 0; a < 3; ++a)
+    out << "variable " << prefix << "xyz"[a] << "_" << id << " equal \""
+        << (velocity[a] == 0 ? "0" : num(velocity[a]) + "*(" + formula + ")") << "\"\n";
+  return out.str();
+}
+
 /// The prescribed motion of one group: its velocity reached over its ramp, as `fix move
 /// variable` displacement and velocity formulas of the simulated time.
 std::string group_motion(const GroupSpec& g, const std::string& id) {
   const auto [disp, speed] = ramp_formulas(g.ramp_time);
-  std::ostringstream out;
-  const char* axis[3] = {"x", "y", "z"};
-  for (int a = 0; a < 3; ++a) {
-    const double v = g.motion == GroupSpec::Motion::Velocity ? g.velocity[a] : 0.0;
-    out << "variable d" << axis[a] << "_" << id << " equal \"" << (v == 0 ? "0" : num(v) + "*(" + disp + ")") << "\"\n"
-        << "variable v" << axis[a] << "_" << id << " equal \"" << (v == 0 ? "0" : num(v) + "*(" + speed + ")")
-        << "\"\n";
-  }
-  out << "fix move_" << id << " " << id << " move variable v_dx_" << id << " v_dy_" << id << " v_dz_" << id
-      << " v_vx_" << id << " v_vy_" << id << " v_vz_" << id << "\n";
-  return out.str();
+  const Vec3 v = g.motion == GroupSpec::Motion::Velocity ? g.velocity : Vec3::Zero();
+  return motion_variables("d", id, v, disp) + motion_variables("v", id, v, speed) + "fix move_" + id + " " + id +
+         " move variable v_dx_" + id + " v_dy_" + id + " v_dz_" + id + " v_vx_" + id + " v_vy_" + id + " v_vz_" + id +
+         "\n";
 }
 
 /// A rod of the deck where the run has it, how it moves (at `velocity` reached over `ramp`, or
@@ -225,11 +229,6 @@ std::vector<std::pair<std::string, std::string>> type_groups(const AtomTypes& at
   return groups;
 }
 
-/// The granular model of a boundary's contact with spheres of radius r, R_eff given.
-std::string boundary_model(const ModelSpec& spec, double r_eff) {
-  return "granular " + spec.law + " " + num(lammps_normal_coefficient(spec, r_eff)) + " " + granular_rest(spec);
-}
-
 /// One wall: an axis-aligned plane as `fix wall/gran`, any other as a plane region; a fix per
 /// atom type.
 std::string wall_fixes(const WallSpec& w, const ModelSpec& spec, const AtomTypes& atoms) {
@@ -245,7 +244,8 @@ std::string wall_fixes(const WallSpec& w, const ModelSpec& spec, const AtomTypes
   const auto groups = type_groups(atoms);
   for (std::size_t t = 0; t < groups.size(); ++t) {
     // A plane is a sphere of infinite radius: R_eff = r.
-    const std::string model = boundary_model(spec, atoms.radius[t]);
+    const std::string model = "granular " + spec.law + " " + num(lammps_normal_coefficient(spec, atoms.radius[t])) +
+                              " " + granular_rest(spec);
     const std::string fix = "fix wall_" + id + groups[t].second + " " + groups[t].first;
     if (axis >= 0)
       out += fix + " wall/gran " + model + " " + std::string(1, "xyz"[axis]) + "plane " +
@@ -256,10 +256,18 @@ std::string wall_fixes(const WallSpec& w, const ModelSpec& spec, const AtomTypes
   return out;
 }
 
-/// The IDs of the fixes of a rod's side, one per atom type; those of a rounded end add "_end".
+/// The ID of a rod's fix on the atoms of a type group (its suffix), on its side or its rounded end.
+std::string rod_fix_id(const DeckRod& r, const std::string& type_suffix, bool end) {
+  return "rod_" + lammps_id(r.rod.name) + type_suffix + (end ? "_end" : "");
+}
+
+/// The IDs of all the fixes of a rod.
 std::vector<std::string> rod_fix_ids(const DeckRod& r, const AtomTypes& atoms) {
   std::vector<std::string> ids;
-  for (const auto& group : type_groups(atoms)) ids.push_back("rod_" + lammps_id(r.rod.name) + group.second);
+  for (const auto& group : type_groups(atoms)) {
+    ids.push_back(rod_fix_id(r, group.second, false));
+    if (std::isfinite(r.rod.bottom)) ids.push_back(rod_fix_id(r, group.second, true));
+  }
   return ids;
 }
 
@@ -283,14 +291,8 @@ std::string rod_fixes(const DeckRod& r, const ModelSpec& spec, const AtomTypes& 
   std::ostringstream out;
   std::string move;
   if (r.velocity.squaredNorm() > 0) {
-    const std::string disp = ramp_formulas(r.ramp).first;
-    for (int a = 0; a < 3; ++a) {
-      const std::string name = std::string("d") + "xyz"[a] + "_" + region;
-      out << "variable " << name << " equal \"" << (r.velocity[a] == 0 ? "0" : num(r.velocity[a]) + "*(" + disp + ")")
-          << "\"\n";
-      move += " v_" + name;
-    }
-    move = " move" + move;
+    out << motion_variables("d", region, r.velocity, ramp_formulas(r.ramp).first);
+    move = " move v_dx_" + region + " v_dy_" + region + " v_dz_" + region;
   }
   const bool rounded = std::isfinite(rod.bottom);
   out << "region " << region << " cylinder z " << num(rod.x) << " " << num(rod.y) << " " << num(rod.radius) << " "
@@ -299,16 +301,15 @@ std::string rod_fixes(const DeckRod& r, const ModelSpec& spec, const AtomTypes& 
     out << "region " << region << "_end sphere " << num(rod.x) << " " << num(rod.y) << " " << num(rod.bottom) << " "
         << num(rod.radius) << " side out" << move << " units box\n";
   const auto groups = type_groups(atoms);
-  const std::vector<std::string> ids = rod_fix_ids(r, atoms);
   for (std::size_t t = 0; t < groups.size(); ++t) {
     const double radius = atoms.radius[t];
     const std::string rest = " " + granular_rest(spec) + " region ", stored = r.measured ? " contacts" : "";
-    out << "fix " << ids[t] << " " << groups[t].first << " wall/gran/region granular " << spec.law << " "
-        << num(lammps_rod_coefficient(spec, radius, rod.radius)) << rest << region << stored << "\n";
+    out << "fix " << rod_fix_id(r, groups[t].second, false) << " " << groups[t].first << " wall/gran/region granular "
+        << spec.law << " " << num(lammps_rod_coefficient(spec, radius, rod.radius)) << rest << region << stored << "\n";
     if (rounded)
-      out << "fix " << ids[t] << "_end " << groups[t].first << " wall/gran/region granular " << spec.law << " "
-          << num(lammps_normal_coefficient(spec, radius * rod.radius / (radius + rod.radius))) << rest << region
-          << "_end" << stored << "\n";
+      out << "fix " << rod_fix_id(r, groups[t].second, true) << " " << groups[t].first << " wall/gran/region granular "
+          << spec.law << " " << num(lammps_normal_coefficient(spec, radius * rod.radius / (radius + rod.radius)))
+          << rest << region << "_end" << stored << "\n";
   }
   return out.str();
 }
@@ -353,12 +354,10 @@ std::string bundle_outputs(const BundleSpec& b, const DeckBoundaries& boundaries
     out << "compute claw_" << claw << " all reduce sum";
     for (const DeckRod& r : boundaries.rods)
       if (r.rod.name.rfind(std::string("claw_") + claw + "_", 0) == 0)
-        for (const std::string& side : rod_fix_ids(r, atoms))
-          for (const std::string& id : {side, side + "_end"}) {
-            if (id != side && !std::isfinite(r.rod.bottom)) continue;
-            out << " f_" << id << "[2]";
-            sum += (sum.empty() ? "c_claw_" : "+c_claw_") + std::string(1, claw) + "[" + std::to_string(++columns) + "]";
-          }
+        for (const std::string& id : rod_fix_ids(r, atoms)) {
+          out << " f_" << id << "[2]";
+          sum += (sum.empty() ? "c_claw_" : "+c_claw_") + std::string(1, claw) + "[" + std::to_string(++columns) + "]";
+        }
     out << "\nvariable claw_" << claw << "_N equal \"" << sum << "\"\n";
   }
   const std::string disp = ramp_formulas(2 * b.ramp_strain * b.claw_separation / b.pull_speed).first;
