@@ -3,13 +3,17 @@
 // are dropped), balanced where it was saved (the handoff: how far that first solve moves a
 // sphere says how near equilibrium the saved pile was), its side walls removed and balanced
 // again, then pulled in increments of the claws' separation, each a frictional equilibrium
-// under gravity, until the bundle fails. Neither mass nor loading rate enters.
+// under gravity, until the bundle fails. Neither mass nor loading rate enters. Without a pile
+// state, the explicit stages first pour and claw one in OUT/pile.
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <sstream>
 
 #include "protocols/bundle_pile.hpp"
 #include "protocols/bundle_test.hpp"
 #include "protocols/run_setup.hpp"
+#include "protocols/scene.hpp"
 #include "protocols/solution_path.hpp"
 #include "src/core/errors.hpp"
 #include "src/core/text.hpp"
@@ -29,6 +33,8 @@ class QuasiStaticBundlePull {
   int execute();
 
  private:
+  /// Pours and claws the scene's pile on the explicit path in OUT/pile; returns the exit code.
+  int make_pile();
   void read_pile();
   /// Balances the state as it is; returns the largest motion of a sphere [m] and names it.
   double balance(std::string& sphere);
@@ -63,6 +69,10 @@ QuasiStaticBundlePull::QuasiStaticBundlePull(RunSetup& run, const BundleSpec& sp
       out_(run, spec, roles_, sc_) {}
 
 int QuasiStaticBundlePull::execute() {
+  if (run_.start.state.empty() && !run_.resuming()) {
+    if (const int code = make_pile(); code != 0 || b_.until_clawed) return code;
+    run_.start.state = run_.path("pile/clawed.state");
+  }
   const StopSignalScope catch_stop;
   read_pile();
   try {
@@ -112,14 +122,42 @@ int QuasiStaticBundlePull::pull() {
   return 0;
 }
 
+/// The scene as its resolved TOML without the [solver] keys that only the quasi-static path
+/// takes, so that it loads with solver.kind = "explicit".
+std::string explicit_scene_text(const SceneSpec& scene) {
+  const schema::Schema& keys = scene_schema();
+  std::istringstream in(scene.resolved_toml);
+  std::string text, section;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line[0] == '[') section = line;
+    const std::size_t eq = line.find(" = ");
+    if (section == "[solver]" && eq != std::string::npos) {
+      const schema::Key* key = keys.find_key("solver", line.substr(0, eq));
+      if (key && key->when_key == "kind" &&
+          std::find(key->when_values.begin(), key->when_values.end(), "explicit") == key->when_values.end())
+        continue;
+    }
+    text += line + "\n";
+  }
+  return text;
+}
+
+int QuasiStaticBundlePull::make_pile() {
+  const std::string dir = run_.path("pile");
+  run_.log.info("no pile state given: the explicit stages pour the pile and lower the claws in " + dir +
+                " (solver.kind = \"explicit\", bundle_test.until = \"clawed\"; its own run.log)");
+  const SceneSpec pile =
+      load_scene_text(explicit_scene_text(run_.scene), run_.scene.source, {"solver.kind=explicit", "bundle_test.until=clawed"});
+  const int code = run_job(pile, dir);
+  if (code != 0)
+    run_.log.warn(format("the pile's explicit stages ended with exit code %d: see %s/run.log", code, dir.c_str()));
+  return code;
+}
+
 void QuasiStaticBundlePull::read_pile() {
   if (run_.resuming())
     throw InputError("a quasi-static bundle pull writes no checkpoints and cannot be resumed: pull its pile state "
                      "again with --from");
-  if (run_.start.state.empty())
-    throw InputError("the quasi-static path pulls a clawed pile: pour it and drive in the claws on the explicit path "
-                     "(solver.kind = \"explicit\"), then pull its DIR/clawed.state with --set solver.kind=quasistatic "
-                     "--from DIR/clawed.state");
   StateReader in(run_.start.state);
   read_spheres(in, sys_);
   run_.model->read_state(in);

@@ -180,7 +180,8 @@ void BundleRun::end_settling() {
     snapshot("bundle_clawed.png");
     write_pile_state("clawed.state", 0);
     run_.log.info("pile state: " + run_.path("clawed.state"));
-    begin_pull();
+    if (b_.until_clawed) p_.stage = BundleStage::Done;
+    else begin_pull();
   }
   write_checkpoint();
   last_checkpoint_ = wall_seconds();
@@ -305,6 +306,13 @@ void BundleRun::pull_sample() {
 }
 
 void BundleRun::finish() {
+  if (b_.until_clawed) {
+    run_.log.info(format("bundle_test.until = \"clawed\": the run ends with the clawed pile (%ld steps; wall time "
+                         "pour %s, claws %s); pull it with --from %s",
+                         solver_.steps(), format_duration(p_.wall[0]).c_str(), format_duration(p_.wall[1]).c_str(),
+                         run_.path("clawed.state").c_str()));
+    return;
+  }
   snapshot("bundle_final.png");
   write_pile_state("final.state", separation() / b_.claw_separation);
   out_.write_result(p_,

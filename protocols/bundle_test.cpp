@@ -107,6 +107,9 @@ class BundleTest : public Protocol {
                    open(0), open(1)),
            bounded(f("failure_strain", "0.25", "-", "... over this strain u / L0."), open(0)),
            bounded(f("snapshot_strain", "0.5", "-", "Strain between VTK snapshots of the pull."), open(0)),
+           enm(kSection, "until", {"pulled", "clawed"}, "\"pulled\"",
+               "How far the run goes: through the pull (\"pulled\"), or to the clawed pile, whose clawed.state a "
+               "later run pulls (--from)."),
            bounded(f("checkpoint_interval", "600", "s",
                      "Wall time between checkpoints (besides the end of each stage and a stop by a signal)."),
                    open(0))});
@@ -274,7 +277,8 @@ BundleSpec::BundleSpec(const ValueTable& t)
       failure_fraction(t.number("failure_fraction")),
       failure_strain(t.number("failure_strain")),
       snapshot_strain(t.number("snapshot_strain")),
-      checkpoint_interval(t.number("checkpoint_interval")) {}
+      checkpoint_interval(t.number("checkpoint_interval")),
+      until_clawed(t.text("until") == "clawed") {}
 
 Box BundleSpec::insertion_region() const {
   const Vec3 half(0.5 * box.x(), 0.5 * box.y(), 0);

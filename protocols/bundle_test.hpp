@@ -46,6 +46,7 @@ struct BundleSpec {
   double failure_strain = 0;    ///< ... (or no load path between the claws) over this strain [-]
   double snapshot_strain = 0;   ///< strain between snapshots of the pull [-]
   double checkpoint_interval = 0;  ///< wall time between checkpoints [s]
+  bool until_clawed = false;  ///< the run ends once the clawed pile is saved
 
   explicit BundleSpec(const ValueTable& t);
 

@@ -347,11 +347,29 @@ TEST(BundleQuasiStatic, StopSignalEndsThePullWithinASolve) {
   EXPECT_FALSE(fs::exists(pulling + "/bundle_summary.csv"));
 }
 
+// Without a pile state, a quasi-static bundle run first pours and claws its pile on the explicit
+// path in OUT/pile, a run that stops there (bundle_test.until = "clawed"), then pulls it: the
+// same strength as a pull of that pile's clawed.state given with --from.
+TEST(BundleQuasiStatic, WithoutAPileStateTheExplicitStagesMakeOneFirst) {
+  std::vector<std::string> sets = quasistatic_pull({"bundle_test.max_strain=0.01", "bundle_test.settle_force=0.1",
+                                                    "bundle_test.settle_energy=1e-3", "bundle_test.settle_time=4"});
+  const std::string dir = fresh_dir("qs_one_command"), again = fresh_dir("qs_one_command_again");
+  ASSERT_EQ(run_job(load_scene_text(kSmallPile, "<small pile>", sets), dir), 0);
+  const std::string pile = dir + "/pile";
+  ASSERT_TRUE(fs::exists(pile + "/clawed.state"));
+  EXPECT_FALSE(fs::exists(pile + "/bundle_summary.csv")) << "the pile's run ends with the clawed pile";
+  EXPECT_NE(read_text(pile + "/run.log").find("bundle_test.until = \"clawed\""), std::string::npos);
+  const double strength = physical_summary(dir).at("strength_N");
+  EXPECT_GT(strength, 0.0);
+  ASSERT_EQ(run_job(load_scene_text(kSmallPile, "<small pile>", sets), again, {OutputFolder::Fresh, pile + "/clawed.state"}),
+            0);
+  EXPECT_NEAR(physical_summary(again).at("strength_N"), strength, 1e-9 * strength);
+}
+
 // The quasi-static path pulls a clawed pile only, and a pile saved before it settled is a
 // diagnosis (exit 1) naming the sphere that moved, not a strength.
 TEST(BundleQuasiStatic, OnlyASettledClawedPileIsPulled) {
   const SceneSpec pull = load_scene_text(kSmallPile, "<small pile>", quasistatic_pull());
-  EXPECT_THROW(run_job(pull, fresh_dir("qs_nothing")), InputError);
   const std::string settled = clawed_small_pile("qs_poured");
   EXPECT_THROW(run_job(pull, fresh_dir("qs_from_poured"), {OutputFolder::Fresh, settled + "/poured.state"}), InputError);
   const std::string unsettled = clawed_small_pile("qs_unsettled", {"bundle_test.settle_time=0.05"});
