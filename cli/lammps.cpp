@@ -43,7 +43,8 @@ int run_export_lammps(const ExportLammpsRequest& r) {
                                                : load_scene_file(r.scene_file, r.sets);
   const LammpsDeck deck = export_lammps(scene, r.out_dir, r.pile_state);
   std::cout << "tangle: scene '" << scene.name << "' written as a LAMMPS deck in " << r.out_dir
-            << " (tangle.data, in.tangle" << (deck.pile.empty() ? "" : ", " + std::string(kLammpsPileFile)) << "): " << deck.steps << " steps of " << number_text(deck.time_step)
+            << " (tangle.data, in.tangle" << (deck.pile.empty() ? "" : ", " + std::string(kLammpsPileFile))
+            << "): " << deck.steps << " steps of " << number_text(deck.time_step)
             << " s, a row every " << deck.sample_every << " steps\n";
   for (const std::string& note : deck.notes) std::cout << "note: " << note << "\n";
   std::cout << "run it there: lmp -in in.tangle (LAMMPS with the BPM and GRANULAR packages)\n";

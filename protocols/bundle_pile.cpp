@@ -17,6 +17,19 @@ const char* stage_name(BundleStage s) {
   return names[static_cast<int>(s)];
 }
 
+BundleProgress read_clawed_pile_state(const std::string& path, System& system, Model& model, const std::string& reader) {
+  StateReader in(path);
+  read_spheres(in, system);
+  model.read_state(in);
+  BundleProgress progress;
+  progress.read(in);
+  in.finish();
+  if (progress.stage != BundleStage::Claws)
+    throw InputError("state file " + path + ": " + reader + " pulls a clawed pile (clawed.state), not one written " +
+                     "after the " + stage_name(progress.stage) + " stage");
+  return progress;
+}
+
 const std::vector<std::string>& bundle_force_columns() {
   static const std::vector<std::string> columns = {
       "strain",           "separation_m",    "force_N",            "force_over_El2", "claw_A_N", "claw_B_N",

@@ -90,6 +90,10 @@ struct BundleOutputs {
                     const std::string& path);
 };
 
+/// Reads a pile state written after the claws stage into the system and its model and returns
+/// its progress; InputError (naming `reader`, who pulls it) for a state of another stage.
+BundleProgress read_clawed_pile_state(const std::string& path, System& system, Model& model, const std::string& reader);
+
 /// The columns of bundle_force.csv on both paths, before the path's own.
 const std::vector<std::string>& bundle_force_columns();
 

@@ -158,14 +158,7 @@ void QuasiStaticBundlePull::read_pile() {
   if (run_.resuming())
     throw InputError("a quasi-static bundle pull writes no checkpoints and cannot be resumed: pull its pile state "
                      "again with --from");
-  StateReader in(run_.start.state);
-  read_spheres(in, sys_);
-  run_.model->read_state(in);
-  p_.read(in);
-  in.finish();
-  if (p_.stage != BundleStage::Claws)
-    throw InputError("state file " + run_.start.state + ": the quasi-static path pulls a clawed pile (clawed.state), "
-                     "not one written after the " + stage_name(p_.stage) + " stage");
+  p_ = read_clawed_pile_state(run_.start.state, sys_, *run_.model, "the quasi-static path");
   for (auto& boundary : run_.model->boundary_contacts()->boundaries()) boundary->velocity = Vec3::Zero();
   states_ = std::make_unique<CsvTable>(run_.path(kBundleStatesTable), std::vector<std::string>{"stage", "strain",
                                                                                                "time_s", "file"},

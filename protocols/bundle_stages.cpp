@@ -268,7 +268,7 @@ void BundleRun::begin_pull() {
   p_.stage = BundleStage::Pull;
   p_.stage_start = solver_.time();
   solver_.set_local_damping(b_.pull_damping);
-  const double ramp = 2 * b_.ramp_strain * b_.claw_separation / b_.pull_speed;
+  const double ramp = b_.pull_ramp_time();
   for (std::size_t k : roles_.claw_a) solver_.set_boundary_motion(k, Vec3(-0.5 * b_.pull_speed, 0, 0), ramp);
   for (std::size_t k : roles_.claw_b) solver_.set_boundary_motion(k, Vec3(0.5 * b_.pull_speed, 0, 0), ramp);
   run_.log.info(format("pull: side walls removed, claws moving apart at %g m/s (reached over strain %g), local "
@@ -382,7 +382,7 @@ double BundleRun::claw_force(char claw) const {
 
 /// The growth of the claws' separation since the pull started (the stage's start) [m].
 double BundleRun::separation() const {
-  const double ramp = 2 * b_.ramp_strain * b_.claw_separation / b_.pull_speed;
+  const double ramp = b_.pull_ramp_time();
   return b_.pull_speed * ramp_integral(solver_.time() - p_.stage_start, ramp);
 }
 

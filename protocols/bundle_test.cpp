@@ -148,7 +148,7 @@ class BundleTest : public Protocol {
     const double g = -scene.table("gravity")->vec("acceleration").z();
     const double settling = 2 * b.settle_time * std::sqrt(2 * b.box.z() / g);
     const double lowering = (b.rain ? 1 + b.rain_height : 1) * b.box.z() / b.claw_speed;
-    const double pull = (b.max_strain + b.ramp_strain) * b.claw_separation / b.pull_speed;
+    const double pull = b.pull_time();
     return {settling + lowering + pull, b.max_strain,
             "bundle_test.settle_time and weight_ratio (the free-fall time), bundle_test.claw_speed, "
             "bundle_test.max_strain, ramp_strain and pull_speed"};
@@ -157,7 +157,7 @@ class BundleTest : public Protocol {
   /// The growth u of the claws' separation; increments are strains u / L0.
   std::optional<LoadParameter> load(const SceneSpec& scene) const override {
     const BundleSpec b(*scene.table(kSection));
-    return LoadParameter{b.pull_speed, b.claw_separation, 2 * b.ramp_strain * b.claw_separation / b.pull_speed};
+    return LoadParameter{b.pull_speed, b.claw_separation, b.pull_ramp_time()};
   }
 
   /// Each claw moves by half the growth of the separation, A towards -x and B towards +x.

@@ -54,6 +54,10 @@ struct BundleSpec {
   Box insertion_region() const;
   /// Height of the claws' tips when they start, above everything inserted [m].
   double claw_start_height(double sphere_diameter) const;
+  /// Time over which the pull reaches its speed (ramp_strain of the separation L0) [s].
+  double pull_ramp_time() const { return 2 * ramp_strain * claw_separation / pull_speed; }
+  /// Time the pull takes to max_strain, its ramp included [s].
+  double pull_time() const { return (max_strain + ramp_strain) * claw_separation / pull_speed; }
 };
 
 /// Why a pull ended.

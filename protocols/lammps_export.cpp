@@ -20,7 +20,6 @@
 #include "src/core/text.hpp"
 #include "src/io/atomic_file.hpp"
 #include "src/io/csv.hpp"
-#include "src/io/state_file.hpp"
 #include "src/scene/shapes.hpp"
 
 namespace tangle {
@@ -360,7 +359,7 @@ std::string bundle_outputs(const BundleSpec& b, const DeckBoundaries& boundaries
         }
     out << "\nvariable claw_" << claw << "_N equal \"" << sum << "\"\n";
   }
-  const std::string disp = ramp_formulas(2 * b.ramp_strain * b.claw_separation / b.pull_speed).first;
+  const std::string disp = ramp_formulas(b.pull_ramp_time()).first;
   out << "variable separation_m equal \"" << num(b.pull_speed) << "*(" << disp << ")\"\n"
       << "variable strain equal \"v_separation_m/" << num(b.claw_separation) << "\"\n"
       << "variable force_N equal \"0.5*(v_claw_B_N-v_claw_A_N)\"\n"
@@ -384,7 +383,7 @@ void run_length(const SceneSpec& scene, LammpsDeck& deck) {
     sample = pair->number("sample_extension") * l / (2 * pair->number("pull_speed"));
   } else if (bundle) {
     const BundleSpec b(*bundle);
-    duration = (b.max_strain + b.ramp_strain) * b.claw_separation / b.pull_speed;  // the pull alone
+    duration = b.pull_time();  // the pull alone
     sample = b.sample_strain * b.claw_separation / b.pull_speed;
   }
   deck.steps = std::max(1L, std::lround(duration / deck.time_step));
@@ -495,22 +494,14 @@ std::string motion_commands(const SceneSpec& scene, const ModelSpec& spec, const
 /// them, moving apart along x at pull_speed / 2 each over the pull's ramp (the side walls are
 /// removed).
 DeckBoundaries read_clawed_pile(const SceneSpec& scene, const std::string& path, System& system, Model& model) {
-  StateReader in(path);
-  read_spheres(in, system);
-  model.read_state(in);
-  BundleProgress progress;
-  progress.read(in);
-  in.finish();
-  if (progress.stage != BundleStage::Claws)
-    throw InputError("state file " + path + ": a bundle deck pulls a clawed pile (clawed.state), not one written " +
-                     "after the " + stage_name(progress.stage) + " stage");
+  read_clawed_pile_state(path, system, model, "a bundle deck");
   const BundleSpec b(*scene.table("bundle_test"));
   const BoundaryTerm& term = *model.boundary_contacts();
   const BundleBoundaries roles(term);
   const auto& all = term.boundaries();
   const Wall& floor = dynamic_cast<const Wall&>(*all[roles.floor]);
   DeckBoundaries deck{{{floor.name(), floor.point(), floor.normal()}}, {}};
-  const double ramp = 2 * b.ramp_strain * b.claw_separation / b.pull_speed;
+  const double ramp = b.pull_ramp_time();
   for (const auto& [claws, sign] : {std::pair{&roles.claw_a, -1.0}, std::pair{&roles.claw_b, 1.0}})
     for (std::size_t k : *claws) {
       const Rod& rod = dynamic_cast<const Rod&>(*all[k]);

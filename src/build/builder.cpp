@@ -64,7 +64,6 @@ const MaterialSpec& material_of(const SceneSpec& scene, const ShapeSpec& shape) 
   return it->second;
 }
 
-/// Appends one particle's spheres and bonds to the system.
 /// The pairs (a, c) of points at most `reach` apart, through a hashed grid of cells of that size
 /// (linear in the number of points, whatever the shape's extent).
 std::vector<std::pair<int, int>> pairs_within(const std::vector<Vec3>& points, double reach) {
@@ -90,6 +89,7 @@ std::vector<std::pair<int, int>> pairs_within(const std::vector<Vec3>& points, d
   return pairs;
 }
 
+/// Appends one particle's spheres and bonds to the system.
 void build_particle(const SceneSpec& scene, const PlacementSpec& placement, System& system) {
   const auto shape_it = scene.shapes.find(placement.shape);
   if (shape_it == scene.shapes.end())
