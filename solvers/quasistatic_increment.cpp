@@ -168,6 +168,7 @@ QuasiStaticSolver::LagOutcome QuasiStaticSolver::settle_lag(IncrementRecord& rec
   Spheres& s = system_.spheres;
   const bool friction = model_.has_friction();
   LagOutcome out;
+  Eigen::VectorXd solved_lag;  // the lag of the last solve, whose stability the increment takes
   for (int pass = 0;; ++pass) {
     int solves = 0;
     bool settled = false;
@@ -190,6 +191,7 @@ QuasiStaticSolver::LagOutcome QuasiStaticSolver::settle_lag(IncrementRecord& rec
         break;
       }
       const Eigen::VectorXd f = model_.lagged_normal_forces();
+      solved_lag = f;
       model_.lag_normal_forces(s);
       const Eigen::VectorXd r = model_.lagged_normal_forces() - f;
       // Settled when the friction force the lag moves, mu |dF_n|, is negligible: a contact
@@ -213,7 +215,18 @@ QuasiStaticSolver::LagOutcome QuasiStaticSolver::settle_lag(IncrementRecord& rec
                     " solves (solver.friction_iterations)";
       return out;
     }
-    if (!model_.contacts_stale(s)) return out;
+    if (!model_.contacts_stale(s)) {
+      // The stability of the last solve, under the lag it was solved with.
+      if (!friction) {
+        assess_stability(out.last);
+        return out;
+      }
+      const Eigen::VectorXd next_lag = model_.lagged_normal_forces();
+      model_.set_lagged_normal_forces(solved_lag);
+      assess_stability(out.last);
+      model_.set_lagged_normal_forces(next_lag);
+      return out;
+    }
     if (pass >= 10) {
       out.failure = "the neighbour list kept changing within the increment";
       return out;
@@ -245,6 +258,7 @@ bool QuasiStaticSolver::leave_saddles(SolveResult& last, IncrementRecord& rec, b
     if (last.left_region) return false;
     if (last.converged && nonlinear_ == QuasiStaticOptions::Nonlinear::Kinsol) {
       last = solve_once();
+      if (last.converged) assess_stability(last);
       rec.add(last);
     }
     if (!last.converged) {

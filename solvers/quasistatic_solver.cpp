@@ -32,7 +32,7 @@ NewtonOptions newton_options(const QuasiStaticOptions& o) {
   // guards against stopping off a minimum.
   n.decrement_tolerance = std::numeric_limits<double>::infinity();
   n.max_step = o.max_step;
-  n.check_stability = false;  // of the proximal problem: solve_once() checks the model's own
+  n.check_stability = false;  // of the proximal problem: the increment checks the model's own
   return n;
 }
 
@@ -305,12 +305,7 @@ SolveResult QuasiStaticSolver::solve_once() {
     r.function_evaluations = total.function_evaluations;
     r.steepest_descent_steps = total.steepest_descent_steps;
     if (!r.converged) return r;
-    if (r.scaled_residual <= options_.tolerance) {
-      std::string diagnosis;
-      r.stability = check_stability(problem_, stability_cholesky_, newton_.options().stability_shift, &diagnosis);
-      r.diagnosis = r.stability == Stability::Unstable ? diagnosis : std::string();
-      return r;
-    }
+    if (r.scaled_residual <= options_.tolerance) return r;
     if (k >= options_.proximal_iterations) {
       r.converged = false;
       r.reason = "the proximal iteration did not reach the tolerance in " + std::to_string(k) +
@@ -319,6 +314,12 @@ SolveResult QuasiStaticSolver::solve_once() {
       return r;
     }
   }
+}
+
+void QuasiStaticSolver::assess_stability(SolveResult& r) {
+  std::string diagnosis;
+  r.stability = check_stability(problem_, stability_cholesky_, newton_.options().stability_shift, &diagnosis);
+  r.diagnosis = r.stability == Stability::Unstable ? diagnosis : std::string();
 }
 
 std::string QuasiStaticSolver::contact_diagnosis(const std::string& dofs) const {

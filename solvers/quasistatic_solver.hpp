@@ -300,9 +300,11 @@ class QuasiStaticSolver {
   void next_increment_after(const IncrementRecord& rec, double du);
   /// One solve at fixed lag: proximal steps (ProximalProblem) from the current state until the
   /// residual of the model's own problem meets the tolerance, k_p divided by 10 after each step
-  /// (a far equilibrium is reached in a few steps, not by a slow flow); the stability is that
-  /// of the model.
+  /// (a far equilibrium is reached in a few steps, not by a slow flow). The stability is not
+  /// checked: a friction lag needs it of its last solve only (assess_stability).
   SolveResult solve_once();
+  /// Sets r.stability (and its diagnosis) from the model's exact Hessian at the current state.
+  void assess_stability(SolveResult& r);
   /// Moves the state from an unstable equilibrium along the eigenvector of the most negative
   /// curvature of the exact Hessian, to a lower energy; false if none is found.
   bool descend_negative_curvature();
