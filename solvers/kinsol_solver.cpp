@@ -221,8 +221,9 @@ void KinsolOptions::validate() const {
 
 KinsolSolver::KinsolSolver(const KinsolOptions& options) : options_((options.validate(), options)) {}
 
-SolveResult KinsolSolver::solve(MinimizationProblem& problem) {
+SolveResult KinsolSolver::solve(MinimizationProblem& problem, int max_iterations) {
   const auto t0 = std::chrono::steady_clock::now();
+  TANGLE_CHECK(max_iterations >= 1, "KINSOL solve with fewer than one iteration");
   const KinsolOptions& o = options_;
   const double F = problem.force_scale(), L = problem.length_scale();
   TANGLE_CHECK(F > 0.0 && std::isfinite(F), "problem force_scale() must be finite and > 0");
@@ -272,7 +273,7 @@ SolveResult KinsolSolver::solve(MinimizationProblem& problem) {
         check(KINSetMaxSetupCalls(s.kmem, 1), "KINSetMaxSetupCalls") &&
         check(KINSetFuncNormTol(s.kmem, o.rtol), "KINSetFuncNormTol") &&
         check(KINSetScaledStepTol(s.kmem, o.scaled_step_tol), "KINSetScaledStepTol") &&
-        check(KINSetNumMaxIters(s.kmem, o.max_iterations), "KINSetNumMaxIters") &&
+        check(KINSetNumMaxIters(s.kmem, max_iterations), "KINSetNumMaxIters") &&
         check(KINSetMaxNewtonStep(s.kmem, o.max_newton_step), "KINSetMaxNewtonStep")) {
       kin_flag = KINSol(s.kmem, s.u, KIN_LINESEARCH, s.uscale, s.fscale_v);
       ran = true;

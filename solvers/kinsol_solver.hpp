@@ -64,7 +64,9 @@ class KinsolSolver {
   /// Result: iterations = KINSOL nonlinear iterations, linear_solves = Jacobian
   /// factorisations, function_evaluations = residual evaluations, shifts = 0,
   /// residual_history = scaled residual at each Jacobian evaluation (the iterates) and the end.
-  SolveResult solve(MinimizationProblem& problem);
+  SolveResult solve(MinimizationProblem& problem) { return solve(problem, options_.max_iterations); }
+  /// The same within max_iterations (>= 1) nonlinear iterations instead of the options'.
+  SolveResult solve(MinimizationProblem& problem, int max_iterations);
   const KinsolOptions& options() const { return options_; }
 
  private:

@@ -103,9 +103,10 @@ NewtonMinimizer::NewtonMinimizer(const NewtonOptions& options)
       cholesky_(options.cholesky),
       stability_cholesky_(options.cholesky) {}
 
-SolveResult NewtonMinimizer::solve(MinimizationProblem& problem) {
+SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterations) {
   const auto t0 = std::chrono::steady_clock::now();
   check_problem_scales(problem);
+  TANGLE_CHECK(max_iterations >= 1, "Newton solve with fewer than one iteration");
   const NewtonOptions& o = options_;
   const Eigen::Index n = problem.size();
   const Eigen::VectorXd fscale = problem.dof_force_scales();
@@ -152,7 +153,7 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem) {
     const bool grad_ok = r <= o.rtol;
     if (grad_ok && std::isinf(o.decrement_tolerance))
       return finish(true, "gradient below tolerance", "");
-    if (it >= o.max_iterations && !grad_ok)
+    if (it >= max_iterations && !grad_ok)
       return finish(false, "maximum number of iterations reached", where("no convergence"));
 
     // Newton direction on the regularised (and if need be shifted) Hessian.
@@ -185,7 +186,7 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem) {
     }
     const bool newton = solved && -g.dot(p) > 1e-12 * g.norm() * p.norm();
     sd = -(g.array() / m.array()).matrix();
-    if (it >= o.max_iterations)
+    if (it >= max_iterations)
       return finish(false, "maximum number of iterations reached (Newton decrement above tolerance)",
                     where("no convergence"));
 

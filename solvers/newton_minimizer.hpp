@@ -70,7 +70,9 @@ class NewtonMinimizer {
  public:
   explicit NewtonMinimizer(const NewtonOptions& options = {});  ///< validates the options
   /// Minimise from the problem's current state; leaves the problem at the final state.
-  SolveResult solve(MinimizationProblem& problem);
+  SolveResult solve(MinimizationProblem& problem) { return solve(problem, options_.max_iterations); }
+  /// The same within max_iterations (>= 1) iterations instead of the options'.
+  SolveResult solve(MinimizationProblem& problem, int max_iterations);
   const NewtonOptions& options() const { return options_; }
   /// Statistics of the factorisations used for steps (accumulated over solve() calls, so a
   /// load stepper reuses the symbolic analysis across increments).

@@ -277,7 +277,7 @@ SolveResult QuasiStaticSolver::solve_once() {
     SolveResult r;
     if (nonlinear_ == QuasiStaticOptions::Nonlinear::Kinsol) {
       const double e_start = proximal_.energy();
-      r = kinsol_.solve(proximal_);
+      r = kinsol_.solve(proximal_, iteration_limit_);
       if (!r.converged || !(proximal_.energy() <= e_start + 1e-12 * std::abs(e_start))) {
         // KINSOL's line search on |F| stalls where a barely touching body moves along a soft mode
         // into contacts whose force grows as delta^3/2 (or it ends above the step's starting
@@ -285,14 +285,14 @@ SolveResult QuasiStaticSolver::solve_once() {
         // from the same start, and KINSOL must then converge from its result.
         add_counts(total, r);
         proximal_.restore();
-        const SolveResult m = newton_.solve(proximal_);
+        const SolveResult m = newton_.solve(proximal_, iteration_limit_);
         add_counts(total, m);
         ++kinsol_fallbacks_;
-        if (m.converged) r = kinsol_.solve(proximal_);
+        if (m.converged) r = kinsol_.solve(proximal_, iteration_limit_);
         else r = m;
       }
     } else {
-      r = newton_.solve(proximal_);
+      r = newton_.solve(proximal_, iteration_limit_);
     }
     add_counts(total, r);
     problem_.gradient(g);

@@ -34,7 +34,9 @@ struct QuasiStaticOptions {
   double min_increment = solver_key("min_increment").default_number();  ///< floor [load_scale]; <= increment
   double max_increment = solver_key("max_increment").default_number();  ///< ceiling [load_scale]; >= increment
   double tolerance = solver_key("tolerance").default_number();          ///< scaled residual tolerance of each solve
-  int max_iterations = static_cast<int>(solver_key("max_iterations").default_number());  ///< iterations of each solve
+  /// Iterations of each solve; half as many above the increment floor, where a slow solve is
+  /// retried at half the increment instead.
+  int max_iterations = static_cast<int>(solver_key("max_iterations").default_number());
   /// Solves of the friction-lag fixed point.
   int friction_iterations = static_cast<int>(solver_key("friction_iterations").default_number());
   double friction_tolerance = solver_key("friction_tolerance").default_number();  ///< change of the lagged F_n, over force_scale
@@ -353,6 +355,7 @@ class QuasiStaticSolver {
   IncrementRecord last_;
   QuasiStaticSummary summary_;
   long kinsol_fallbacks_ = 0;
+  int iteration_limit_ = 1;  // of each solve in the current attempt (try_increment sets it)
   Eigen::VectorXd gradient_;  // full gradient at the last equilibrium
   std::vector<Vec3> forces_;
   // Secant of the last smooth increment, per unit load: translation and rotation vector of each

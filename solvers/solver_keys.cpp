@@ -68,12 +68,16 @@ void add_solver_keys(schema::Schema& s) {
                        "Residual tolerance of each solve: the largest force (moment) over K_n d (K_n d^2)."),
                    open(0), open(1)),
            "kind", qs),
-      when(bounded(of_type(Type::Int, "solver", "max_iterations", "50", "", "Nonlinear iterations of each solve."),
+      when(bounded(of_type(Type::Int, "solver", "max_iterations", "50", "",
+                           "Nonlinear iterations of each solve. Above the increment floor a solve gives up after half "
+                           "as many and the increment is retried at half the size, which costs less than iterating on "
+                           "where Newton converges slowly."),
                    closed(1)),
            "kind", qs),
-      when(bounded(of_type(Type::Int, "solver", "friction_iterations", "20", "",
-                           "Solves of the friction-lag fixed point of an increment (the lagged normal forces must "
-                           "settle within them)."),
+      when(bounded(of_type(Type::Int, "solver", "friction_iterations", "10", "",
+                           "Solves of the friction-lag fixed point of an increment: the lagged normal forces must "
+                           "settle within them, or the increment is retried at half the size (at the floor it is "
+                           "accepted, flagged)."),
                    closed(1)),
            "kind", qs),
       when(bounded(flt("solver", "friction_tolerance", "1e-6", "-",

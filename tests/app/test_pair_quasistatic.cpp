@@ -226,11 +226,13 @@ TEST(ValidationPair, NewtonAndKinsolGiveTheSameStrengthFrictionless) {
 // solver.cross_check: KINSOL re-solves each Newton increment from its start, friction lag
 // included, and is rolled back. The Newton path must be the one taken without the check, and
 // KINSOL's equilibrium at the peak increment must give the same strength: at tolerance and
-// friction tolerance 1e-8 the pair force is resolved to a few 1e-6 N. (Each solver on its own
-// increments need not agree as closely: near a fold one can jump an increment before the other.)
+// friction tolerance 1e-8 the pair force is resolved to a few 1e-6 N; a lag that tight takes
+// more solves than the default allows. (Each solver on its own increments need not agree as
+// closely: near a fold one can jump an increment before the other.)
 TEST(ValidationPair, CrossCheckGivesKinsolsStrengthOnNewtonsIncrements) {
   const std::vector<std::string> sets = {"shapes.staple.theta=120.0", "pair_test.max_extension=0.03",
-                                         "solver.tolerance=1e-8", "solver.friction_tolerance=1e-8"};
+                                         "solver.tolerance=1e-8", "solver.friction_tolerance=1e-8",
+                                         "solver.friction_iterations=20"};
   std::vector<std::string> checked_sets = sets;
   checked_sets.push_back("solver.cross_check=true");
   const auto plain = run_pair(sets, "pair_cross_plain");
