@@ -57,10 +57,10 @@ void refuse_what_lammps_cannot_express(const SceneSpec& scene) {
       problems.add(scene, "shapes." + name + ".yield_stress",
                    "LAMMPS bpm/rotational bonds are elastic: the plastic hinge has no counterpart", "Pa",
                    number_text(shape.yield_stress));
-  if (scene.table("solver")->number("local_damping") > 0)
-    problems.add(scene, "solver.local_damping", "LAMMPS has no Cundall local damping (fix viscous is another law)");
+  const char* no_local_damping = "LAMMPS has no Cundall local damping (fix viscous is another law)";
+  if (scene.table("solver")->number("local_damping") > 0) problems.add(scene, "solver.local_damping", no_local_damping);
   if (const ValueTable* bundle = scene.table("bundle_test"); bundle && bundle->number("pull_damping") > 0)
-    problems.add(scene, "bundle_test.pull_damping", "LAMMPS has no Cundall local damping (fix viscous is another law)");
+    problems.add(scene, "bundle_test.pull_damping", no_local_damping);
   problems.throw_if_any();
 }
 
@@ -196,12 +196,13 @@ std::string group_motion(const GroupSpec& g, const std::string& id) {
 }
 
 /// A rod of the deck where the run has it, how it moves (at `velocity` reached over `ramp`, or
-/// not at all), and whether its contact forces are measured (the fixes then store them per atom).
+/// not at all), and the claw ('A' or 'B', 0 for none) whose force sums its contact forces (the
+/// fixes then store them per atom).
 struct DeckRod {
   RodSpec rod;
   Vec3 velocity = Vec3::Zero();
   double ramp = 0;
-  bool measured = false;
+  char claw = 0;
 };
 
 /// The boundaries of the deck: the walls and rods the run has when the deck's run starts.
@@ -302,7 +303,7 @@ std::string rod_fixes(const DeckRod& r, const ModelSpec& spec, const AtomTypes& 
   const auto groups = type_groups(atoms);
   for (std::size_t t = 0; t < groups.size(); ++t) {
     const double radius = atoms.radius[t];
-    const std::string rest = " " + granular_rest(spec) + " region ", stored = r.measured ? " contacts" : "";
+    const std::string rest = " " + granular_rest(spec) + " region ", stored = r.claw ? " contacts" : "";
     out << "fix " << rod_fix_id(r, groups[t].second, false) << " " << groups[t].first << " wall/gran/region granular "
         << spec.law << " " << num(lammps_rod_coefficient(spec, radius, rod.radius)) << rest << region << stored << "\n";
     if (rounded)
@@ -352,7 +353,7 @@ std::string bundle_outputs(const BundleSpec& b, const DeckBoundaries& boundaries
     int columns = 0;
     out << "compute claw_" << claw << " all reduce sum";
     for (const DeckRod& r : boundaries.rods)
-      if (r.rod.name.rfind(std::string("claw_") + claw + "_", 0) == 0)
+      if (r.claw == claw)
         for (const std::string& id : rod_fix_ids(r, atoms)) {
           out << " f_" << id << "[2]";
           sum += (sum.empty() ? "c_claw_" : "+c_claw_") + std::string(1, claw) + "[" + std::to_string(++columns) + "]";
@@ -502,11 +503,16 @@ DeckBoundaries read_clawed_pile(const SceneSpec& scene, const std::string& path,
   const Wall& floor = dynamic_cast<const Wall&>(*all[roles.floor]);
   DeckBoundaries deck{{{floor.name(), floor.point(), floor.normal()}}, {}};
   const double ramp = b.pull_ramp_time();
-  for (const auto& [claws, sign] : {std::pair{&roles.claw_a, -1.0}, std::pair{&roles.claw_b, 1.0}})
-    for (std::size_t k : *claws) {
+  struct Claw {
+    const std::vector<std::size_t>* rods;
+    double sign;
+    char name;
+  };
+  for (const Claw& claw : {Claw{&roles.claw_a, -1.0, 'A'}, Claw{&roles.claw_b, 1.0, 'B'}})
+    for (std::size_t k : *claw.rods) {
       const Rod& rod = dynamic_cast<const Rod&>(*all[k]);
       deck.rods.push_back({{rod.name(), rod.axis().x(), rod.axis().y(), rod.radius(), rod.bottom()},
-                           Vec3(0.5 * sign * b.pull_speed, 0, 0), ramp, true});
+                           Vec3(0.5 * claw.sign * b.pull_speed, 0, 0), ramp, claw.name});
     }
   return deck;
 }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "src/core/errors.hpp"
+#include "src/core/neighbours.hpp"
 #include "src/core/text.hpp"
 
 namespace tangle::analysis {
@@ -127,45 +128,6 @@ bool pierces(const System& system, int piercing, const StapleVertices& staple) {
 
 bool latched(const System& system, int a, int b) {
   return pierces(system, a, staple_vertices(system, b)) || pierces(system, b, staple_vertices(system, a));
-}
-
-std::vector<std::pair<int, int>> pairs_within(const std::vector<Vec3>& points, double radius) {
-  TANGLE_CHECK(radius > 0 && std::isfinite(radius), "pair search radius must be positive and finite");
-  std::vector<std::pair<int, int>> pairs;
-  const int n = static_cast<int>(points.size());
-  if (n < 2) return pairs;
-  Box box;
-  for (const Vec3& x : points) {
-    TANGLE_CHECK(x.allFinite(), "pair search on a non-finite point");
-    box.add(x);
-  }
-  // Cells at least `radius` wide, so that pairs lie in the same or adjacent cells; wider
-  // when the points are so scattered that cell coordinates would not fit 21 bits.
-  constexpr std::int64_t kCoordLimit = 1 << 20;
-  const double width = std::max(radius, (box.hi - box.lo).maxCoeff() / kCoordLimit);
-  auto coord = [&](const Vec3& x, int a) { return static_cast<std::int64_t>((x[a] - box.lo[a]) / width); };
-  auto key = [](std::int64_t cx, std::int64_t cy, std::int64_t cz) { return cx | (cy << 21) | (cz << 42); };
-
-  // Points sorted by cell key: a cell's points are one contiguous run.
-  std::vector<std::pair<std::int64_t, int>> cells(n);
-  for (int i = 0; i < n; ++i) cells[i] = {key(coord(points[i], 0), coord(points[i], 1), coord(points[i], 2)), i};
-  std::sort(cells.begin(), cells.end());
-
-  const double r2 = radius * radius;
-  for (int i = 0; i < n; ++i) {
-    const std::int64_t cx = coord(points[i], 0), cy = coord(points[i], 1), cz = coord(points[i], 2);
-    for (std::int64_t dz = -1; dz <= 1; ++dz)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dx = -1; dx <= 1; ++dx) {
-          if (cx + dx < 0 || cy + dy < 0 || cz + dz < 0) continue;
-          const std::int64_t k = key(cx + dx, cy + dy, cz + dz);
-          auto it = std::lower_bound(cells.begin(), cells.end(), std::make_pair(k, i + 1));
-          for (; it != cells.end() && it->first == k; ++it)
-            if ((points[it->second] - points[i]).squaredNorm() <= r2) pairs.emplace_back(i, it->second);
-        }
-  }
-  std::sort(pairs.begin(), pairs.end());
-  return pairs;
 }
 
 EntanglementResult entanglement(const System& system, const std::vector<StapleVertices>& staples,

@@ -64,9 +64,6 @@ bool pierces(const System& system, int piercing, const StapleVertices& staple);
 /// nets? The pair test's B holds on while it is latched to both A and C.
 bool latched(const System& system, int a, int b);
 
-/// Pairs (i, j), i < j, of points no farther apart than radius, sorted; by a cell list.
-std::vector<std::pair<int, int>> pairs_within(const std::vector<Vec3>& points, double radius);
-
 struct EntanglementResult {
   std::vector<int> particle;               ///< particle of each staple analysed
   std::vector<int> count;                  ///< T_i: number of staples entangled with staple i

@@ -1,14 +1,11 @@
 #include "src/build/builder.hpp"
 
-#include <array>
 #include <cmath>
-#include <map>
 #include <sstream>
-#include <utility>
-#include <vector>
 
 #include "src/build/bond_reference.hpp"
 #include "src/core/errors.hpp"
+#include "src/core/neighbours.hpp"
 #include "src/scene/shapes.hpp"
 
 namespace tangle {
@@ -62,31 +59,6 @@ const MaterialSpec& material_of(const SceneSpec& scene, const ShapeSpec& shape) 
   if (it == scene.materials.end())
     throw scene.error("shapes." + shape.name + ".material", "no material named '" + shape.material + "'");
   return it->second;
-}
-
-/// The pairs (a, c) of points at most `reach` apart, through a hashed grid of cells of that size
-/// (linear in the number of points, whatever the shape's extent).
-std::vector<std::pair<int, int>> pairs_within(const std::vector<Vec3>& points, double reach) {
-  using Cell = std::array<long long, 3>;
-  auto cell_of = [reach](const Vec3& p) {
-    return Cell{static_cast<long long>(std::floor(p.x() / reach)), static_cast<long long>(std::floor(p.y() / reach)),
-                static_cast<long long>(std::floor(p.z() / reach))};
-  };
-  std::map<Cell, std::vector<int>> cells;
-  for (std::size_t k = 0; k < points.size(); ++k) cells[cell_of(points[k])].push_back(static_cast<int>(k));
-  std::vector<std::pair<int, int>> pairs;
-  for (std::size_t a = 0; a < points.size(); ++a) {
-    const Cell home = cell_of(points[a]);
-    for (long long dx = -1; dx <= 1; ++dx)
-      for (long long dy = -1; dy <= 1; ++dy)
-        for (long long dz = -1; dz <= 1; ++dz) {
-          const auto it = cells.find({home[0] + dx, home[1] + dy, home[2] + dz});
-          if (it == cells.end()) continue;
-          for (int c : it->second)
-            if (c > static_cast<int>(a) && (points[c] - points[a]).norm() <= reach) pairs.push_back({int(a), c});
-        }
-  }
-  return pairs;
 }
 
 /// Appends one particle's spheres and bonds to the system.

@@ -42,6 +42,10 @@ class NeighbourList {
   long builds_ = 0;
 };
 
+/// Pairs (i, j), i < j, of points no farther apart than radius, sorted; by a cell list (a
+/// sorted cell key per point), linear in the number of points whatever their extent.
+std::vector<std::pair<int, int>> pairs_within(const std::vector<Vec3>& points, double radius);
+
 /// Reference O(N^2) search with the same criterion, for tests.
 std::vector<SpherePair> brute_force_pairs(const System& system, double skin, bool self_contact = true);
 

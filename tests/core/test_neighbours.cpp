@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "src/build/builder.hpp"
 #include "src/core/neighbours.hpp"
 #include "tests/core/scene_fixtures.hpp"
@@ -59,6 +61,25 @@ TEST(Neighbours, RebuildsOnlyAfterHalfTheSkin) {
   built.system.spheres.x[3].x() += 0.02e-3;
   EXPECT_TRUE(list.update(built.system));
   EXPECT_EQ(list.builds(), 2);
+}
+
+TEST(PairsWithin, MatchesAllPairsOnRandomAndScatteredPoints) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::vector<Vec3> points;
+  for (int k = 0; k < 400; ++k) points.emplace_back(u(rng), 0.4 * u(rng), 0.3 * u(rng));
+  points.emplace_back(5e3, -2e3, 1e3);  // far away: a sparse bounding box
+  points.push_back(points[0]);          // a repeated point
+  for (double radius : {0.03, 0.1, 0.5}) {
+    std::vector<std::pair<int, int>> reference;
+    for (int i = 0; i < static_cast<int>(points.size()); ++i)
+      for (int j = i + 1; j < static_cast<int>(points.size()); ++j)
+        if ((points[j] - points[i]).norm() <= radius) reference.emplace_back(i, j);
+    EXPECT_EQ(pairs_within(points, radius), reference) << "radius " << radius;
+    EXPECT_GT(reference.size(), 10u);
+  }
+  EXPECT_TRUE(pairs_within({}, 1.0).empty());
+  EXPECT_TRUE(pairs_within({Vec3::Zero()}, 1.0).empty());
 }
 
 }  // namespace
