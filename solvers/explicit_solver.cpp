@@ -159,7 +159,10 @@ void ExplicitSolver::compute_forces() {
   stats_ = model_.accumulate_forces(system_.spheres, dt_, f_, tau_);
   const Spheres& s = system_.spheres;
   const double alpha = options_.local_damping;
-  for (std::size_t i = 0; i < f_.size(); ++i) {
+  const long n = static_cast<long>(f_.size());
+  // Per sphere, so parallel on large systems with the same bits at any thread count.
+#pragma omp parallel for schedule(static) num_threads(n >= kParallelSpheres ? omp_get_max_threads() : 1)
+  for (long i = 0; i < n; ++i) {
     f_[i] += external_[i];
     if (alpha > 0 && !prescribed_[i]) {
       for (int a = 0; a < 3; ++a) {
