@@ -31,6 +31,11 @@ Rod::Rod(std::string name, double x, double y, double radius, double bottom)
     throw InputError("rod '" + this->name() + "': its bottom must be finite (or -infinity: no end below)");
 }
 
+void Rod::set_radius(double radius) {
+  if (!(std::isfinite(radius) && radius > 0)) throw InputError("rod '" + name() + "': needs a positive radius");
+  radius_ = radius;
+}
+
 double Rod::overlap(const Vec3& x, double r) const {
   const double distance = below_tip(x) ? (x - position()).norm() : horizontal_offset(x).norm();
   return r + radius_ - distance;

@@ -42,6 +42,9 @@ class Boundary {
   virtual Vec3 position() const = 0;
   /// Puts the boundary where position() was p (a checkpoint read back).
   virtual void set_position(const Vec3& p) = 0;
+  /// The size of the boundary that may change while it is in use, a rod's radius (0 for a
+  /// plane) [m]: contacts are searched again when it changes.
+  virtual double extent() const { return 0; }
   virtual std::unique_ptr<Boundary> clone() const = 0;
 
   bool active = true;             ///< an inactive (removed) boundary touches nothing
@@ -110,6 +113,9 @@ class Rod : public Boundary {
   std::unique_ptr<Boundary> clone() const override { return std::make_unique<Rod>(*this); }
   Vec3 axis() const { return axis_; }  ///< the axis point at z = 0
   double radius() const { return radius_; }
+  double extent() const override { return radius_; }
+  /// A rod that grows in place (claws created inside a pile); InputError unless radius > 0.
+  void set_radius(double radius);
   double bottom() const { return bottom_; }  ///< z_b of the tip [m]; -infinity: no end below
 
  private:

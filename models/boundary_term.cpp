@@ -14,6 +14,7 @@ struct BoundaryState : TermState {
   std::vector<int> first, boundary;
   std::vector<BoundaryContactHistory> history;
   std::vector<Vec3> x_at_search, boundary_at_search;
+  std::vector<double> extent_at_search;
 };
 
 std::vector<std::unique_ptr<Boundary>> clones(const std::vector<std::unique_ptr<Boundary>>& list) {
@@ -50,10 +51,14 @@ std::vector<std::string> BoundaryTerm::names() const {
 }
 
 bool BoundaryTerm::contacts_stale(const Spheres& s) const {
-  if (x_at_search_.size() != s.size() || boundary_at_search_.size() != boundaries_.size()) return true;
+  if (x_at_search_.size() != s.size() || boundary_at_search_.size() != boundaries_.size() ||
+      extent_at_search_.size() != boundaries_.size())
+    return true;
   const double limit2 = 0.25 * skin_ * skin_;
   for (std::size_t b = 0; b < boundaries_.size(); ++b)
-    if ((boundaries_[b]->position() - boundary_at_search_[b]).squaredNorm() > limit2) return true;
+    if ((boundaries_[b]->position() - boundary_at_search_[b]).squaredNorm() > limit2 ||
+        boundaries_[b]->extent() != extent_at_search_[b])
+      return true;
   for (std::size_t i = 0; i < s.size(); ++i)
     if ((s.x[i] - x_at_search_[i]).squaredNorm() > limit2) return true;
   return false;
@@ -79,7 +84,11 @@ void BoundaryTerm::find_contacts(const Spheres& s) {
   history_ = std::move(history);
   x_at_search_ = s.x;
   boundary_at_search_.clear();
-  for (const auto& b : boundaries_) boundary_at_search_.push_back(b->position());
+  extent_at_search_.clear();
+  for (const auto& b : boundaries_) {
+    boundary_at_search_.push_back(b->position());
+    extent_at_search_.push_back(b->extent());
+  }
 }
 
 template <class Fn>
@@ -263,6 +272,7 @@ std::unique_ptr<TermState> BoundaryTerm::save() const {
   state->history = history_;
   state->x_at_search = x_at_search_;
   state->boundary_at_search = boundary_at_search_;
+  state->extent_at_search = extent_at_search_;
   return state;
 }
 
@@ -273,6 +283,7 @@ void BoundaryTerm::restore(const TermState& state) {
   history_ = saved.history;
   x_at_search_ = saved.x_at_search;
   boundary_at_search_ = saved.boundary_at_search;
+  extent_at_search_ = saved.extent_at_search;
 }
 
 void BoundaryTerm::add(std::unique_ptr<Boundary> boundary) {
@@ -348,6 +359,10 @@ void BoundaryTerm::read_state(StateReader& in) {
   boundary_ = std::move(boundary);
   x_at_search_ = std::move(x_at_search);
   boundary_at_search_ = std::move(boundary_at_search);
+  // A state holds no extents: those of the boundaries as they are (a protocol that changes
+  // one sets it again before the next step, which then searches).
+  extent_at_search_.clear();
+  for (const auto& b : boundaries_) extent_at_search_.push_back(b->extent());
   reaction_ = std::move(reaction);
 }
 

@@ -97,6 +97,7 @@ class BoundaryTerm : public Term {
   std::vector<int> first_, boundary_;
   std::vector<BoundaryContactHistory> history_;
   std::vector<Vec3> x_at_search_, boundary_at_search_;
+  std::vector<double> extent_at_search_;
   std::vector<std::vector<Vec3>> reaction_by_thread_;
   std::vector<Vec3> reaction_;
   mutable std::vector<std::pair<int, Mat6>> hess_;  // per sphere with candidates

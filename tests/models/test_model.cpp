@@ -509,6 +509,23 @@ TEST(ModelBoundaries, CandidatesAreTheSpheresWithinTheSkinOfABoundary) {
   EXPECT_LT(within, sys.spheres.size());  // of 2 x the sphere count (sphere, boundary) pairs
 }
 
+TEST(ModelBoundaries, ARodGrownUpToASphereAtRestTouchesIt) {
+  // Nothing moves but the rod's radius: the contacts must be searched again for it.
+  const double rho = 2e-3;
+  const System sys = one_sphere(Vec3(rho, 0, 1e-3));
+  ModelSpec sc = bare_scene(0.3);
+  sc.rods.push_back({"claw", 0.0, 0.0, 0.1e-3});
+  Model m(sys, sc);
+  m.update_contacts(sys.spheres);
+  EXPECT_EQ(m.boundary_contacts()->candidate_count(), 0u);
+  const double delta = 0.01 * kD, radius = rho - kR + delta;
+  dynamic_cast<Rod&>(*m.boundary_contacts()->boundaries()[0]).set_radius(radius);
+  m.update_contacts(sys.spheres);
+  ASSERT_EQ(m.boundary_contacts()->candidate_count(), 1u);
+  EXPECT_NEAR(m.gradient(sys.spheres)[0], -1e5 * std::pow(delta, 1.5) / std::sqrt(effective_diameter(kR, radius)),
+              1e-12);
+}
+
 /// Every loaded sphere-boundary candidate gets a spring of `fraction` xi_c along a tangent, with
 /// the current normal (so a zero-length explicit step leaves it unchanged).
 void load_boundary_springs(Model& m, const Spheres& s, double fraction) {
