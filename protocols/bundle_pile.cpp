@@ -44,7 +44,7 @@ void BundleProgress::write(StateWriter& out) const {
                    floor_friction_at_peak, watch.below_since, watch.strain_at_failure, settle_end[0], settle_end[1],
                    wall[0], wall[1], wall[2], max_overlap, packing_fraction, pile_height})
     out.put(v);
-  for (std::int64_t v : {std::int64_t(lowering), static_cast<std::int64_t>(watch.failure),
+  for (std::int64_t v : {std::int64_t(inserting), static_cast<std::int64_t>(watch.failure),
                          static_cast<std::int64_t>(settled[0]), static_cast<std::int64_t>(settled[1]), force_rows,
                          stage_rows, state_rows})
     out.put(v);
@@ -65,7 +65,7 @@ void BundleProgress::read(StateReader& in) {
                     &floor_friction_at_peak, &watch.below_since, &watch.strain_at_failure, &settle_end[0],
                     &settle_end[1], &wall[0], &wall[1], &wall[2], &max_overlap, &packing_fraction, &pile_height})
     *v = in.get_double();
-  lowering = in.get_int() != 0;
+  inserting = in.get_int() != 0;
   const std::int64_t failure = in.get_int();
   if (failure < 0 || failure > 2) throw InputError("state file " + in.path() + ": damaged failure state");
   watch.failure = static_cast<BundleFailure>(failure);

@@ -29,7 +29,7 @@ enum class Settled : std::int64_t { Pending = -1, No = 0, Yes = 1 };
 struct BundleProgress {
   BundleStage stage = BundleStage::Pour;
   double stage_start = 0;             ///< simulated time the stage began [s]
-  bool lowering = false;              ///< claws stage: the claws are still going down
+  bool inserting = false;             ///< claws stage: the claws are still entering the pile
   double claws_stop = 0;              ///< when they stop [s]
   double next_sample = 0;             ///< strain of the next row
   double next_snapshot = 0;           ///< strain of the next snapshot

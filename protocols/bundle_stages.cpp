@@ -46,7 +46,10 @@ class BundleRun {
   void settle_chunk();
   void end_settling();
   void begin_claws();
-  void lower_claws();
+  void start_growing_claws();
+  void start_lowering_claws();
+  void insert_claws();
+  void set_claw_radius(double t);
   void stop_blocked_rods();
   void log_blocked_rods();
   void begin_pull();
@@ -105,7 +108,7 @@ int BundleRun::execute() {
   while (p_.stage != BundleStage::Done) {
     const BundleStage stage = p_.stage;
     if (stage == BundleStage::Pour) settle_chunk();
-    else if (stage == BundleStage::Claws) (p_.lowering ? lower_claws() : settle_chunk());
+    else if (stage == BundleStage::Claws) (p_.inserting ? insert_claws() : settle_chunk());
     else pull_sample();
     const double now = wall_seconds();
     p_.wall[static_cast<int>(stage)] += now - wall_mark_;
@@ -187,11 +190,34 @@ void BundleRun::end_settling() {
   last_checkpoint_ = wall_seconds();
 }
 
-/// The claws start just above the settled pile (they waited above everything inserted) and go
-/// down to the clearance above the floor.
+/// The claws enter the settled pile, grown in place or lowered from above.
 void BundleRun::begin_claws() {
   p_.stage = BundleStage::Claws;
   p_.stage_start = solver_.time();
+  p_.inserting = true;
+  if (b_.claws_grown) start_growing_claws();
+  else start_lowering_claws();
+}
+
+/// Each rod stands at its place from the clearance above the floor up, its radius growing
+/// from nothing: it pushes the staples in its way aside, never down onto the floor.
+void BundleRun::start_growing_claws() {
+  auto& boundaries = model_.boundary_contacts()->boundaries();
+  for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
+    for (std::size_t k : *claw) {
+      const Rod& rod = dynamic_cast<const Rod&>(*boundaries[k]);
+      boundaries[k]->translate(Vec3(0, 0, b_.claw_clearance - rod.bottom()));
+    }
+  p_.claws_stop = solver_.time() + b_.claw_growth_time();
+  set_claw_radius(solver_.time());
+  run_.log.info(format("claws: %d + %d rods grown in place to radius %g m over %.4g s (surfaces at up to %g m/s)",
+                       int(roles_.claw_a.size()), int(roles_.claw_b.size()), b_.claw_radius, b_.claw_growth_time(),
+                       b_.claw_speed));
+}
+
+/// The claws start just above the settled pile (they waited above everything inserted) and go
+/// down to the clearance above the floor.
+void BundleRun::start_lowering_claws() {
   double top = 0;
   for (std::size_t i = 0; i < sys_.spheres.size(); ++i) top = std::max(top, sys_.spheres.x[i].z() + sys_.spheres.radius[i]);
   const double start = top + b_.claw_radius + sc_.d, drop = start - b_.claw_clearance;
@@ -203,29 +229,39 @@ void BundleRun::begin_claws() {
       boundaries[k]->translate(Vec3(0, 0, start - rod.bottom()));
       solver_.set_boundary_motion(k, Vec3(0, 0, -b_.claw_speed), ramp);
     }
-  p_.lowering = true;
   p_.claws_stop = solver_.time() + drop / b_.claw_speed + 0.5 * ramp;
   run_.log.info(format("claws: %d + %d rods lowered by %.4g m at %g m/s", int(roles_.claw_a.size()), int(roles_.claw_b.size()),
                        drop, b_.claw_speed));
 }
 
-/// The claws go down until their tips reach the clearance above the floor, then stop; a rod
-/// that meets a staple it cannot push aside stops where it is.
-void BundleRun::lower_claws() {
-  for (long k = 0; k < chunk_steps_ && p_.lowering; ++k) {
+/// The grown claws' radius at time t: claw_radius S((t - start) / T), S(x) = 3x^2 - 2x^3, and
+/// at least a thousandth of it (a rod has a positive radius).
+void BundleRun::set_claw_radius(double t) {
+  const double x = std::clamp((t - p_.stage_start) / b_.claw_growth_time(), 0.0, 1.0);
+  const double radius = b_.claw_radius * std::max(1e-3, x * x * (3 - 2 * x));
+  auto& boundaries = model_.boundary_contacts()->boundaries();
+  for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
+    for (std::size_t k : *claw) dynamic_cast<Rod&>(*boundaries[k]).set_radius(radius);
+}
+
+/// The claws grow or go down until their time is up, then stop; a lowered rod that meets a
+/// staple it cannot push aside stops where it is.
+void BundleRun::insert_claws() {
+  for (long k = 0; k < chunk_steps_ && p_.inserting; ++k) {
+    if (b_.claws_grown) set_claw_radius(solver_.time() + solver_.time_step());
     solver_.step();
-    stop_blocked_rods();
+    if (!b_.claws_grown) stop_blocked_rods();
     if (solver_.time() + 0.5 * solver_.time_step() >= p_.claws_stop) {
       for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
         for (std::size_t c : *claw) solver_.set_boundary_motion(c, Vec3::Zero(), 0);
-      p_.lowering = false;
+      p_.inserting = false;
       p_.stage_start = solver_.time();
-      log_blocked_rods();
+      if (!b_.claws_grown) log_blocked_rods();
     }
   }
-  run_.check_health(format("lowering the claws, t = %.6g s", solver_.time()));
-  status(format("claws: lowering, %.0f %% of the way", 100 * std::min(1.0, (solver_.time() - p_.stage_start) /
-                                                                             (p_.claws_stop - p_.stage_start))));
+  run_.check_health(format("inserting the claws, t = %.6g s", solver_.time()));
+  const double done = p_.inserting ? (solver_.time() - p_.stage_start) / (p_.claws_stop - p_.stage_start) : 1.0;
+  status(format("claws: %s, %.0f %% of the way", b_.claws_grown ? "growing" : "lowering", 100 * std::min(1.0, done)));
   stage_row(staple_kinetic_energy() / (sc_.weight * sc_.d), largest_net_force() / sc_.weight);
 }
 
@@ -443,6 +479,7 @@ void BundleRun::read_state(const std::string& path, bool resume) {
     stages_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_stages.csv"), kStageColumns, p_.stage_rows));
     states_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path(kBundleStatesTable), kStateColumns, p_.state_rows));
     out_.vtk.restore(p_.snapshots);
+    if (p_.stage == BundleStage::Claws && p_.inserting && b_.claws_grown) set_claw_radius(solver_.time());
     run_.log.info(format("resumed in the %s stage at t = %.6g s (%ld steps)", stage_name(p_.stage), solver_.time(),
                          solver_.steps()));
     return;

@@ -85,7 +85,13 @@ class BundleTest : public Protocol {
            bounded(f("claw_radius", "0.6e-3", "m", "Radius of a claw's rods (nail-sized)."), open(0),
                    closed(kLargestParticleSize)),
            bounded(f("claw_separation", "65e-3", "m", "Distance L0 between the two claws' rows of rods."), open(0)),
-           bounded(f("claw_speed", "0.2", "m/s", "Speed at which the claws are lowered into the settled pile."),
+           enm(kSection, "claw_insertion", {"grown", "lowered"}, "\"grown\"",
+               "How the claws enter the settled pile: grown in place, each rod standing at its place from the "
+               "clearance above the floor up and its radius growing from nothing, so that it pushes the staples "
+               "aside and never down; or lowered from above the pile, tips first."),
+           bounded(f("claw_speed", "0.2", "m/s",
+                     "Speed at which the claws enter the pile: of a rod's surface as it grows, or of its tip as it "
+                     "is lowered."),
                    open(0)),
            bounded(f("claw_clearance", "1e-3", "m", "Height of the claws' tips above the floor when lowered."),
                    closed(0)),
@@ -147,9 +153,9 @@ class BundleTest : public Protocol {
     const BundleSpec b(*scene.table(kSection));
     const double g = -scene.table("gravity")->vec("acceleration").z();
     const double settling = 2 * b.settle_time * std::sqrt(2 * b.box.z() / g);
-    const double lowering = (b.rain ? 1 + b.rain_height : 1) * b.box.z() / b.claw_speed;
+    const double insertion = b.claws_grown ? b.claw_growth_time() : (b.rain ? 1 + b.rain_height : 1) * b.box.z() / b.claw_speed;
     const double pull = b.pull_time();
-    return {settling + lowering + pull, b.max_strain,
+    return {settling + insertion + pull, b.max_strain,
             "bundle_test.settle_time and weight_ratio (the free-fall time), bundle_test.claw_speed, "
             "bundle_test.max_strain, ramp_strain and pull_speed"};
   }
@@ -266,6 +272,7 @@ BundleSpec::BundleSpec(const ValueTable& t)
       claw_rods(static_cast<int>(t.integer("claw_rods"))),
       claw_radius(t.number("claw_radius")),
       claw_separation(t.number("claw_separation")),
+      claws_grown(t.text("claw_insertion") == "grown"),
       claw_speed(t.number("claw_speed")),
       claw_clearance(t.number("claw_clearance")),
       claw_stop_overlap(t.number("claw_stop_overlap")),

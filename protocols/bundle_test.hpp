@@ -34,7 +34,8 @@ struct BundleSpec {
   int claw_rods = 0;        ///< rods per claw
   double claw_radius = 0;   ///< [m]
   double claw_separation = 0;  ///< distance between the two claws' rows, L0 [m]
-  double claw_speed = 0;    ///< speed at which the claws are lowered [m/s]
+  bool claws_grown = false; ///< the claws grow in place (else they are lowered from above)
+  double claw_speed = 0;    ///< speed at which the claws enter the pile (surface or tip) [m/s]
   double claw_clearance = 0;   ///< height of the claws' tips above the floor at the end [m]
   double claw_stop_overlap = 0;  ///< a lowered rod stops where it presses a sphere this far, over d [-]
   double pull_speed = 0;    ///< rate of the claw separation [m/s]
@@ -56,6 +57,9 @@ struct BundleSpec {
   double claw_start_height(double sphere_diameter) const;
   /// Time over which the pull reaches its speed (ramp_strain of the separation L0) [s].
   double pull_ramp_time() const { return 2 * ramp_strain * claw_separation / pull_speed; }
+  /// Time over which a grown claw's radius goes from nothing to claw_radius: R(t) = claw_radius
+  /// S(t / T), S(x) = 3x^2 - 2x^3, whose fastest growth is claw_speed [s].
+  double claw_growth_time() const { return 1.5 * claw_radius / claw_speed; }
   /// Time the pull takes to max_strain, its ramp included [s].
   double pull_time() const { return (max_strain + ramp_strain) * claw_separation / pull_speed; }
 };

@@ -36,6 +36,7 @@ weight_ratio = 1e7
 settle_time = 4.0
 claw_rods = 3
 claw_separation = 20e-3
+claw_insertion = "lowered"
 claw_speed = 0.2
 pull_speed = 0.3
 sample_strain = 0.005

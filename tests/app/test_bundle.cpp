@@ -14,9 +14,11 @@
 #include "protocols/bundle_test.hpp"
 #include "protocols/run.hpp"
 #include "protocols/scene.hpp"
+#include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
 #include "src/io/csv.hpp"
 #include "src/io/process.hpp"
+#include "src/io/state_file.hpp"
 #include "src/io/stop_request.hpp"
 #include "tests/app/bundle_scenes.hpp"
 #include "tests/app/csv_table.hpp"
@@ -151,7 +153,8 @@ TEST(BundleTest, PileStateIsPulledAgainAtAnotherRate) {
 // Claws lowered to the floor meet staples lying under their tips: those rods stop where they
 // press a staple by claw_stop_overlap d; driven on, they crush it past the overlap limit.
 TEST(BundleTest, RodThatMeetsAStapleItCannotPushAsideStopsAboveTheFloor) {
-  const std::vector<std::string> to_floor = {"bundle_test.claw_clearance=0", "bundle_test.max_strain=0.02"};
+  const std::vector<std::string> to_floor = {"bundle_test.claw_insertion=\"lowered\"", "bundle_test.claw_clearance=0",
+                                             "bundle_test.max_strain=0.02"};
   const std::string dir = fresh_dir("blocked");
   ASSERT_EQ(run_job(load_scene_text(kSmallPile, "<small pile>", to_floor), dir), 0);
   const std::string log = read_text(dir + "/run.log");
@@ -160,6 +163,35 @@ TEST(BundleTest, RodThatMeetsAStapleItCannotPushAsideStopsAboveTheFloor) {
   std::vector<std::string> driven_on = to_floor;
   driven_on.push_back("bundle_test.claw_stop_overlap=0.99");
   EXPECT_THROW(run_job(load_scene_text(kSmallPile, "<small pile>", driven_on), fresh_dir("crushed")), InvariantError);
+}
+
+// Claws grown in place stand on the clearance above the floor through the whole pile and have
+// pushed every staple out of their volume: no sphere centre is left within a rod (its radius
+// from the axis beside it, from the tip below it), none presses it by half its own radius.
+TEST(BundleTest, GrownClawsStandInThePileWithNoStapleInside) {
+  const std::string dir = fresh_dir("grown");
+  const SceneSpec scene = load_scene_text(kSmallPile, "<small pile>", {"bundle_test.until=\"clawed\""});
+  ASSERT_EQ(run_job(scene, dir), 0);
+  EXPECT_NE(read_text(dir + "/run.log").find("rods grown in place"), std::string::npos);
+  BuiltScene pile = build_scene(scene);
+  StateReader in(dir + "/clawed.state");
+  read_spheres(in, pile.system);
+  const Spheres& s = pile.system.spheres;
+  const BundleSpec b(*scene.table("bundle_test"));
+  const auto& rods = scene.entries("rods");
+  ASSERT_EQ(rods.size(), 2u * b.claw_rods);
+  int beside = 0;
+  for (const ValueTable& rod : rods) {
+    const Vec3 tip(rod.number("x"), rod.number("y"), b.claw_clearance);
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      // Distance from the rod: from its axis beside it, from its tip (a hemisphere) below.
+      const Vec3 e = s.x[i] - tip;
+      const double distance = e.z() >= 0 ? Vec3(e.x(), e.y(), 0).norm() : e.norm();
+      EXPECT_GT(distance, b.claw_radius + 0.5 * s.radius[i]) << "sphere " << i << " inside " << rod.text("name");
+      beside += distance < b.claw_radius + s.radius[i];
+    }
+  }
+  EXPECT_GT(beside, 0) << "no staple touches the claws";
 }
 
 TEST(BundleTest, ClawsOutsideThePileAreRefusedNamingTheKey) {
