@@ -45,6 +45,8 @@ class Boundary {
   /// The size of the boundary that may change while it is in use, a rod's radius (0 for a
   /// plane) [m]: contacts are searched again when it changes.
   virtual double extent() const { return 0; }
+  /// Sets what extent() gives (a checkpoint read back; a plane has none to set).
+  virtual void set_extent(double) {}
   virtual std::unique_ptr<Boundary> clone() const = 0;
 
   bool active = true;             ///< an inactive (removed) boundary touches nothing
@@ -114,6 +116,7 @@ class Rod : public Boundary {
   Vec3 axis() const { return axis_; }  ///< the axis point at z = 0
   double radius() const { return radius_; }
   double extent() const override { return radius_; }
+  void set_extent(double radius) override { set_radius(radius); }
   /// A rod that grows in place (claws created inside a pile); InputError unless radius > 0.
   void set_radius(double radius);
   double bottom() const { return bottom_; }  ///< z_b of the tip [m]; -infinity: no end below

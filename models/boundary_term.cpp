@@ -309,6 +309,7 @@ void BoundaryTerm::write_state(StateWriter& out) const {
   for (const auto& b : boundaries_) {
     out.put(b->name());
     out.put(b->position());
+    out.put(b->extent());
     out.put(b->velocity);
     out.put(static_cast<std::int64_t>(b->active));
   }
@@ -338,6 +339,7 @@ void BoundaryTerm::read_state(StateReader& in) {
   for (const auto& b : boundaries_) {
     if (in.get_string() != b->name()) throw damaged("another boundary in place of '" + b->name() + "'");
     b->set_position(in.get_vec3());
+    b->set_extent(in.get_double());
     b->velocity = in.get_vec3();
     b->active = in.get_int() != 0;
   }
@@ -359,8 +361,7 @@ void BoundaryTerm::read_state(StateReader& in) {
   boundary_ = std::move(boundary);
   x_at_search_ = std::move(x_at_search);
   boundary_at_search_ = std::move(boundary_at_search);
-  // A state holds no extents: those of the boundaries as they are (a protocol that changes
-  // one sets it again before the next step, which then searches).
+  // The candidates were searched at the extents the state holds.
   extent_at_search_.clear();
   for (const auto& b : boundaries_) extent_at_search_.push_back(b->extent());
   reaction_ = std::move(reaction);

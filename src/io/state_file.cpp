@@ -10,7 +10,7 @@
 namespace tangle {
 namespace {
 constexpr char kMagic[] = "tangle state\n";
-constexpr std::int64_t kVersion = 1;
+constexpr std::int64_t kVersion = 2;
 
 template <class T>
 void put_vector(std::string& out, const std::vector<T>& v, std::size_t element_bytes, const void* data) {
