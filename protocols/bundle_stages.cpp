@@ -49,7 +49,8 @@ class BundleRun {
   void start_growing_claws();
   void start_lowering_claws();
   void insert_claws();
-  void set_claw_radius(double t);
+  std::vector<char> pressed_rods() const;
+  void grow_claws();
   void stop_blocked_rods();
   void log_blocked_rods();
   void begin_pull();
@@ -205,14 +206,14 @@ void BundleRun::start_growing_claws() {
   auto& boundaries = model_.boundary_contacts()->boundaries();
   for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
     for (std::size_t k : *claw) {
-      const Rod& rod = dynamic_cast<const Rod&>(*boundaries[k]);
-      boundaries[k]->translate(Vec3(0, 0, b_.claw_clearance - rod.bottom()));
+      Rod& rod = dynamic_cast<Rod&>(*boundaries[k]);
+      rod.translate(Vec3(0, 0, b_.claw_clearance - rod.bottom()));
+      rod.set_radius(1e-3 * b_.claw_radius);
     }
-  p_.claws_stop = solver_.time() + b_.claw_growth_time();
-  set_claw_radius(solver_.time());
-  run_.log.info(format("claws: %d + %d rods grown in place to radius %g m over %.4g s (surfaces at up to %g m/s)",
-                       int(roles_.claw_a.size()), int(roles_.claw_b.size()), b_.claw_radius, b_.claw_growth_time(),
-                       b_.claw_speed));
+  p_.claws_stop = solver_.time() + b_.claw_growth_limit();
+  run_.log.info(format("claws: %d + %d rods grown in place to radius %g m at %g m/s (for at most %.4g s)",
+                       int(roles_.claw_a.size()), int(roles_.claw_b.size()), b_.claw_radius, b_.claw_speed,
+                       b_.claw_growth_limit()));
 }
 
 /// The claws start just above the settled pile (they waited above everything inserted) and go
@@ -234,65 +235,87 @@ void BundleRun::start_lowering_claws() {
                        drop, b_.claw_speed));
 }
 
-/// The grown claws' radius at time t: claw_radius S((t - start) / T), S(x) = 3x^2 - 2x^3, and
-/// at least a thousandth of it (a rod has a positive radius).
-void BundleRun::set_claw_radius(double t) {
-  const double x = std::clamp((t - p_.stage_start) / b_.claw_growth_time(), 0.0, 1.0);
-  const double radius = b_.claw_radius * std::max(1e-3, x * x * (3 - 2 * x));
-  auto& boundaries = model_.boundary_contacts()->boundaries();
-  for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
-    for (std::size_t k : *claw) dynamic_cast<Rod&>(*boundaries[k]).set_radius(radius);
-}
-
-/// The claws grow or go down until their time is up, then stop; a lowered rod that meets a
-/// staple it cannot push aside stops where it is.
+/// The claws grow or go down until they are in place or their time is up; a rod that presses
+/// a sphere by more than claw_stop_overlap d stops going down, or pauses growing while it does.
 void BundleRun::insert_claws() {
+  auto& boundaries = model_.boundary_contacts()->boundaries();
+  const auto claw_rods = [&](auto&& each) {
+    for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
+      for (std::size_t k : *claw) each(k, dynamic_cast<Rod&>(*boundaries[k]));
+  };
   for (long k = 0; k < chunk_steps_ && p_.inserting; ++k) {
-    if (b_.claws_grown) set_claw_radius(solver_.time() + solver_.time_step());
+    if (b_.claws_grown) grow_claws();
     solver_.step();
     if (!b_.claws_grown) stop_blocked_rods();
-    if (solver_.time() + 0.5 * solver_.time_step() >= p_.claws_stop) {
-      for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
-        for (std::size_t c : *claw) solver_.set_boundary_motion(c, Vec3::Zero(), 0);
+    bool grown = b_.claws_grown;
+    claw_rods([&](std::size_t, Rod& rod) { grown = grown && rod.radius() == b_.claw_radius; });
+    if (grown || solver_.time() + 0.5 * solver_.time_step() >= p_.claws_stop) {
+      claw_rods([&](std::size_t c, Rod&) { solver_.set_boundary_motion(c, Vec3::Zero(), 0); });
       p_.inserting = false;
       p_.stage_start = solver_.time();
-      if (!b_.claws_grown) log_blocked_rods();
+      log_blocked_rods();
     }
   }
   run_.check_health(format("inserting the claws, t = %.6g s", solver_.time()));
-  const double done = p_.inserting ? (solver_.time() - p_.stage_start) / (p_.claws_stop - p_.stage_start) : 1.0;
+  double done = 1;
+  if (p_.inserting && b_.claws_grown) claw_rods([&](std::size_t, Rod& rod) { done = std::min(done, rod.radius() / b_.claw_radius); });
+  else if (p_.inserting) done = (solver_.time() - p_.stage_start) / (p_.claws_stop - p_.stage_start);
   status(format("claws: %s, %.0f %% of the way", b_.claws_grown ? "growing" : "lowering", 100 * std::min(1.0, done)));
   stage_row(staple_kinetic_energy() / (sc_.weight * sc_.d), largest_net_force() / sc_.weight);
 }
 
-/// Stops each moving rod that presses a sphere by more than claw_stop_overlap d (decided on
-/// the state alone, so a resumed run stops it at the same step).
-void BundleRun::stop_blocked_rods() {
+/// Marks, by boundary index, the rods that press a sphere by more than claw_stop_overlap d
+/// (decided on the state alone, so that a resumed run decides the same at the same step).
+std::vector<char> BundleRun::pressed_rods() const {
   const BoundaryTerm& term = *model_.boundary_contacts();
   const Spheres& s = sys_.spheres;
+  std::vector<char> pressed(term.boundaries().size(), 0);
   for (std::size_t c = 0; c < term.candidate_count(); ++c) {
     const std::size_t k = term.candidate_boundary(c);
-    const Boundary& rod = *term.boundaries()[k];
-    if (!(rod.velocity.z() < 0)) continue;
     const int i = term.candidate_sphere(c);
-    if (rod.overlap(s.x[i], s.radius[i]) > b_.claw_stop_overlap * 2 * s.radius[i])
-      solver_.set_boundary_motion(k, Vec3::Zero(), 0);
+    if (term.boundaries()[k]->overlap(s.x[i], s.radius[i]) > b_.claw_stop_overlap * 2 * s.radius[i]) pressed[k] = 1;
   }
+  return pressed;
 }
 
-/// Says which rods stopped above the clearance.
+/// Before a step, each grown rod that presses no sphere too hard grows by claw_speed dt, up to
+/// claw_radius.
+void BundleRun::grow_claws() {
+  const std::vector<char> pressed = pressed_rods();
+  auto& boundaries = model_.boundary_contacts()->boundaries();
+  for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
+    for (std::size_t k : *claw) {
+      Rod& rod = dynamic_cast<Rod&>(*boundaries[k]);
+      if (!pressed[k]) rod.set_radius(std::min(b_.claw_radius, rod.radius() + b_.claw_speed * solver_.time_step()));
+    }
+}
+
+/// Stops each rod going down that presses a sphere too hard.
+void BundleRun::stop_blocked_rods() {
+  const std::vector<char> pressed = pressed_rods();
+  const auto& boundaries = model_.boundary_contacts()->boundaries();
+  for (std::size_t k = 0; k < pressed.size(); ++k)
+    if (pressed[k] && boundaries[k]->velocity.z() < 0) solver_.set_boundary_motion(k, Vec3::Zero(), 0);
+}
+
+/// Says which rods are not fully in: lowered ones that stopped above the clearance, grown ones
+/// short of their radius.
 void BundleRun::log_blocked_rods() {
   const auto& boundaries = model_.boundary_contacts()->boundaries();
   std::string stopped;
   int count = 0;
   for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
     for (std::size_t k : *claw) {
-      const double tip = dynamic_cast<const Rod&>(*boundaries[k]).bottom();
-      if (tip > b_.claw_clearance + 1e-3 * sc_.d) {
-        stopped += (count++ ? ", " : "") + boundaries[k]->name() + format(" at %.3g m", tip);
-      }
+      const Rod& rod = dynamic_cast<const Rod&>(*boundaries[k]);
+      const bool short_of = b_.claws_grown ? rod.radius() < b_.claw_radius : rod.bottom() > b_.claw_clearance + 1e-3 * sc_.d;
+      if (short_of)
+        stopped += (count++ ? ", " : "") + rod.name() + format(" at %.3g m", b_.claws_grown ? rod.radius() : rod.bottom());
     }
-  if (count)
+  if (count && b_.claws_grown)
+    run_.log.warn(format("claws: %d rods did not reach their radius in %.4g s, held back by staples they pressed by %g d "
+                         "(radius): %s",
+                         count, b_.claw_growth_limit(), b_.claw_stop_overlap, stopped.c_str()));
+  else if (count)
     run_.log.info(format("claws: %d rods stopped above the clearance, each where it pressed a staple it could not "
                          "push aside by %g d: %s",
                          count, b_.claw_stop_overlap, stopped.c_str()));
@@ -479,7 +502,6 @@ void BundleRun::read_state(const std::string& path, bool resume) {
     stages_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_stages.csv"), kStageColumns, p_.stage_rows));
     states_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path(kBundleStatesTable), kStateColumns, p_.state_rows));
     out_.vtk.restore(p_.snapshots);
-    if (p_.stage == BundleStage::Claws && p_.inserting && b_.claws_grown) set_claw_radius(solver_.time());
     run_.log.info(format("resumed in the %s stage at t = %.6g s (%ld steps)", stage_name(p_.stage), solver_.time(),
                          solver_.steps()));
     return;

@@ -97,8 +97,9 @@ class BundleTest : public Protocol {
                    closed(0)),
            bounded(f("claw_stop_overlap", "0.2", "-",
                      "A rod being lowered stops where it presses a sphere by more than this fraction of the sphere "
-                     "diameter: it has met a staple it cannot push aside (one held against the floor under its "
-                     "tip), which it would otherwise crush."),
+                     "diameter, a growing rod pauses while it does: it has met a staple it cannot push aside (one "
+                     "held against the floor under its tip, or by the staples around it), which it would otherwise "
+                     "crush."),
                    open(0), open(1)),
            bounded(f("pull_speed", "0.2", "m/s", "Rate at which the claw separation grows (each claw at half of it)."),
                    open(0)),
@@ -153,7 +154,7 @@ class BundleTest : public Protocol {
     const BundleSpec b(*scene.table(kSection));
     const double g = -scene.table("gravity")->vec("acceleration").z();
     const double settling = 2 * b.settle_time * std::sqrt(2 * b.box.z() / g);
-    const double insertion = b.claws_grown ? b.claw_growth_time() : (b.rain ? 1 + b.rain_height : 1) * b.box.z() / b.claw_speed;
+    const double insertion = b.claws_grown ? b.claw_growth_limit() : (b.rain ? 1 + b.rain_height : 1) * b.box.z() / b.claw_speed;
     const double pull = b.pull_time();
     return {settling + insertion + pull, b.max_strain,
             "bundle_test.settle_time and weight_ratio (the free-fall time), bundle_test.claw_speed, "

@@ -57,9 +57,9 @@ struct BundleSpec {
   double claw_start_height(double sphere_diameter) const;
   /// Time over which the pull reaches its speed (ramp_strain of the separation L0) [s].
   double pull_ramp_time() const { return 2 * ramp_strain * claw_separation / pull_speed; }
-  /// Time over which a grown claw's radius goes from nothing to claw_radius: R(t) = claw_radius
-  /// S(t / T), S(x) = 3x^2 - 2x^3, whose fastest growth is claw_speed [s].
-  double claw_growth_time() const { return 1.5 * claw_radius / claw_speed; }
+  /// Longest time grown claws may take to reach their radius: four times claw_radius /
+  /// claw_speed, the time without pauses [s].
+  double claw_growth_limit() const { return 4 * claw_radius / claw_speed; }
   /// Time the pull takes to max_strain, its ramp included [s].
   double pull_time() const { return (max_strain + ramp_strain) * claw_separation / pull_speed; }
 };

@@ -14,6 +14,8 @@
 #include "protocols/bundle_test.hpp"
 #include "protocols/run.hpp"
 #include "protocols/scene.hpp"
+#include "models/model.hpp"
+#include "models/model_spec.hpp"
 #include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
 #include "src/io/csv.hpp"
@@ -165,32 +167,40 @@ TEST(BundleTest, RodThatMeetsAStapleItCannotPushAsideStopsAboveTheFloor) {
   EXPECT_THROW(run_job(load_scene_text(kSmallPile, "<small pile>", driven_on), fresh_dir("crushed")), InvariantError);
 }
 
-// Claws grown in place stand on the clearance above the floor through the whole pile and have
-// pushed every staple out of their volume: no sphere centre is left within a rod (its radius
-// from the axis beside it, from the tip below it), none presses it by half its own radius.
+// Claws grown in place stand on the clearance above the floor through the whole pile and push
+// the staples out of their volume: no sphere centre is left within a rod (its radius from the
+// axis beside it, from the tip below it). A rod held back by a staple it cannot push aside
+// (pressed by claw_stop_overlap d) keeps the radius it has, and the log names it.
 TEST(BundleTest, GrownClawsStandInThePileWithNoStapleInside) {
   const std::string dir = fresh_dir("grown");
   const SceneSpec scene = load_scene_text(kSmallPile, "<small pile>", {"bundle_test.until=\"clawed\""});
   ASSERT_EQ(run_job(scene, dir), 0);
-  EXPECT_NE(read_text(dir + "/run.log").find("rods grown in place"), std::string::npos);
+  const std::string log = read_text(dir + "/run.log");
+  EXPECT_NE(log.find("rods grown in place"), std::string::npos) << log;
   BuiltScene pile = build_scene(scene);
+  Model model(pile.system, model_spec(scene));
   StateReader in(dir + "/clawed.state");
   read_spheres(in, pile.system);
+  model.read_state(in);
   const Spheres& s = pile.system.spheres;
   const BundleSpec b(*scene.table("bundle_test"));
-  const auto& rods = scene.entries("rods");
-  ASSERT_EQ(rods.size(), 2u * b.claw_rods);
-  int beside = 0;
-  for (const ValueTable& rod : rods) {
-    const Vec3 tip(rod.number("x"), rod.number("y"), b.claw_clearance);
+  int rods = 0, full = 0, beside = 0;
+  for (const auto& boundary : model.boundary_contacts()->boundaries()) {
+    const auto* rod = dynamic_cast<const Rod*>(boundary.get());
+    if (!rod) continue;
+    ++rods;
+    full += rod->radius() == b.claw_radius;
+    if (rod->radius() < b.claw_radius) EXPECT_NE(log.find(rod->name() + " at"), std::string::npos) << log;
+    EXPECT_NEAR(rod->bottom(), b.claw_clearance, 1e-12);
     for (std::size_t i = 0; i < s.size(); ++i) {
-      // Distance from the rod: from its axis beside it, from its tip (a hemisphere) below.
-      const Vec3 e = s.x[i] - tip;
+      const Vec3 e = s.x[i] - rod->position();
       const double distance = e.z() >= 0 ? Vec3(e.x(), e.y(), 0).norm() : e.norm();
-      EXPECT_GT(distance, b.claw_radius + 0.5 * s.radius[i]) << "sphere " << i << " inside " << rod.text("name");
-      beside += distance < b.claw_radius + s.radius[i];
+      EXPECT_GT(distance, rod->radius()) << "sphere " << i << " inside " << rod->name();
+      beside += distance < rod->radius() + s.radius[i];
     }
   }
+  EXPECT_EQ(rods, 2 * b.claw_rods);
+  EXPECT_GE(2 * full, rods) << "most rods reach their radius";
   EXPECT_GT(beside, 0) << "no staple touches the claws";
 }
 

@@ -16,12 +16,16 @@
 
 #include "cli/lammps.hpp"
 #include "bundle_scenes.hpp"
+#include "models/model.hpp"
+#include "models/model_spec.hpp"
 #include "protocols/lammps_export.hpp"
 #include "protocols/run.hpp"
 #include "protocols/scene.hpp"
+#include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
 #include "src/io/csv.hpp"
 #include "src/io/process.hpp"
+#include "src/io/state_file.hpp"
 #include "src/scene/default_scene.hpp"
 
 namespace tangle {
@@ -279,6 +283,15 @@ TEST(LammpsExport, BundleDeckPullsTheClawedPileWhereTheStateHasIt) {
   EXPECT_GT(lowest, 0.25 * kD) << "every sphere above the floor";
 
   const double L0 = 20e-3, v = 0.3, R = 0.6e-3;  // kSmallPile's claw separation, pull speed; the rods' radius
+  // Each rod's radius as the clawed pile has it (a grown rod held back by a staple is thinner).
+  BuiltScene built = build_scene(scene);
+  Model model(built.system, model_spec(scene));
+  StateReader state(run + "/clawed.state");
+  read_spheres(state, built.system);
+  model.read_state(state);
+  std::map<std::string, double> radius;
+  for (const auto& boundary : model.boundary_contacts()->boundaries())
+    if (const auto* rod = dynamic_cast<const Rod*>(boundary.get())) radius[rod->name()] = rod->radius();
   EXPECT_EQ(lines_starting(deck.input, "run 0").size(), 1u);
   EXPECT_EQ(lines_starting(deck.input, "include tangle.pile").size(), 1u);
   EXPECT_EQ(lines_starting(deck.input, "fix wall_floor all wall/gran").size(), 1u);
@@ -290,10 +303,12 @@ TEST(LammpsExport, BundleDeckPullsTheClawedPileWhereTheStateHasIt) {
       const std::vector<std::string> region = words(lines_starting(deck.input, "region " + id + " ").at(0));
       ASSERT_EQ(region[2], "cylinder");
       EXPECT_NEAR(std::stod(region[4]), sign * L0 / 2, 1e-12);
-      EXPECT_NEAR(std::stod(region[6]), R, 1e-15);
+      const double r = radius.at(std::string("claw_") + claw + "_" + std::to_string(k));
+      EXPECT_GT(r, 0.5 * R);
+      EXPECT_NEAR(std::stod(region[6]), r, 1e-15);
       // The rounded end's centre z_b at or above the claws' clearance, inside the box; the flat
-      // end 2R/3 below z_b.
-      const double flat = std::stod(region[7]), bottom = flat + 2 * R / 3;
+      // end 2r/3 below z_b.
+      const double flat = std::stod(region[7]), bottom = flat + 2 * r / 3;
       EXPECT_GE(bottom, 1e-3 - 1e-12);
       EXPECT_LT(bottom, 8e-3);
       const std::string dx = lines_starting(deck.input, "variable dx_" + id + " ").at(0);
