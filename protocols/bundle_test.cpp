@@ -93,7 +93,7 @@ class BundleTest : public Protocol {
                      "Speed at which the claws enter the pile: of a rod's surface as it grows, or of its tip as it "
                      "is lowered."),
                    open(0)),
-           bounded(f("claw_clearance", "1e-3", "m", "Height of the claws' tips above the floor when lowered."),
+           bounded(f("claw_clearance", "1e-3", "m", "Height of the claws' tips above the floor once they are in the pile."),
                    closed(0)),
            bounded(f("claw_stop_overlap", "0.2", "-",
                      "A rod being lowered stops where it presses a sphere by more than this fraction of the sphere "
@@ -154,7 +154,8 @@ class BundleTest : public Protocol {
     const BundleSpec b(*scene.table(kSection));
     const double g = -scene.table("gravity")->vec("acceleration").z();
     const double settling = 2 * b.settle_time * std::sqrt(2 * b.box.z() / g);
-    const double insertion = b.claws_grown ? b.claw_growth_limit() : (b.rain ? 1 + b.rain_height : 1) * b.box.z() / b.claw_speed;
+    const double lowering = (b.rain ? 1 + b.rain_height : 1) * b.box.z() / b.claw_speed;
+    const double insertion = b.claws_grown ? b.claw_growth_limit() : lowering;
     const double pull = b.pull_time();
     return {settling + insertion + pull, b.max_strain,
             "bundle_test.settle_time and weight_ratio (the free-fall time), bundle_test.claw_speed, "

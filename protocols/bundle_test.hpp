@@ -37,7 +37,7 @@ struct BundleSpec {
   bool claws_grown = false; ///< the claws grow in place (else they are lowered from above)
   double claw_speed = 0;    ///< speed at which the claws enter the pile (surface or tip) [m/s]
   double claw_clearance = 0;   ///< height of the claws' tips above the floor at the end [m]
-  double claw_stop_overlap = 0;  ///< a lowered rod stops where it presses a sphere this far, over d [-]
+  double claw_stop_overlap = 0;  ///< a lowered rod stops, a growing one pauses, pressing a sphere this far, over d [-]
   double pull_speed = 0;    ///< rate of the claw separation [m/s]
   double pull_damping = 0;  ///< Cundall alpha while pulling [-]
   double ramp_strain = 0;   ///< the pull speed is reached over this strain [-]

@@ -190,7 +190,9 @@ TEST(BundleTest, GrownClawsStandInThePileWithNoStapleInside) {
     if (!rod) continue;
     ++rods;
     full += rod->radius() == b.claw_radius;
-    if (rod->radius() < b.claw_radius) EXPECT_NE(log.find(rod->name() + " at"), std::string::npos) << log;
+    if (rod->radius() < b.claw_radius) {
+      EXPECT_NE(log.find(rod->name() + " at"), std::string::npos) << log;
+    }
     EXPECT_NEAR(rod->bottom(), b.claw_clearance, 1e-12);
     for (std::size_t i = 0; i < s.size(); ++i) {
       const Vec3 e = s.x[i] - rod->position();
