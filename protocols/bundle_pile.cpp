@@ -124,13 +124,17 @@ bool BundleBoundaries::claws_connected(const System& system, const Model& model)
   return analysis::joined(n, touches_a, touches_b, touching);
 }
 
+std::vector<std::size_t> BundleBoundaries::claw_rods() const {
+  std::vector<std::size_t> rods = claw_a;
+  rods.insert(rods.end(), claw_b.begin(), claw_b.end());
+  return rods;
+}
+
 /// The walls and claws as plain geometry, framed around the pile and the claws.
 VtkBoundaries BundleBoundaries::geometry(const BoundaryTerm& term, const BundleSpec& b, double l, double d) const {
   VtkBoundaries out;
   double hx = 0.5 * b.box.x();
-  for (const auto* claw : {&claw_a, &claw_b})
-    for (std::size_t k : *claw)
-      hx = std::max(hx, std::abs(term.boundaries()[k]->position().x()) + l);
+  for (std::size_t k : claw_rods()) hx = std::max(hx, std::abs(term.boundaries()[k]->position().x()) + l);
   const double top = b.claw_start_height(d) + l;
   const VtkBox frame{Vec3(-hx, -0.5 * b.box.y() - l, 0), Vec3(hx, 0.5 * b.box.y() + l, top)};
   for (const auto& boundary : term.boundaries()) {

@@ -53,6 +53,8 @@ struct BundleBoundaries {
   std::size_t floor = 0;
 
   explicit BundleBoundaries(const BoundaryTerm& term);
+  /// Both claws' rods, claw A's first.
+  std::vector<std::size_t> claw_rods() const;
   /// The sum of the tangential forces of the floor's contacts, k_t |xi| (capped by mu F_n) [N].
   double floor_friction(const BoundaryTerm& term, double k_t) const;
   /// Whether a chain of touching staples joins a staple touching claw A to one touching claw B.

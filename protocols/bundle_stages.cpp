@@ -49,6 +49,7 @@ class BundleRun {
   void start_growing_claws();
   void start_lowering_claws();
   void insert_claws();
+  Rod& claw_rod(std::size_t boundary);
   std::vector<char> pressed_rods() const;
   void grow_claws();
   void stop_blocked_rods();
@@ -203,13 +204,11 @@ void BundleRun::begin_claws() {
 /// Each rod stands at its place from the clearance above the floor up, its radius growing
 /// from nothing: it pushes the staples in its way aside, never down onto the floor.
 void BundleRun::start_growing_claws() {
-  auto& boundaries = model_.boundary_contacts()->boundaries();
-  for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
-    for (std::size_t k : *claw) {
-      Rod& rod = dynamic_cast<Rod&>(*boundaries[k]);
-      rod.translate(Vec3(0, 0, b_.claw_clearance - rod.bottom()));
-      rod.set_radius(1e-3 * b_.claw_radius);
-    }
+  for (std::size_t k : roles_.claw_rods()) {
+    Rod& rod = claw_rod(k);
+    rod.translate(Vec3(0, 0, b_.claw_clearance - rod.bottom()));
+    rod.set_radius(1e-3 * b_.claw_radius);
+  }
   p_.claws_stop = solver_.time() + b_.claw_growth_limit();
   run_.log.info(format("claws: %d + %d rods grown in place to radius %g m at %g m/s (for at most %.4g s)",
                        int(roles_.claw_a.size()), int(roles_.claw_b.size()), b_.claw_radius, b_.claw_speed,
@@ -223,13 +222,11 @@ void BundleRun::start_lowering_claws() {
   for (std::size_t i = 0; i < sys_.spheres.size(); ++i) top = std::max(top, sys_.spheres.x[i].z() + sys_.spheres.radius[i]);
   const double start = top + b_.claw_radius + sc_.d, drop = start - b_.claw_clearance;
   const double ramp = 2 * b_.claw_radius / b_.claw_speed;
-  auto& boundaries = model_.boundary_contacts()->boundaries();
-  for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
-    for (std::size_t k : *claw) {
-      const Rod& rod = dynamic_cast<const Rod&>(*boundaries[k]);
-      boundaries[k]->translate(Vec3(0, 0, start - rod.bottom()));
-      solver_.set_boundary_motion(k, Vec3(0, 0, -b_.claw_speed), ramp);
-    }
+  for (std::size_t k : roles_.claw_rods()) {
+    Rod& rod = claw_rod(k);
+    rod.translate(Vec3(0, 0, start - rod.bottom()));
+    solver_.set_boundary_motion(k, Vec3(0, 0, -b_.claw_speed), ramp);
+  }
   p_.claws_stop = solver_.time() + drop / b_.claw_speed + 0.5 * ramp;
   run_.log.info(format("claws: %d + %d rods lowered by %.4g m at %g m/s", int(roles_.claw_a.size()), int(roles_.claw_b.size()),
                        drop, b_.claw_speed));
@@ -238,19 +235,17 @@ void BundleRun::start_lowering_claws() {
 /// The claws grow or go down until they are in place or their time is up; a rod that presses
 /// a sphere by more than claw_stop_overlap d stops going down, or pauses growing while it does.
 void BundleRun::insert_claws() {
-  auto& boundaries = model_.boundary_contacts()->boundaries();
-  const auto claw_rods = [&](auto&& each) {
-    for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
-      for (std::size_t k : *claw) each(k, dynamic_cast<Rod&>(*boundaries[k]));
-  };
+  const std::vector<std::size_t> rods = roles_.claw_rods();
   for (long k = 0; k < chunk_steps_ && p_.inserting; ++k) {
     if (b_.claws_grown) grow_claws();
     solver_.step();
     if (!b_.claws_grown) stop_blocked_rods();
-    bool grown = b_.claws_grown;
-    claw_rods([&](std::size_t, Rod& rod) { grown = grown && rod.radius() == b_.claw_radius; });
+    const bool grown = b_.claws_grown && std::all_of(rods.begin(), rods.end(), [&](std::size_t c) {
+                         return claw_rod(c).radius() == b_.claw_radius;
+                       });
     if (grown || solver_.time() + 0.5 * solver_.time_step() >= p_.claws_stop) {
-      claw_rods([&](std::size_t c, Rod&) { solver_.set_boundary_motion(c, Vec3::Zero(), 0); });
+      if (!b_.claws_grown)
+        for (std::size_t c : rods) solver_.set_boundary_motion(c, Vec3::Zero(), 0);
       p_.inserting = false;
       p_.stage_start = solver_.time();
       log_blocked_rods();
@@ -258,10 +253,16 @@ void BundleRun::insert_claws() {
   }
   run_.check_health(format("inserting the claws, t = %.6g s", solver_.time()));
   double done = 1;
-  if (p_.inserting && b_.claws_grown) claw_rods([&](std::size_t, Rod& rod) { done = std::min(done, rod.radius() / b_.claw_radius); });
-  else if (p_.inserting) done = (solver_.time() - p_.stage_start) / (p_.claws_stop - p_.stage_start);
+  if (p_.inserting && b_.claws_grown)
+    for (std::size_t c : rods) done = std::min(done, claw_rod(c).radius() / b_.claw_radius);
+  else if (p_.inserting)
+    done = (solver_.time() - p_.stage_start) / (p_.claws_stop - p_.stage_start);
   status(format("claws: %s, %.0f %% of the way", b_.claws_grown ? "growing" : "lowering", 100 * std::min(1.0, done)));
   stage_row(staple_kinetic_energy() / (sc_.weight * sc_.d), largest_net_force() / sc_.weight);
+}
+
+Rod& BundleRun::claw_rod(std::size_t boundary) {
+  return dynamic_cast<Rod&>(*model_.boundary_contacts()->boundaries()[boundary]);
 }
 
 /// Marks, by boundary index, the rods that press a sphere by more than claw_stop_overlap d
@@ -282,12 +283,10 @@ std::vector<char> BundleRun::pressed_rods() const {
 /// claw_radius.
 void BundleRun::grow_claws() {
   const std::vector<char> pressed = pressed_rods();
-  auto& boundaries = model_.boundary_contacts()->boundaries();
-  for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
-    for (std::size_t k : *claw) {
-      Rod& rod = dynamic_cast<Rod&>(*boundaries[k]);
-      if (!pressed[k]) rod.set_radius(std::min(b_.claw_radius, rod.radius() + b_.claw_speed * solver_.time_step()));
-    }
+  for (std::size_t k : roles_.claw_rods()) {
+    Rod& rod = claw_rod(k);
+    if (!pressed[k]) rod.set_radius(std::min(b_.claw_radius, rod.radius() + b_.claw_speed * solver_.time_step()));
+  }
 }
 
 /// Stops each rod going down that presses a sphere too hard.
@@ -301,16 +300,14 @@ void BundleRun::stop_blocked_rods() {
 /// Says which rods are not fully in: lowered ones that stopped above the clearance, grown ones
 /// short of their radius.
 void BundleRun::log_blocked_rods() {
-  const auto& boundaries = model_.boundary_contacts()->boundaries();
   std::string stopped;
   int count = 0;
-  for (const auto* claw : {&roles_.claw_a, &roles_.claw_b})
-    for (std::size_t k : *claw) {
-      const Rod& rod = dynamic_cast<const Rod&>(*boundaries[k]);
-      const bool short_of = b_.claws_grown ? rod.radius() < b_.claw_radius : rod.bottom() > b_.claw_clearance + 1e-3 * sc_.d;
-      if (short_of)
-        stopped += (count++ ? ", " : "") + rod.name() + format(" at %.3g m", b_.claws_grown ? rod.radius() : rod.bottom());
-    }
+  for (std::size_t k : roles_.claw_rods()) {
+    const Rod& rod = claw_rod(k);
+    const bool short_of = b_.claws_grown ? rod.radius() < b_.claw_radius : rod.bottom() > b_.claw_clearance + 1e-3 * sc_.d;
+    if (short_of)
+      stopped += (count++ ? ", " : "") + rod.name() + format(" at %.3g m", b_.claws_grown ? rod.radius() : rod.bottom());
+  }
   if (count && b_.claws_grown)
     run_.log.warn(format("claws: %d rods did not reach their radius in %.4g s, held back by staples they pressed by %g d "
                          "(radius): %s",
