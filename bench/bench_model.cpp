@@ -1,14 +1,15 @@
 // Benchmark of the mechanical model on the bundle-sized packing of bench/packing.hpp (2000
 // staples, about 110 000 spheres, interpenetrating neighbours so that there are contacts).
 // Measures the explicit force evaluation (Model::accumulate_forces: bonds, Hertz contacts,
-// friction history, damping) and the quasi-static gradient and sparse Hessian assembly, with
-// 1 and 2 OpenMP threads.
+// friction history, damping), the bond forces alone on one thread (ns per bond), and the
+// quasi-static gradient and sparse Hessian assembly, with 1 and 2 OpenMP threads.
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
 #include <memory>
 
 #include "bench/packing.hpp"
+#include "models/bond_term.hpp"
 #include "models/model.hpp"
 #include "models/model_spec.hpp"
 
@@ -61,6 +62,22 @@ void BM_AccumulateForces(benchmark::State& state) {
   counters(state, p);
 }
 
+void BM_BondForces(benchmark::State& state) {
+  const Packing& p = packing();
+  const Spheres& s = p.built.system.spheres;
+  BondTerm bonds(p.built.system);
+  std::vector<Vec3> f(s.size(), Vec3::Zero()), t(s.size(), Vec3::Zero());
+  ForceStats stats;
+  ForceBuffers buffers{f.data(), t.data(), stats, 0};
+  for (auto _ : state) {
+    bonds.add_stencil_forces(s, 1e-8, buffers);  // outside a parallel region: one thread
+    benchmark::DoNotOptimize(f.data());
+  }
+  state.counters["bonds"] = double(p.built.system.bonds.size());
+  state.counters["s/bond"] = benchmark::Counter(double(p.built.system.bonds.size()),
+                                                benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
 void BM_Gradient(benchmark::State& state) {
   const Packing& p = packing();
   for (auto _ : state) benchmark::DoNotOptimize(p.model->gradient(p.built.system.spheres));
@@ -86,6 +103,7 @@ void BM_HessianAssembly(benchmark::State& state) {
 }
 
 BENCHMARK(BM_AccumulateForces)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BondForces)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_Gradient)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_HessianAssembly)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(5);
 
