@@ -74,7 +74,7 @@ Vec3T<T> return_map(const Bond& b, const Vec3T<T>& psi, const Vec3& p_old, T* di
 /// Geometry of the axial and shear part: d = x_j - x_i, r = |d|, n = d/r, a_i, a_j and
 /// w = n - (a_i + a_j)/2 (file comment).
 struct StretchShear {
-  double r;
+  double r, inv_r;
   Vec3 n, ai, aj, w;
 };
 
@@ -82,9 +82,11 @@ StretchShear stretch_shear_geometry(const Bond& b, const Vec3& xi, const Quat& q
   StretchShear g;
   const Vec3 d = xj - xi;
   g.r = d.norm();
-  g.n = d / g.r;
-  g.ai = qi * b.b_i / b.r0;
-  g.aj = -(qj * b.b_j) / b.r0;
+  g.inv_r = 1 / g.r;
+  g.n = d * g.inv_r;
+  const double inv_r0 = 1 / b.r0;
+  g.ai = (qi * b.b_i) * inv_r0;
+  g.aj = (qj * b.b_j) * -inv_r0;
   g.w = g.n - 0.5 * (g.ai + g.aj);
   return g;
 }
@@ -94,7 +96,7 @@ StretchShear stretch_shear_geometry(const Bond& b, const Vec3& xi, const Quat& q
 PartEval<double, 12> stretch_shear(const Bond& b, const StretchShear& g) {
   PartEval<double, 12> out;
   const double ks_r02 = b.k_s * b.r0 * b.r0;
-  const Vec3 gxj = b.k_r * (g.r - b.r0) * g.n + ks_r02 * (g.w - g.n * g.n.dot(g.w)) / g.r;
+  const Vec3 gxj = b.k_r * (g.r - b.r0) * g.n + (ks_r02 * g.inv_r) * (g.w - g.n * g.n.dot(g.w));
   out.energy = 0.5 * b.k_r * (g.r - b.r0) * (g.r - b.r0) + 0.5 * ks_r02 * g.w.squaredNorm();
   out.gradient << -gxj, -0.5 * ks_r02 * g.ai.cross(g.w), gxj, -0.5 * ks_r02 * g.aj.cross(g.w);
   return out;
@@ -186,8 +188,8 @@ double bond_energy(const Bond& b, const Vec3& xi, const Quat& qi, const Vec3& xj
   return evaluate(b, xi, qi, xj, qj, psi_p_old).energy;
 }
 
-Vec12 bond_gradient(const Bond& b, const Vec3& xi, const Quat& qi, const Vec3& xj, const Quat& qj,
-                    const Vec3& psi_p_old, Vec3* psi_p_new) {
+TANGLE_FLATTEN Vec12 bond_gradient(const Bond& b, const Vec3& xi, const Quat& qi, const Vec3& xj,
+                                   const Quat& qj, const Vec3& psi_p_old, Vec3* psi_p_new) {
   const BondEval e = evaluate(b, xi, qi, xj, qj, psi_p_old);
   if (psi_p_new) *psi_p_new = e.psi_p;
   return e.gradient;

@@ -43,8 +43,9 @@ Vec3T<T> log_map(QuatT<T> q) {
   if (s2 < T(1e-3) * q.w * q.w) {
     // u = (s/w)^2 < 1e-3 (angle below 0.063 rad): 2 atan(s/w)/s = (2/w)(1 - u/3 + u^2/5 - ...),
     // truncated after u^4 with a relative error below u^5/11 < 1e-16.
-    const T u = s2 / (q.w * q.w);
-    f = T(2) / q.w * (T(1) - u * (T(1) / T(3) - u * (T(1) / T(5) - u * (T(1) / T(7) - u / T(9)))));
+    const T inv_w = T(1) / q.w;
+    const T u = s2 * inv_w * inv_w;
+    f = T(2) * inv_w * (T(1) - u * (T(1.0 / 3) - u * (T(1.0 / 5) - u * (T(1.0 / 7) - u * T(1.0 / 9)))));
   } else {
     const T s = sqrt(s2);
     f = T(2) * atan2(s, q.w) / s;
@@ -63,7 +64,7 @@ Vec3T<T> left_jacobian_inverse_transpose_apply(const Vec3T<T>& phi, const Vec3T<
   T c;
   if (p2 < T(1e-2)) {
     // Series of (1 - (p/2) cot(p/2)) / p^2 through p^6; the next term is below 1e-16 here.
-    c = T(1) / T(12) + p2 * (T(1) / T(720) + p2 * (T(1) / T(30240) + p2 / T(1209600)));
+    c = T(1.0 / 12) + p2 * (T(1.0 / 720) + p2 * (T(1.0 / 30240) + p2 * T(1.0 / 1209600)));
   } else {
     const T p = sqrt(p2);
     const T h = p / T(2);

@@ -3,6 +3,14 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+/// On a hot kernel: inline every call inside it (GCC, Clang), so that the small fixed-size
+/// vectors and structs its helpers return by value stay in registers.
+#if defined(__GNUC__)
+#define TANGLE_FLATTEN __attribute__((flatten))
+#else
+#define TANGLE_FLATTEN
+#endif
+
 namespace tangle {
 using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
