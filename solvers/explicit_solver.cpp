@@ -155,20 +155,26 @@ void ExplicitSolver::set_boundary_motion(std::size_t index, const Vec3& velocity
 }
 
 void ExplicitSolver::compute_forces() {
-  model_.update_contacts(system_.spheres);
-  stats_ = model_.accumulate_forces(system_.spheres, dt_, f_, tau_);
-  const Spheres& s = system_.spheres;
-  const double alpha = options_.local_damping;
+  compute_model_forces();
   const long n = static_cast<long>(f_.size());
   // Per sphere, so parallel on large systems with the same bits at any thread count.
 #pragma omp parallel for schedule(static) num_threads(n >= kParallelSpheres ? omp_get_max_threads() : 1)
-  for (long i = 0; i < n; ++i) {
-    f_[i] += external_[i];
-    if (alpha > 0 && !prescribed_[i]) {
-      for (int a = 0; a < 3; ++a) {
-        if (s.v[i][a] != 0) f_[i][a] -= alpha * std::abs(f_[i][a]) * (s.v[i][a] > 0 ? 1 : -1);
-        if (s.omega[i][a] != 0) tau_[i][a] -= alpha * std::abs(tau_[i][a]) * (s.omega[i][a] > 0 ? 1 : -1);
-      }
+  for (long i = 0; i < n; ++i) add_external_and_damping(i);
+}
+
+void ExplicitSolver::compute_model_forces() {
+  model_.update_contacts(system_.spheres);
+  stats_ = model_.accumulate_forces(system_.spheres, dt_, f_, tau_);
+}
+
+void ExplicitSolver::add_external_and_damping(long i) {
+  const Spheres& s = system_.spheres;
+  const double alpha = options_.local_damping;
+  f_[i] += external_[i];
+  if (alpha > 0 && !prescribed_[i]) {
+    for (int a = 0; a < 3; ++a) {
+      if (s.v[i][a] != 0) f_[i][a] -= alpha * std::abs(f_[i][a]) * (s.v[i][a] > 0 ? 1 : -1);
+      if (s.omega[i][a] != 0) tau_[i][a] -= alpha * std::abs(tau_[i][a]) * (s.omega[i][a] > 0 ? 1 : -1);
     }
   }
 }
@@ -186,14 +192,19 @@ void ExplicitSolver::step() {
       s.omega[i] += (h / s.inertia[i]) * tau_[i];
     }
     s.x[i] += dt_ * s.v[i];
-    if (!prescribed_[i]) s.q[i] = (exp_map(dt_ * s.omega[i]) * s.q[i]).normalized();
+    if (!prescribed_[i]) {
+      s.q[i] = exp_map(dt_ * s.omega[i]) * s.q[i];
+      s.q[i].coeffs() *= 1 / s.q[i].norm();  // one division, not four
+    }
   }
   time_ += dt_;
   ++steps_;
   move_boundaries();
-  compute_forces();
+  compute_model_forces();
+  // The rest of compute_forces and the closing half kick, in one pass over the spheres.
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (long i = 0; i < n; ++i) {
+    add_external_and_damping(i);
     if (prescribed_[i]) continue;
     s.v[i] += (h / s.mass[i]) * f_[i];
     s.omega[i] += (h / s.inertia[i]) * tau_[i];

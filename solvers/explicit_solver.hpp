@@ -105,7 +105,11 @@ class ExplicitSolver {
   double potential_energy() const;
 
  private:
+  /// Forces and torques at the current state: the model's, then per sphere the external
+  /// loads and local damping.
   void compute_forces();
+  void compute_model_forces();
+  void add_external_and_damping(long i);
   void impose_prescribed();
   void move_boundaries();
 
