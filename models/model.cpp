@@ -249,10 +249,12 @@ ForceStats Model::accumulate_forces(const Spheres& s, double dt, std::vector<Vec
 #pragma omp parallel num_threads(threads)
   {
     const int t = omp_get_thread_num();
+    // The buffers are zero between calls: the sum below clears what it has read, which saves
+    // a separate pass over them.
     std::vector<Vec3>& F = buf_f_[t];
     std::vector<Vec3>& T = buf_t_[t];
-    F.assign(n, Vec3::Zero());
-    T.assign(n, Vec3::Zero());
+    if (F.size() != n) F.assign(n, Vec3::Zero());
+    if (T.size() != n) T.assign(n, Vec3::Zero());
     ForceBuffers buffers{F.data(), T.data(), stats_[t], t};
     for (const auto& term : terms_) term->add_stencil_forces(s, dt, buffers);
 #pragma omp barrier
@@ -263,6 +265,8 @@ ForceStats Model::accumulate_forces(const Spheres& s, double dt, std::vector<Vec
       for (int u = 0; u < threads; ++u) {
         fi += buf_f_[u][i];
         ti += buf_t_[u][i];
+        buf_f_[u][i].setZero();
+        buf_t_[u][i].setZero();
       }
       for (const auto& term : terms_) term->add_sphere_forces(s, i, dt, fi, ti, buffers);
       f[i] = fi;
