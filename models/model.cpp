@@ -9,14 +9,11 @@
 #include "models/dofs.hpp"
 #include "models/gravity.hpp"
 #include "src/core/errors.hpp"
+#include "src/core/parallel.hpp"
 #include "src/core/text.hpp"
 
 namespace tangle {
 namespace {
-
-/// Work items (stencils + spheres) below which an evaluation stays serial: a parallel region
-/// costs more than the work on a small system (the pair test).
-constexpr std::size_t kParallelWork = 4096;
 
 bool finite(const Vec3& v) { return v.allFinite(); }
 
@@ -213,7 +210,7 @@ void Model::check_state(const Spheres& s) const {
 int Model::threads_for(std::size_t spheres) const {
   std::size_t work = spheres;
   for (const auto& term : terms_) work += term->stencil_count();
-  return work >= kParallelWork ? omp_get_max_threads() : 1;
+  return threads_for_work(work);
 }
 
 // ---- contact search ---------------------------------------------------------------------------

@@ -4,20 +4,12 @@
 #include <cmath>
 #include <limits>
 
-#include <omp.h>
-
 #include "models/rotation.hpp"
 #include "src/core/errors.hpp"
+#include "src/core/parallel.hpp"
 #include "src/core/text.hpp"
 
 namespace tangle {
-namespace {
-
-/// Below this many spheres the per-sphere loops run on one thread (a parallel region costs
-/// more than the work on a small system, and far more on a loaded machine).
-constexpr long kParallelSpheres = 4096;
-
-}  // namespace
 
 double ramp_integral(double t, double ramp_time) {
   if (ramp_time <= 0) return t;
@@ -158,7 +150,7 @@ void ExplicitSolver::compute_forces() {
   compute_model_forces();
   const long n = static_cast<long>(f_.size());
   // Per sphere, so parallel on large systems with the same bits at any thread count.
-#pragma omp parallel for schedule(static) num_threads(n >= kParallelSpheres ? omp_get_max_threads() : 1)
+#pragma omp parallel for schedule(static) num_threads(threads_for_work(f_.size()))
   for (long i = 0; i < n; ++i) add_external_and_damping(i);
 }
 
@@ -184,7 +176,7 @@ void ExplicitSolver::step() {
   const long n = static_cast<long>(s.size());
   const double h = 0.5 * dt_;
   // Per-sphere updates are independent: parallel on large systems, same bits at any thread count.
-  const int threads = n >= kParallelSpheres ? omp_get_max_threads() : 1;
+  const int threads = threads_for_work(s.size());
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (long i = 0; i < n; ++i) {
     if (!prescribed_[i]) {
