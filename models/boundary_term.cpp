@@ -6,6 +6,7 @@
 
 #include "models/damping.hpp"
 #include "src/core/errors.hpp"
+#include "src/core/neighbours.hpp"
 
 namespace tangle {
 namespace {
@@ -59,9 +60,7 @@ bool BoundaryTerm::contacts_stale(const Spheres& s) const {
     if ((boundaries_[b]->position() - boundary_at_search_[b]).squaredNorm() > limit2 ||
         boundaries_[b]->extent() != extent_at_search_[b])
       return true;
-  for (std::size_t i = 0; i < s.size(); ++i)
-    if ((s.x[i] - x_at_search_[i]).squaredNorm() > limit2) return true;
-  return false;
+  return moved_beyond(s.x, x_at_search_, 0.5 * skin_);
 }
 
 void BoundaryTerm::find_contacts(const Spheres& s) {

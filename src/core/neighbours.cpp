@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "src/core/errors.hpp"
+#include "src/core/parallel.hpp"
 
 namespace tangle {
 
@@ -12,12 +13,19 @@ NeighbourList::NeighbourList(double skin, bool self_contact) : skin_(skin), self
   TANGLE_CHECK(skin >= 0 && std::isfinite(skin), "neighbour skin must be finite and non-negative");
 }
 
+bool moved_beyond(const std::vector<Vec3>& x, const std::vector<Vec3>& x0, double distance) {
+  TANGLE_CHECK(x.size() == x0.size(), "moved_beyond needs arrays of one size");
+  const long n = static_cast<long>(x.size());
+  const double limit2 = distance * distance;
+  bool moved = false;
+#pragma omp parallel for schedule(static) reduction(|| : moved) num_threads(threads_for_work(x.size()))
+  for (long i = 0; i < n; ++i) moved = moved || (x[i] - x0[i]).squaredNorm() > limit2;
+  return moved;
+}
+
 bool NeighbourList::needs_rebuild(const Spheres& spheres) const {
   if (builds_ == 0 || x_at_build_.size() != spheres.size()) return true;
-  const double limit2 = 0.25 * skin_ * skin_;
-  for (std::size_t i = 0; i < spheres.size(); ++i)
-    if ((spheres.x[i] - x_at_build_[i]).squaredNorm() > limit2) return true;
-  return false;
+  return moved_beyond(spheres.x, x_at_build_, 0.5 * skin_);
 }
 
 bool NeighbourList::update(const System& system) {

@@ -11,6 +11,10 @@ namespace tangle {
 
 using SpherePair = std::pair<int, int>;
 
+/// True when some point x[i] is farther than `distance` [m] from x0[i] (arrays of one size).
+/// The scan runs on every thread for large arrays: it is a full pass over the state each step.
+bool moved_beyond(const std::vector<Vec3>& x, const std::vector<Vec3>& x0, double distance);
+
 class NeighbourList {
  public:
   /// skin: extra distance [m] beyond touching within which pairs are listed; self_contact:
