@@ -87,6 +87,12 @@ ExplicitSolver::ExplicitSolver(System& system, Model& model, std::vector<Prescri
   for (const PrescribedGroup& g : groups_)
     for (int i : g.spheres) prescribed_[i] = 1;
   external_.assign(n, Vec3::Zero());
+  kick_v_.resize(n);
+  kick_omega_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    kick_v_[i] = 0.5 * dt_ / system_.spheres.mass[i];
+    kick_omega_[i] = 0.5 * dt_ / system_.spheres.inertia[i];
+  }
   impose_prescribed();
   compute_forces();
 }
@@ -174,14 +180,13 @@ void ExplicitSolver::add_external_and_damping(long i) {
 void ExplicitSolver::step() {
   Spheres& s = system_.spheres;
   const long n = static_cast<long>(s.size());
-  const double h = 0.5 * dt_;
   // Per-sphere updates are independent: parallel on large systems, same bits at any thread count.
   const int threads = threads_for_work(s.size());
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (long i = 0; i < n; ++i) {
     if (!prescribed_[i]) {
-      s.v[i] += (h / s.mass[i]) * f_[i];
-      s.omega[i] += (h / s.inertia[i]) * tau_[i];
+      s.v[i] += kick_v_[i] * f_[i];
+      s.omega[i] += kick_omega_[i] * tau_[i];
     }
     s.x[i] += dt_ * s.v[i];
     if (!prescribed_[i]) {
@@ -198,8 +203,8 @@ void ExplicitSolver::step() {
   for (long i = 0; i < n; ++i) {
     add_external_and_damping(i);
     if (prescribed_[i]) continue;
-    s.v[i] += (h / s.mass[i]) * f_[i];
-    s.omega[i] += (h / s.inertia[i]) * tau_[i];
+    s.v[i] += kick_v_[i] * f_[i];
+    s.omega[i] += kick_omega_[i] * tau_[i];
   }
   impose_prescribed();
 }

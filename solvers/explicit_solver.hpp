@@ -121,6 +121,9 @@ class ExplicitSolver {
   ExplicitOptions options_;
   std::vector<char> prescribed_;
   std::vector<Vec3> f_, tau_, external_;
+  // The half kick's factors dt/(2 m) and dt/(2 I) per sphere: the masses and the time step
+  // are fixed for the solver's life (the step is derived from the masses).
+  std::vector<double> kick_v_, kick_omega_;
   ForceStats stats_;
   double dt_ = 0, dt_stable_ = 0, time_ = 0;
   long steps_ = 0;
