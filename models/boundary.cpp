@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "src/core/errors.hpp"
+#include "src/core/text.hpp"
 
 namespace tangle {
 
@@ -29,6 +30,11 @@ Rod::Rod(std::string name, double x, double y, double radius, double bottom)
     throw InputError("rod '" + this->name() + "': needs a finite position and a positive radius");
   if (!(bottom < std::numeric_limits<double>::infinity()))
     throw InputError("rod '" + this->name() + "': its bottom must be finite (or -infinity: no end below)");
+}
+
+void Boundary::set_extent(double extent) {
+  if (extent != 0)
+    throw InputError(std::string(kind()) + " '" + name() + "' has no size to set to " + number_text(extent) + " m");
 }
 
 void Rod::set_radius(double radius) {

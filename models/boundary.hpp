@@ -45,8 +45,9 @@ class Boundary {
   /// The size of the boundary that may change while it is in use, a rod's radius (0 for a
   /// plane) [m]: contacts are searched again when it changes.
   virtual double extent() const { return 0; }
-  /// Sets what extent() gives (a checkpoint read back; a plane has none to set).
-  virtual void set_extent(double) {}
+  /// Sets what extent() gives (a checkpoint read back). A plane has no size: InputError for
+  /// anything but 0.
+  virtual void set_extent(double extent);
   virtual std::unique_ptr<Boundary> clone() const = 0;
 
   bool active = true;             ///< an inactive (removed) boundary touches nothing

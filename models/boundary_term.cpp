@@ -338,7 +338,12 @@ void BoundaryTerm::read_state(StateReader& in) {
   for (const auto& b : boundaries_) {
     if (in.get_string() != b->name()) throw damaged("another boundary in place of '" + b->name() + "'");
     b->set_position(in.get_vec3());
-    b->set_extent(in.get_double());
+    const double extent = in.get_double();
+    try {
+      b->set_extent(extent);
+    } catch (const InputError& e) {
+      throw damaged(e.what());
+    }
     b->velocity = in.get_vec3();
     b->active = in.get_int() != 0;
   }

@@ -3,7 +3,10 @@
 // solver's forces all carried over), and a state of another system is refused.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "models/model.hpp"
@@ -128,6 +131,39 @@ TEST(Checkpoint, StateOfAnotherSystemOrCutShortIsRefused) {
   EXPECT_THROW(read(same, path), InputError);
   std::filesystem::remove(path);
   EXPECT_THROW(StateReader{path}, InputError);
+}
+
+// A damaged state that gives the floor (a plane) a size is refused, naming the file.
+TEST(Checkpoint, StateGivingAWallASizeIsRefused) {
+  const SceneSpec scene = load_scene_text(kScene, "<checkpoint>");
+  SteppedRun run(scene);
+  const std::string path = state_path("wall_size");
+  write(run, path);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // In the boundary section, after the floor's name: its position (3 doubles), then its size.
+  const std::size_t name = bytes.find("floor", bytes.find("boundary contacts"));
+  ASSERT_NE(name, std::string::npos);
+  const std::size_t size_at = name + 5 + 3 * sizeof(double);
+  double size = -1;
+  std::memcpy(&size, bytes.data() + size_at, sizeof size);
+  ASSERT_EQ(size, 0.0) << "the state layout is not the one this test edits";
+  size = 1e-3;
+  std::memcpy(bytes.data() + size_at, &size, sizeof size);
+  std::ofstream(path, std::ios::binary) << bytes;
+  SteppedRun same(scene);
+  try {
+    read(same, path);
+    FAIL() << "the floor was given a size";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("wall 'floor' has no size"), std::string::npos) << what;
+    EXPECT_NE(what.find(path), std::string::npos) << what;
+  }
+  std::filesystem::remove(path);
 }
 
 }  // namespace
