@@ -2,10 +2,10 @@
 // N = 250, 500, 1000 and 2000 staples (1 and 2 OpenMP threads), with gravity, the box's walls
 // and the claws. The quasi-static path: one CHOLMOD factorisation of the pile's step Hessian
 // (the model's Hessian with its projection, plus the proximal term) for each fill-reducing
-// ordering and factor kind, with the nonzeros of L per dof and the analysis' time. The pile is the protocol's own insertion into the 100 x 42 mm box (its height
-// scaled with N, at least 12 mm), after 1000 steps under gravity; with TANGLE_PILE_DIR set, a
-// settled pile state DIR/poured_N.state written by a run of that N is used instead (its real
-// contact density).
+// ordering and factor kind, with the nonzeros of L per dof and the analysis' time. The pile is
+// the protocol's own insertion into the 100 x 42 mm box (its height scaled with N, at least
+// 12 mm), after 1000 steps under gravity; with TANGLE_PILE_DIR set, a settled pile state
+// DIR/poured_N.state written by a run of that N is used instead (its real contact density).
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
