@@ -18,21 +18,18 @@
 #include "src/io/csv.hpp"
 #include "src/io/process.hpp"
 #include "tests/app/pair_reference.hpp"
+#include "tests/file_text.hpp"
 
 namespace tangle {
 namespace {
 
 namespace fs = std::filesystem;
+using test::read_text;
 
 std::string fresh(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("tangle_cmd_" + name);
   fs::remove_all(dir);
   return dir.string();
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
 /// Runs the tangle binary with `args`; its console goes to `console`. Returns the exit code.

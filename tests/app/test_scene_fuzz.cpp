@@ -7,23 +7,19 @@
 
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "src/io/process.hpp"
+#include "tests/file_text.hpp"
 
 namespace tangle {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using test::read_text;
 
 std::vector<fs::path> shipped_scenes() {
   std::vector<fs::path> scenes;
@@ -120,7 +116,7 @@ void check_mutants(int count, unsigned seed) {
   int refused = 0;
   for (int n = 0; n < count; ++n) {
     const fs::path& original = scenes[static_cast<std::size_t>(n) % scenes.size()];
-    std::string text = read_text(original);
+    std::string text = read_text(original.string());
     const int mutations = 1 + static_cast<int>(rng() % 3);
     for (int m = 0; m < mutations; ++m) text = mutated(text, rng);
     const fs::path scene = dir / ("mutant_" + std::to_string(n) + ".toml");

@@ -13,6 +13,7 @@
 #include "src/core/text.hpp"
 #include "src/io/atomic_file.hpp"
 #include "src/io/csv.hpp"
+#include "tests/file_text.hpp"
 
 namespace tangle {
 namespace {
@@ -139,10 +140,7 @@ TEST(Csv, AtomicRewriteNeverShowsAPartialTableToAReader) {
   CsvTable t(path, {"a"});
   for (int k = 0; k < 1000; ++k) t.add_row({double(k)});
   t.flush();
-  const std::string old_text = [&] {
-    std::ifstream in(path);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }();
+  const std::string old_text = test::read_text(path);
   std::ifstream reader(path);  // opened before the rewrite
   ASSERT_TRUE(reader.good());
   CsvTable u(path, {"b"});

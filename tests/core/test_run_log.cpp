@@ -2,20 +2,16 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <string>
 
 #include "src/io/run_log.hpp"
+#include "tests/file_text.hpp"
 
 namespace tangle {
 namespace {
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+using test::read_text;
 
 // Progress printed at every update (interval 0) reaches the file only at the first update, at
 // the record interval and at the end of the work; a cap the run may stop short of is shown as an

@@ -6,7 +6,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <string>
 
 #include "models/model.hpp"
@@ -16,6 +15,7 @@
 #include "src/build/builder.hpp"
 #include "src/core/errors.hpp"
 #include "src/io/state_file.hpp"
+#include "tests/file_text.hpp"
 
 namespace tangle {
 namespace {
@@ -139,11 +139,7 @@ TEST(Checkpoint, StateGivingAWallASizeIsRefused) {
   SteppedRun run(scene);
   const std::string path = state_path("wall_size");
   write(run, path);
-  std::string bytes;
-  {
-    std::ifstream in(path, std::ios::binary);
-    bytes.assign(std::istreambuf_iterator<char>(in), {});
-  }
+  std::string bytes = test::read_text(path);
   // In the boundary section, after the floor's name: its position (3 doubles), then its size.
   const std::size_t name = bytes.find("floor", bytes.find("boundary contacts"));
   ASSERT_NE(name, std::string::npos);
