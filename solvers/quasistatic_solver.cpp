@@ -23,6 +23,16 @@ DofMask make_mask(const System& system, const std::vector<DrivenGroup>& groups) 
   return mask;
 }
 
+void add_counts(SolveResult& total, const SolveResult& r) {
+  total.iterations += r.iterations;
+  total.linear_solves += r.linear_solves;
+  total.shifts += r.shifts;
+  total.function_evaluations += r.function_evaluations;
+  total.steepest_descent_steps += r.steepest_descent_steps;
+}
+
+}  // namespace
+
 NewtonOptions newton_options(const QuasiStaticOptions& o) {
   NewtonOptions n;
   n.rtol = o.tolerance;
@@ -36,14 +46,6 @@ NewtonOptions newton_options(const QuasiStaticOptions& o) {
   return n;
 }
 
-constexpr double kStiffGrowth = 256;  ///< largest relaxation step length with friction, over snap_step
-
-NewtonOptions descent_options(const QuasiStaticOptions& o) {
-  NewtonOptions n = newton_options(o);
-  n.check_stability = true;  // it minimises the model's problem itself
-  return n;
-}
-
 KinsolOptions kinsol_options(const QuasiStaticOptions& o) {
   KinsolOptions k;
   k.rtol = o.tolerance;
@@ -53,12 +55,14 @@ KinsolOptions kinsol_options(const QuasiStaticOptions& o) {
   return k;
 }
 
-void add_counts(SolveResult& total, const SolveResult& r) {
-  total.iterations += r.iterations;
-  total.linear_solves += r.linear_solves;
-  total.shifts += r.shifts;
-  total.function_evaluations += r.function_evaluations;
-  total.steepest_descent_steps += r.steepest_descent_steps;
+namespace {
+
+constexpr double kStiffGrowth = 256;  ///< largest relaxation step length with friction, over snap_step
+
+NewtonOptions descent_options(const QuasiStaticOptions& o) {
+  NewtonOptions n = newton_options(o);
+  n.check_stability = true;  // it minimises the model's problem itself
+  return n;
 }
 
 }  // namespace

@@ -76,6 +76,12 @@ struct QuasiStaticOptions {
 /// The quasi-static options of a scene's [solver] section, increments in units of load_scale [m].
 QuasiStaticOptions quasistatic_options(const ValueTable& solver, double load_scale);
 
+/// The options the solver gives its nonlinear solvers for one proximal step (ProximalProblem):
+/// the increment's tolerance and iteration limit, the residual test only, no stability check
+/// (the increment checks the model's own problem).
+NewtonOptions newton_options(const QuasiStaticOptions& o);
+KinsolOptions kinsol_options(const QuasiStaticOptions& o);
+
 /// The minimisation of one proximal step: E(u) + 1/2 k_p sum_i |x_i - x_i,ref|^2 [J] over the
 /// free dofs of `inner`, x_i the free sphere centres, x_ref their positions at the last
 /// set_anchor() (rotations carry no term). One implicit-Euler step of the overdamped motion
