@@ -1,11 +1,16 @@
 #pragma once
 // Sparse Cholesky factorisation of a symmetric matrix with CHOLMOD (LL^T, supernodal or
-// simplicial as CHOLMOD's analysis chooses, through Eigen's CholmodSupport), with
+// simplicial as the options or CHOLMOD's analysis choose), with
 // - reuse of the symbolic analysis (fill-reducing ordering, supernode structure) while the
-//   sparsity pattern of the lower triangle does not change. The pattern is compared exactly
-//   (column pointers and row indices of the lower triangle plus diagonal), O(nnz); a matrix
-//   stored with exactly the pattern of the previous call (the Newton iterations of a load
-//   step) only has its values gathered;
+//   sparsity pattern of the lower triangle (plus diagonal) stays within the analysed one, the
+//   entries it lacks explicit zeros: a contact that opens and closes again between Newton
+//   iterations costs no analysis. A pattern outside it is analysed alone, so entries of
+//   contacts long gone do not accumulate in the factor. A matrix with exactly the pattern of
+//   the previous call (the Newton iterations of a load step) only has its values gathered;
+// - no per-factorisation copy: the analysis lays out the permuted matrix Q H Q^T in the
+//   triangle CHOLMOD's numerical factorisation reads, with a map from H's entries, and CHOLMOD
+//   factorises it in its natural order (the solves apply Q); the factor is bit for bit the
+//   one CHOLMOD computes, with its own permuted copy, from H stored with the analysed pattern;
 // - shift-and-retry: when H is not positive definite, factorise H + tau M instead, with
 //   M = diag(metric) (identity by default) and
 //       tau_0 = initial_shift * mean_j(|H_jj| / M_jj),   tau_{k+1} = shift_growth * tau_k,

@@ -1,6 +1,8 @@
 // SparseCholesky: symbolic-analysis reuse, shift-and-retry, positive-definiteness query.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
+
 #include "solvers/sparse_cholesky.hpp"
 #include "src/core/errors.hpp"
 #include "tests/solvers/analytic_problems.hpp"
@@ -63,6 +65,36 @@ TEST(SparseCholesky, ReusesAnalysisWhilePatternUnchangedAndRedoesItOnChange) {
 
   // A different size is a different pattern.
   ASSERT_TRUE(chol.factorize(tridiagonal(n + 1, 4.0, -1.0)));
+  EXPECT_EQ(chol.stats().analyses, 3);
+}
+
+/// A symmetric coupling (i, j) = (j, i) = v added to a copy of A.
+SpMat coupled(SpMat A, int i, int j, double v) {
+  A.coeffRef(i, j) = v;
+  A.coeffRef(j, i) = v;
+  A.makeCompressed();
+  return A;
+}
+
+TEST(SparseCholesky, APatternWithinTheAnalysedOneReusesItsAnalysis) {
+  SparseCholesky chol;
+  const int n = 30;
+  const SpMat base = tridiagonal(n, 4.0, -1.0);
+  const SpMat X = coupled(base, 5, 0, 0.5), Y = coupled(base, 9, 3, -0.7);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  auto expect_solves = [&](const SpMat& A) {
+    ASSERT_TRUE(chol.factorize(A));
+    const Eigen::VectorXd dense = Eigen::MatrixXd(A).llt().solve(b);
+    EXPECT_LT((chol.solve(b) - dense).cwiseAbs().maxCoeff(), 1e-13);
+  };
+  expect_solves(X);
+  EXPECT_EQ(chol.stats().analyses, 1);
+  expect_solves(base);  // X without its coupling: within X's pattern, the coupling a zero
+  expect_solves(X);
+  EXPECT_EQ(chol.stats().analyses, 1);
+  expect_solves(Y);  // outside X's pattern: analysed alone, so X is outside it in turn
+  EXPECT_EQ(chol.stats().analyses, 2);
+  expect_solves(X);
   EXPECT_EQ(chol.stats().analyses, 3);
 }
 
