@@ -43,13 +43,20 @@ void ModelProblem::gradient(Vector& g) { g = mask_.restrict(full_gradient()); }
 
 void ModelProblem::exact_hessian(SparseMatrix& H) {
   model_.hessian(system_.spheres, full_);
-  mask_.restrict(full_, H);
+  restrict_full(H);
 }
 
 void ModelProblem::hessian(SparseMatrix& H) {
   model_.hessian(system_.spheres, full_);
   model_.add_projection(system_.spheres, full_);
-  mask_.restrict(full_, H);
+  restrict_full(H);
+}
+
+void ModelProblem::restrict_full(SparseMatrix& H) {
+  // With every dof free the restriction is the matrix itself: hand its storage over (and
+  // take H's for the next assembly) instead of copying it.
+  if (mask_.free_count() == mask_.dof_count()) H.swap(full_);
+  else mask_.restrict(full_, H);
 }
 
 void ModelProblem::apply_step(const Vector& du) { apply_increment(system_.spheres, mask_.expand(du)); }

@@ -68,6 +68,9 @@ class ModelProblem : public MinimizationProblem {
   std::string sphere_name(int sphere) const;
 
  private:
+  /// H <- the free rows and columns of full_ (full_'s storage may be exchanged with H's).
+  void restrict_full(SparseMatrix& H);
+
   System& system_;
   Model& model_;
   const DofMask& mask_;
