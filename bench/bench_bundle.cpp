@@ -1,11 +1,18 @@
 // Benchmarks on the bundle test's pile. The explicit path: wall time per sphere-step for
 // N = 250, 500, 1000 and 2000 staples (1 and 2 OpenMP threads), with gravity, the box's walls
-// and the claws. The quasi-static path: one CHOLMOD factorisation of the pile's step Hessian
-// (the model's Hessian with its projection, plus the proximal term) for each fill-reducing
-// ordering and factor kind, with the nonzeros of L per dof and the analysis' time. The pile is
-// the protocol's own insertion into the 100 x 42 mm box (its height scaled with N, at least
-// 12 mm), after 1000 steps under gravity; with TANGLE_PILE_DIR set, a settled pile state
-// DIR/poured_N.state written by a run of that N is used instead (its real contact density).
+// and the claws. The quasi-static path, N = 100, 500 and 2000:
+// - one CHOLMOD factorisation of the pile's step Hessian (the model's Hessian with its
+//   projection, plus the proximal term) for each fill-reducing ordering and factor kind, with
+//   the nonzeros of L per dof and the analysis' time;
+// - the parts of one Newton iteration of a proximal step (gradient, energy, Hessian assembly
+//   with every bond recomputed, numerical factorisation with the analysis reused, solve,
+//   retraction) and the memory of H and L per dof;
+// - one whole proximal step (the minimisation the quasi-static solver repeats), by the Newton
+//   minimiser and by KINSOL with its sparse LU (KLU), with the solvers' own options: loose
+//   staples held by nothing but the proximal term, under gravity.
+// The pile is the protocol's own insertion into the 100 x 42 mm box (its height scaled with N,
+// at least 12 mm), after 1000 steps under gravity; with TANGLE_PILE_DIR set, a settled pile
+// state DIR/poured_N.state written by a run of that N is used instead (its real contact density).
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
@@ -21,6 +28,10 @@
 #include "models/model_spec.hpp"
 #include "protocols/scene.hpp"
 #include "solvers/explicit_solver.hpp"
+#include "solvers/kinsol_solver.hpp"
+#include "solvers/newton_minimizer.hpp"
+#include "solvers/quasistatic_problem.hpp"
+#include "solvers/quasistatic_solver.hpp"
 #include "solvers/sparse_cholesky.hpp"
 #include "src/build/builder.hpp"
 #include "src/io/state_file.hpp"
@@ -139,9 +150,125 @@ void BM_BundlePileFactorize(benchmark::State& state) {
                  "->" + (a.supernodal ? "supernodal" : "simplicial"));
 }
 BENCHMARK(BM_BundlePileFactorize)
-    ->ArgsProduct({{250, 500, 2000}, {0, 1, 2, 3}, {0, 1, 2}})
+    ->ArgsProduct({{100, 500, 2000}, {0, 1, 2, 3}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
+    ->UseRealTime();
+
+/// A proximal step of the quasi-static path on a pile: every dof free (the claws are
+/// boundaries), the contacts searched and the normal forces lagged at the pile's state, the
+/// proximal stiffness and the solvers' options the solver's defaults.
+struct ProximalStep {
+  QuasiStaticOptions options;
+  DofMask mask;
+  ModelProblem problem;
+  ProximalProblem proximal;
+
+  explicit ProximalStep(Pile& p)
+      : mask(p.built.system.spheres.size()),
+        problem(p.built.system, *p.model, mask, default_scales(p.built.system, *p.model)),
+        proximal(problem, options.proximal_stiffness * problem.force_scale() / problem.length_scale()) {
+    Model& model = *p.model;
+    const Spheres& s = p.built.system.spheres;
+    model.find_contacts(s);
+    model.begin_increment(s);
+    model.lag_normal_forces(s);
+    proximal.set_anchor();
+  }
+};
+
+double seconds_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+void BM_BundlePileNewtonIteration(benchmark::State& state) {
+  Pile& p = pile(int(state.range(0)));
+  omp_set_num_threads(1);
+  ProximalStep step(p);
+  MinimizationProblem& problem = step.proximal;
+  problem.save();
+  Eigen::VectorXd g;
+  Eigen::SparseMatrix<double> H;
+  SparseCholesky chol;
+  problem.hessian(H);
+  if (!chol.factorize(H)) state.SkipWithError(chol.last_error().c_str());
+  enum { kGradient, kEnergy, kHessian, kFactorize, kSolve, kRetract, kParts };
+  const char* const names[kParts] = {"gradient_ms", "energy_ms", "hessian_ms", "factorize_ms", "solve_ms",
+                                     "retract_ms"};
+  double seconds[kParts] = {};
+  double sign = 1;
+  for (auto _ : state) {
+    auto t = std::chrono::steady_clock::now();
+    auto lap = [&](int part) {
+      const auto now = std::chrono::steady_clock::now();
+      seconds[part] += seconds_between(t, now);
+      t = now;
+    };
+    problem.gradient(g);
+    lap(kGradient);
+    benchmark::DoNotOptimize(problem.energy());
+    lap(kEnergy);
+    problem.hessian(H);
+    lap(kHessian);
+    if (!chol.factorize(H)) state.SkipWithError(chol.last_error().c_str());
+    lap(kFactorize);
+    const Eigen::VectorXd du = chol.solve(-g);
+    lap(kSolve);
+    // A step small enough to keep the contact pattern, alternating in sign so the state stays
+    // put and every bond Hessian is recomputed in the next iteration.
+    problem.apply_step((sign * 1e-6 * problem.length_scale() / std::max(du.lpNorm<Eigen::Infinity>(), 1e-300)) * du);
+    sign = -sign;
+    lap(kRetract);
+  }
+  problem.restore();
+  const double iterations = double(state.iterations());
+  for (int k = 0; k < kParts; ++k) state.counters[names[k]] = 1e3 * seconds[k] / iterations;
+  const double dofs = double(H.rows());
+  const CholeskyAnalysis a = chol.analysis();
+  state.counters["dofs"] = dofs;
+  state.counters["H_B_per_dof"] = double(H.nonZeros()) * 12 / dofs;  // a value and a row index per nonzero
+  state.counters["L_B_per_dof"] = a.factor_nonzeros * 12 / dofs;
+  state.SetLabel(p.source);
+}
+BENCHMARK(BM_BundlePileNewtonIteration)
+    ->Arg(100)
+    ->Arg(500)
+    ->Arg(2000)
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0)
+    ->UseRealTime();
+
+void BM_BundlePileProximalStep(benchmark::State& state) {
+  Pile& p = pile(int(state.range(0)));
+  omp_set_num_threads(1);
+  ProximalStep step(p);
+  const bool kinsol = state.range(1) == 1;
+  NewtonMinimizer newton(newton_options(step.options));
+  KinsolSolver kinsol_solver(kinsol_options(step.options));
+  step.proximal.save();
+  SolveResult r;
+  for (auto _ : state) {
+    step.proximal.restore();
+    step.proximal.set_anchor();
+    r = kinsol ? kinsol_solver.solve(step.proximal) : newton.solve(step.proximal);
+  }
+  step.proximal.restore();
+  state.counters["converged"] = r.converged;
+  state.counters["dofs"] = double(step.proximal.size());
+  state.counters["iterations"] = r.iterations;
+  state.counters["linear_solves"] = r.linear_solves;
+  state.counters["shifts"] = r.shifts;
+  if (!kinsol) {
+    state.counters["analyses"] = double(newton.cholesky_stats().analyses);
+    state.counters["factorizations"] = double(newton.cholesky_stats().factorizations);
+  }
+  state.counters["ms_per_iteration"] = 1e3 * r.wall_seconds / std::max(r.iterations, 1);
+  state.SetLabel(p.source + (kinsol ? " kinsol: " : " newton: ") + r.reason);
+}
+BENCHMARK(BM_BundlePileProximalStep)
+    ->ArgsProduct({{100, 500, 2000}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
     ->UseRealTime();
 
 }  // namespace
