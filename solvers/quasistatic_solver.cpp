@@ -473,7 +473,8 @@ bool QuasiStaticSolver::descend_negative_curvature() {
   Eigen::SparseMatrix<double> H;
   problem_.exact_hessian(H);
   const Eigen::VectorXd m = diagonal_scale(problem_, H);
-  SparseCholesky chol;
+  // The stability check's factorisation: the same exact Hessian, so its analysis stands.
+  SparseCholesky& chol = stability_cholesky_;
   if (!chol.factorize(H, &m, 0.0)) return false;
   Eigen::VectorXd v = Eigen::VectorXd::Ones(H.rows());
   for (Eigen::Index i = 0; i < v.size(); ++i) v[i] = std::sin(1.0 + 0.7 * double(i));  // deterministic start
