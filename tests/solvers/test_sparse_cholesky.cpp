@@ -1,4 +1,5 @@
 // SparseCholesky: symbolic-analysis reuse, shift-and-retry, positive-definiteness query.
+#include <cholmod.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -96,6 +97,72 @@ TEST(SparseCholesky, APatternWithinTheAnalysedOneReusesItsAnalysis) {
   EXPECT_EQ(chol.stats().analyses, 2);
   expect_solves(X);
   EXPECT_EQ(chol.stats().analyses, 3);
+}
+
+/// x = H^-1 b by CHOLMOD alone, from H's lower triangle with CHOLMOD's own ordering and its
+/// own permuted copy of the matrix (simplicial LL^T, as SparseCholesky's default).
+Eigen::VectorXd cholmod_solution(const SpMat& H, const Eigen::VectorXd& b) {
+  SpMat lower = H.triangularView<Eigen::Lower>();
+  lower.makeCompressed();
+  cholmod_common c;
+  cholmod_start(&c);
+  c.supernodal = CHOLMOD_SIMPLICIAL;
+  c.final_asis = 0;
+  c.final_ll = 1;
+  cholmod_sparse a{};
+  a.nrow = a.ncol = static_cast<size_t>(lower.rows());
+  a.nzmax = static_cast<size_t>(lower.nonZeros());
+  a.p = lower.outerIndexPtr();
+  a.i = lower.innerIndexPtr();
+  a.x = lower.valuePtr();
+  a.stype = -1;
+  a.itype = CHOLMOD_INT;
+  a.xtype = CHOLMOD_REAL;
+  a.dtype = CHOLMOD_DOUBLE;
+  a.sorted = 1;
+  a.packed = 1;
+  cholmod_factor* L = cholmod_analyze(&a, &c);
+  cholmod_factorize(&a, L, &c);
+  Eigen::VectorXd rhs = b;
+  cholmod_dense d{};
+  d.nrow = d.d = d.nzmax = static_cast<size_t>(b.size());
+  d.ncol = 1;
+  d.x = rhs.data();
+  d.xtype = CHOLMOD_REAL;
+  d.dtype = CHOLMOD_DOUBLE;
+  cholmod_dense* x = cholmod_solve(CHOLMOD_A, L, &d, &c);
+  const Eigen::VectorXd out = Eigen::Map<const Eigen::VectorXd>(static_cast<const double*>(x->x), b.size());
+  cholmod_free_dense(&x, &c);
+  cholmod_free_factor(&L, &c);
+  cholmod_finish(&c);
+  return out;
+}
+
+TEST(SparseCholesky, SolutionIsBitForBitCholmodsOwn) {
+  // A sparse matrix whose fill-reducing ordering is far from the natural one: random couplings.
+  const int n = 400;
+  std::vector<Eigen::Triplet<double>> t;
+  unsigned state = 12345u;
+  auto next = [&] { return (state = state * 1664525u + 1013904223u) >> 8; };
+  for (int i = 0; i < n; ++i) {
+    t.emplace_back(i, i, 8.0 + double(next() % 1000) / 1000);
+    for (int k = 0; k < 3; ++k) {
+      const int j = int(next() % unsigned(n));
+      if (j == i) continue;
+      const double v = double(next() % 2000) / 1000 - 1;
+      t.emplace_back(i, j, v);
+      t.emplace_back(j, i, v);
+    }
+  }
+  SpMat H(n, n);
+  H.setFromTriplets(t.begin(), t.end());
+  H.makeCompressed();
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  SparseCholesky chol;
+  ASSERT_TRUE(chol.factorize(H));
+  EXPECT_EQ(chol.solve(b), cholmod_solution(H, b));
+  ASSERT_TRUE(chol.factorize(H * 2.0));  // the numerical factorisation alone, on new values
+  EXPECT_EQ(chol.solve(b), cholmod_solution(H * 2.0, b));
 }
 
 TEST(SparseCholesky, MissingDiagonalEntriesAreAddedToThePattern) {
