@@ -125,6 +125,54 @@ void regularize_diagonal(Eigen::SparseMatrix<double>& H, const std::vector<bool>
   }
 }
 
+/// J = (H + C) B (file comment) on H's own pattern, for an H whose rotation triplets' three
+/// columns share one row pattern that holds the triplet's diagonal block (the block Hessians
+/// of a model): J's column j of a triplet is sum_i (H + C)(:, i) B(i, j) over the triplet's
+/// columns i in order, a translation column is H's. The sums are the sparse product's, in its
+/// order, without its copies. False (J untouched) for another H.
+bool jacobian_on_block_pattern(Eigen::SparseMatrix<double>& H, const Eigen::Ref<const Eigen::VectorXd>& g,
+                               const Eigen::VectorXd& u, const std::vector<Eigen::Index>& rotation_blocks,
+                               Eigen::SparseMatrix<double>& J) {
+  H.makeCompressed();
+  const int* outer = H.outerIndexPtr();
+  const int* inner = H.innerIndexPtr();
+  for (Eigen::Index k : rotation_blocks) {
+    const int length = outer[k + 1] - outer[k];
+    for (int c = 1; c < 3; ++c)
+      if (outer[k + c + 1] - outer[k + c] != length ||
+          !std::equal(inner + outer[k], inner + outer[k + 1], inner + outer[k + c]))
+        return false;
+    const int* rows = inner + outer[k];
+    const int* end = rows + length;
+    const int* first = std::lower_bound(rows, end, static_cast<int>(k));
+    if (end - first < 3 || first[0] != k || first[1] != k + 1 || first[2] != k + 2) return false;
+  }
+  J = H;
+  const double* h = H.valuePtr();
+  double* values = J.valuePtr();
+  for (Eigen::Index k : rotation_blocks) {
+    const Eigen::Matrix3d C = -0.5 * skew3(g.segment<3>(k));
+    const Eigen::Matrix3d B = left_jacobian(u.segment<3>(k));
+    const int length = outer[k + 1] - outer[k];
+    for (int p = 0; p < length; ++p) {
+      const int r = inner[outer[k] + p];
+      const bool in_block = r >= k && r < k + 3;
+      double hc[3];
+      for (int i = 0; i < 3; ++i) {
+        hc[i] = h[outer[k + i] + p];
+        if (in_block && r - k != i) hc[i] += C(r - k, i);
+      }
+      for (int c = 0; c < 3; ++c) {
+        double v = hc[0] * B(0, c);
+        v += hc[1] * B(1, c);
+        v += hc[2] * B(2, c);
+        values[outer[k + c] + p] = v;
+      }
+    }
+  }
+  return true;
+}
+
 int jacobian_fn(N_Vector uv, N_Vector fu, SUNMatrix Jm, void* data, N_Vector, N_Vector) {
   Session& s = *static_cast<Session*>(data);
   try {
@@ -138,7 +186,7 @@ int jacobian_fn(N_Vector uv, N_Vector fu, SUNMatrix Jm, void* data, N_Vector, N_
     ++s.jacobian_evaluations;
     if (s.H.rows() != s.n || s.H.cols() != s.n) throw InvariantError("problem Hessian has the wrong size");
     if (s.options.jacobian_regularization > 0) regularize_diagonal(s.H, s.rotation_mask, s.options.jacobian_regularization);
-    if (!s.rotation_blocks.empty()) {
+    if (!s.rotation_blocks.empty() && !jacobian_on_block_pattern(s.H, g, s.u_eigen, s.rotation_blocks, s.J)) {
       // J = (H + C) B with C = -1/2 [g_theta]x and B = J_l(theta) on rotation triplets.
       std::vector<Eigen::Triplet<double>> c, b;
       std::vector<bool> rot(static_cast<size_t>(s.n), false);
@@ -159,7 +207,7 @@ int jacobian_fn(N_Vector uv, N_Vector fu, SUNMatrix Jm, void* data, N_Vector, N_
       Cm.setFromTriplets(c.begin(), c.end());
       Bm.setFromTriplets(b.begin(), b.end());
       s.J = (s.H + Cm) * Bm;
-    } else {
+    } else if (s.rotation_blocks.empty()) {
       s.J = s.H;
     }
     s.J.makeCompressed();
@@ -181,7 +229,6 @@ int jacobian_fn(N_Vector uv, N_Vector fu, SUNMatrix Jm, void* data, N_Vector, N_
       s.pattern_ptr.assign(s.J.outerIndexPtr(), s.J.outerIndexPtr() + s.n + 1);
       s.pattern_idx.assign(s.J.innerIndexPtr(), s.J.innerIndexPtr() + nnz);
     }
-    SUNMatZero(Jm);
     sunindextype* ptr = SUNSparseMatrix_IndexPointers(Jm);
     sunindextype* idx = SUNSparseMatrix_IndexValues(Jm);
     sunrealtype* val = SUNSparseMatrix_Data(Jm);
