@@ -3,7 +3,7 @@
 // and the claws. The quasi-static path, N = 100, 500 and 2000:
 // - one CHOLMOD factorisation of the pile's step Hessian (the model's Hessian with its
 //   projection, plus the proximal term) for each fill-reducing ordering and factor kind, with
-//   the nonzeros of L per dof and the analysis' time;
+//   the nonzeros of L per dof and the analysis' time; the same matrix by KLU, KINSOL's solver;
 // - the parts of one Newton iteration of a proximal step (gradient, energy, Hessian assembly
 //   with every bond recomputed, numerical factorisation with the analysis reused, solve,
 //   retraction) and the memory of H and L per dof;
@@ -14,6 +14,7 @@
 // at least 12 mm), after 1000 steps under gravity; with TANGLE_PILE_DIR set, a settled pile
 // state DIR/poured_N.state written by a run of that N is used instead (its real contact density).
 #include <benchmark/benchmark.h>
+#include <klu.h>
 #include <omp.h>
 
 #include <chrono>
@@ -151,6 +152,40 @@ void BM_BundlePileFactorize(benchmark::State& state) {
 }
 BENCHMARK(BM_BundlePileFactorize)
     ->ArgsProduct({{100, 500, 2000}, {0, 1, 2, 3}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+
+/// KLU, KINSOL's linear solver, on the same step Hessian as BM_BundlePileFactorize (both
+/// triangles: an LU does not assume symmetry): the analysis and first factorisation, then the
+/// refactorisation on the same pattern that KINSOL's later iterations use, and the nonzeros of
+/// L + U per dof.
+void BM_BundlePileKluFactorize(benchmark::State& state) {
+  Pile& p = pile(int(state.range(0)));
+  Eigen::SparseMatrix<double> H = step_hessian(p);
+  const int n = int(H.rows());
+  klu_common common;
+  klu_defaults(&common);
+  const auto t0 = std::chrono::steady_clock::now();
+  klu_symbolic* symbolic = klu_analyze(n, H.outerIndexPtr(), H.innerIndexPtr(), &common);
+  klu_numeric* numeric = symbolic ? klu_factor(H.outerIndexPtr(), H.innerIndexPtr(), H.valuePtr(), symbolic, &common) : nullptr;
+  const double first = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!numeric) {
+    state.SkipWithError("KLU failed");
+  } else {
+    for (auto _ : state) benchmark::DoNotOptimize(klu_refactor(H.outerIndexPtr(), H.innerIndexPtr(), H.valuePtr(), symbolic, numeric, &common));
+    state.counters["dofs"] = n;
+    state.counters["LU_nnz_per_dof"] = double(numeric->lnz + numeric->unz) / n;
+    state.counters["analysis_and_first_s"] = first;
+  }
+  klu_free_numeric(&numeric, &common);
+  klu_free_symbolic(&symbolic, &common);
+  state.SetLabel(p.source);
+}
+BENCHMARK(BM_BundlePileKluFactorize)
+    ->Arg(100)
+    ->Arg(500)
+    ->Arg(2000)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
     ->UseRealTime();
