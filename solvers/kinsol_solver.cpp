@@ -6,6 +6,7 @@
 #include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_sparse.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -129,7 +130,7 @@ void regularize_diagonal(Eigen::SparseMatrix<double>& H, const std::vector<bool>
 /// columns share one row pattern that holds the triplet's diagonal block (the block Hessians
 /// of a model): J's column j of a triplet is sum_i (H + C)(:, i) B(i, j) over the triplet's
 /// columns i in order, a translation column is H's. The sums are the sparse product's, in its
-/// order, without its copies. False (J untouched) for another H.
+/// order, without its copies. False (J untouched) for another H, or one with unsorted rows.
 bool jacobian_on_block_pattern(Eigen::SparseMatrix<double>& H, const Eigen::Ref<const Eigen::VectorXd>& g,
                                const Eigen::VectorXd& u, const std::vector<Eigen::Index>& rotation_blocks,
                                Eigen::SparseMatrix<double>& J) {
@@ -144,8 +145,8 @@ bool jacobian_on_block_pattern(Eigen::SparseMatrix<double>& H, const Eigen::Ref<
         return false;
     const int* rows = inner + outer[k];
     const int* end = rows + length;
-    const int* first = std::lower_bound(rows, end, static_cast<int>(k));
-    if (end - first < 3 || first[0] != k || first[1] != k + 1 || first[2] != k + 2) return false;
+    const auto in_block = [k](int r) { return r >= k && r < k + 3; };
+    if (!std::is_sorted(rows, end) || std::count_if(rows, end, in_block) != 3) return false;
   }
   J = H;
   const double* h = H.valuePtr();

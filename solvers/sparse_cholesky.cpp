@@ -228,8 +228,9 @@ struct SparseCholesky::Impl {
   /// C's pattern from P's and perm, with c_of_p and c_diagonal. The entries of each column
   /// are in the order CHOLMOD's own permuted transpose (cholmod_ptranspose) would give them:
   /// C's columns visited in order, each one's entries of P as stored. The simplicial
-  /// factorisation sums in that order, so the factor is the one CHOLMOD computes from H itself.
-  /// The supernodal one reads a sorted lower triangle, as CHOLMOD's second transpose gives.
+  /// factorisation sums in that order, so the factor is the one CHOLMOD computes from the
+  /// matrix stored with pattern P. The supernodal one reads a sorted lower triangle, as
+  /// CHOLMOD's second transpose gives.
   void build_permuted_pattern() {
     const Eigen::Index size = static_cast<Eigen::Index>(perm.size());
     const int* Po = analysed_outer.data();
