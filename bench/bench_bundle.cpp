@@ -24,6 +24,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "models/model.hpp"
 #include "models/model_spec.hpp"
@@ -105,6 +106,13 @@ BENCHMARK(BM_BundlePileStep)
     ->MinTime(2.0)
     ->UseRealTime();
 
+/// The pile sizes of the quasi-static benchmarks [staples].
+const std::vector<int64_t> kQuasiStaticCounts = {100, 500, 2000};
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 /// The step Hessian of a pile at its state, as the quasi-static path factorises it.
 Eigen::SparseMatrix<double> step_hessian(Pile& p) {
   Model& model = *p.model;
@@ -136,7 +144,7 @@ void BM_BundlePileFactorize(benchmark::State& state) {
   SparseCholesky chol(o);
   const auto t0 = std::chrono::steady_clock::now();
   if (!chol.factorize(H)) state.SkipWithError(chol.last_error().c_str());
-  const double first = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double first = seconds_since(t0);
   for (auto _ : state) benchmark::DoNotOptimize(chol.factorize(H));
   const CholeskyAnalysis a = chol.analysis();
   const double dofs = double(H.rows());
@@ -151,7 +159,7 @@ void BM_BundlePileFactorize(benchmark::State& state) {
                  "->" + (a.supernodal ? "supernodal" : "simplicial"));
 }
 BENCHMARK(BM_BundlePileFactorize)
-    ->ArgsProduct({{100, 500, 2000}, {0, 1, 2, 3}, {0, 1, 2}})
+    ->ArgsProduct({kQuasiStaticCounts, {0, 1, 2, 3}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
     ->UseRealTime();
@@ -169,7 +177,7 @@ void BM_BundlePileKluFactorize(benchmark::State& state) {
   const auto t0 = std::chrono::steady_clock::now();
   klu_symbolic* symbolic = klu_analyze(n, H.outerIndexPtr(), H.innerIndexPtr(), &common);
   klu_numeric* numeric = symbolic ? klu_factor(H.outerIndexPtr(), H.innerIndexPtr(), H.valuePtr(), symbolic, &common) : nullptr;
-  const double first = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double first = seconds_since(t0);
   if (!numeric) {
     state.SkipWithError("KLU failed");
   } else {
@@ -183,9 +191,7 @@ void BM_BundlePileKluFactorize(benchmark::State& state) {
   state.SetLabel(p.source);
 }
 BENCHMARK(BM_BundlePileKluFactorize)
-    ->Arg(100)
-    ->Arg(500)
-    ->Arg(2000)
+    ->ArgsProduct({kQuasiStaticCounts})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
     ->UseRealTime();
@@ -212,10 +218,6 @@ struct ProximalStep {
   }
 };
 
-double seconds_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
-
 void BM_BundlePileNewtonIteration(benchmark::State& state) {
   Pile& p = pile(int(state.range(0)));
   omp_set_num_threads(1);
@@ -236,7 +238,7 @@ void BM_BundlePileNewtonIteration(benchmark::State& state) {
     auto t = std::chrono::steady_clock::now();
     auto lap = [&](int part) {
       const auto now = std::chrono::steady_clock::now();
-      seconds[part] += seconds_between(t, now);
+      seconds[part] += std::chrono::duration<double>(now - t).count();
       t = now;
     };
     problem.gradient(g);
@@ -266,9 +268,7 @@ void BM_BundlePileNewtonIteration(benchmark::State& state) {
   state.SetLabel(p.source);
 }
 BENCHMARK(BM_BundlePileNewtonIteration)
-    ->Arg(100)
-    ->Arg(500)
-    ->Arg(2000)
+    ->ArgsProduct({kQuasiStaticCounts})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0)
     ->UseRealTime();
@@ -301,7 +301,7 @@ void BM_BundlePileProximalStep(benchmark::State& state) {
   state.SetLabel(p.source + (kinsol ? " kinsol: " : " newton: ") + r.reason);
 }
 BENCHMARK(BM_BundlePileProximalStep)
-    ->ArgsProduct({{100, 500, 2000}, {0, 1}})
+    ->ArgsProduct({kQuasiStaticCounts, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1)
     ->UseRealTime();

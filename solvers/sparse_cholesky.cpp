@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "solvers/solver_keys.hpp"
@@ -383,8 +384,8 @@ bool SparseCholesky::prepare(const SparseMatrix& H, const Eigen::VectorXd* metri
   }
   im.sources_valid = false;
 
-  const LowerTriangle t = lower_triangle(Hc);
-  im.diagonal = t.diagonal;
+  LowerTriangle t = lower_triangle(Hc);
+  im.diagonal = std::move(t.diagonal);
   set_mean_diagonal();
   if (!t.finite) {
     last_error_ = "matrix has non-finite entries";
