@@ -8,6 +8,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# No fused multiply-add contraction: the kernels cloned for wider instruction sets
+# (docs/design.md §5.9) must round as the baseline code does.
+add_compile_options(-ffp-contract=off)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 option(TANGLE_BUILD_TESTS "Build the test suite" ON)

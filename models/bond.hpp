@@ -11,6 +11,8 @@
 // associative flow); the last term is the plastic dissipation, so E is the incremental
 // potential whose gradient is the return-mapped moment. M_y = inf (default): psi_p = psi_p,old
 // and the last term vanishes. Stencil dofs [x_i, theta_i, x_j, theta_j].
+#include <optional>
+
 #include "models/rotation.hpp"
 #include "src/build/bond_reference.hpp"
 #include "src/core/state.hpp"
@@ -39,5 +41,23 @@ Vec12 bond_gradient(const Bond& b, const Vec3& xi, const Quat& qi, const Vec3& x
 /// Hessian d^2E (12 x 12, symmetric) [N/m, N, N m/rad]; consistent tangent when yielding.
 Mat12 bond_hessian(const Bond& b, const Vec3& xi, const Quat& qi, const Vec3& xj, const Quat& qj,
                    const Vec3& psi_p_old = Vec3::Zero());
+
+/// kLanes consecutive elastic bonds (M_y = inf), the fields of Bond lane by lane, for the
+/// explicit path's evaluation of several bonds at once (docs/design.md §5.9).
+struct BondLanes {
+  int i[kLanes], j[kLanes];
+  Lanes r0, k_r, k_s, k_b1, k_b2, k_t;
+  Vec3T<Lanes> b_i, b_j, e1, e2, t;
+  QuatT<Lanes> Q0;
+};
+
+/// The lanes of bonds[0], ..., bonds[kLanes - 1]; nullopt if one of them can yield.
+std::optional<BondLanes> bond_lanes(const Bond* bonds);
+
+/// bond_gradient of the kLanes bonds b at once, lane by lane bit for bit equal to it, on the
+/// sphere positions x and orientations q, psi_p the bonds' plastic rotations (which elastic
+/// bonds keep). False, with g untouched, if a bond's relative rotation is beyond the small
+/// angles (0.063 rad) that the lanes evaluate: bond_gradient then evaluates it.
+bool bond_gradients(const BondLanes& b, const Vec3* x, const Quat* q, const Vec3* psi_p, Vec12* g);
 
 }  // namespace tangle

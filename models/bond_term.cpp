@@ -1,5 +1,6 @@
 #include "models/bond_term.hpp"
 
+#include <algorithm>
 #include <limits>
 
 #include "models/bond.hpp"
@@ -15,22 +16,36 @@ struct BondState : TermState {
 
 }  // namespace
 
-BondTerm::BondTerm(const System& system) : system_(system), plastic_(system.bonds.size(), Vec3::Zero()) {}
+BondTerm::BondTerm(const System& system) : system_(system), plastic_(system.bonds.size(), Vec3::Zero()) {
+  for (std::size_t k = 0; k + kLanes <= system.bonds.size(); k += kLanes) lanes_.push_back(bond_lanes(&system.bonds[k]));
+}
 
 void BondTerm::add_stencil_forces(const Spheres& s, double, ForceBuffers& buf) {
   const auto& bonds = system_.bonds;
   const long nb = static_cast<long>(bonds.size());
-#pragma omp for schedule(static) nowait
-  for (long k = 0; k < nb; ++k) {
-    const Bond& b = bonds[k];
-    Vec3 p_new;
-    const Vec12 g = bond_gradient(b, s.x[b.i], s.q[b.i], s.x[b.j], s.q[b.j], plastic_[k], &p_new);
+  auto scatter = [&](const Bond& b, const Vec12& g) {
     TANGLE_DEBUG_ASSERT(g.allFinite());
-    plastic_[k] = p_new;
     buf.f[b.i] -= g.segment<3>(0);
     buf.t[b.i] -= g.segment<3>(3);
     buf.f[b.j] -= g.segment<3>(6);
     buf.t[b.j] -= g.segment<3>(9);
+  };
+  // kLanes bonds at a time where they can be evaluated together (elastic, small relative
+  // rotations), one by one otherwise; the forces are added in bond order either way.
+  const long batches = (nb + kLanes - 1) / kLanes;
+#pragma omp for schedule(static) nowait
+  for (long c = 0; c < batches; ++c) {
+    const long first = c * kLanes, end = std::min(nb, first + kLanes);
+    Vec12 g[kLanes];
+    if (c < static_cast<long>(lanes_.size()) && lanes_[c] &&
+        bond_gradients(*lanes_[c], s.x.data(), s.q.data(), &plastic_[first], g)) {
+      for (int l = 0; l < kLanes; ++l) scatter(bonds[first + l], g[l]);
+      continue;
+    }
+    for (long k = first; k < end; ++k) {
+      const Bond& b = bonds[k];
+      scatter(b, bond_gradient(b, s.x[b.i], s.q[b.i], s.x[b.j], s.q[b.j], plastic_[k], &plastic_[k]));
+    }
   }
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // The bond term (docs/design.md §3.1): the beam bonds of the system (bond.hpp), with the
 // committed plastic rotation of each bond as its history.
+#include "models/bond.hpp"
 #include "models/term.hpp"
 
 namespace tangle {
@@ -43,6 +44,8 @@ class BondTerm : public Term {
   };
   const System& system_;
   std::vector<Vec3> plastic_;
+  /// Bonds kLanes at a time (bonds[kLanes c ...] in lanes_[c]); nullopt where one can yield.
+  std::vector<std::optional<BondLanes>> lanes_;
   mutable std::vector<Mat12> hess_;
   mutable std::vector<Inputs> hess_inputs_;  // inputs of hess_[k]
 };
