@@ -124,7 +124,7 @@ gtest_discover_tests(test_app DISCOVERY_MODE PRE_TEST TEST_FILTER "Long*" PROPER
 # or `lmp` on PATH at configure time); label long.
 find_program(TANGLE_LAMMPS lmp)
 if(TANGLE_LAMMPS)
-  foreach(lammps_test ExportedPairTestGivesTangleStrength ExportedBundlePullGivesTangleStrength)
+  foreach(lammps_test ExportedPairTestGivesTangleStrength ExportedBundlePullFollowsTangleForceCurve)
     add_test(NAME LammpsRun.${lammps_test} COMMAND test_app --gtest_filter=LammpsRun.${lammps_test})
     set_tests_properties(LammpsRun.${lammps_test} PROPERTIES LABELS long TIMEOUT 3600
       ENVIRONMENT "TANGLE_LAMMPS=${TANGLE_LAMMPS}")
