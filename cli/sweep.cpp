@@ -274,8 +274,10 @@ int run_sweep(const SweepRequest& r) {
   std::vector<Case> cases = make_cases(r, params);
 
   RunLog log(r.out_dir + "/sweep.log");
+  const int threads = share_threads_among(r.jobs);
   log.info("sweep of " + r.scene_file + ": " + std::to_string(cases.size()) + " combinations, " +
-           std::to_string(r.jobs) + " at a time");
+           std::to_string(r.jobs) + " at a time, each on " + std::to_string(threads) + " thread" +
+           (threads == 1 ? "" : "s"));
   const SweepSummary read = protocol_of(base).sweep_summary();
   run_cases(r, params, read.file, cases, log);
   const std::string summary = write_summary(r.out_dir, params, read.figures, cases);

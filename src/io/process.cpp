@@ -5,7 +5,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <string>
 #include <thread>
 
 #include "src/core/errors.hpp"
@@ -31,6 +34,15 @@ pid_t start_process(const std::vector<std::string>& args, const std::string& con
     _exit(127);
   }
   return pid;
+}
+
+int share_threads_among(int jobs) {
+  TANGLE_CHECK(jobs >= 1, "at least one job");
+  if (const char* set = std::getenv("OMP_NUM_THREADS"); set && *set) return std::max(1, std::atoi(set));
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = std::max(1, cores / jobs);
+  setenv("OMP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+  return threads;
 }
 
 int exit_code_of(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status); }

@@ -12,6 +12,12 @@ namespace tangle {
 /// Throws InvariantError when no process can be started.
 pid_t start_process(const std::vector<std::string>& argv, const std::string& console_path);
 
+/// OpenMP threads for each of `jobs` children running at once: OMP_NUM_THREADS if it is set,
+/// else the cores shared out (at least 1), which it then sets for the children to inherit.
+/// Without it each child would take every core, and their threads, spinning at barriers,
+/// would slow each other down.
+int share_threads_among(int jobs);
+
 /// The end of a child process.
 struct ProcessEnd {
   int exit_code = -1;      ///< the exit status, or 128 + the signal that ended it
