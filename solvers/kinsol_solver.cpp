@@ -174,6 +174,33 @@ bool jacobian_on_block_pattern(Eigen::SparseMatrix<double>& H, const Eigen::Ref<
   return true;
 }
 
+/// J = (H + C) B with C = -1/2 [g_theta]x and B = J_l(theta) on rotation triplets, by sparse
+/// matrices: any H.
+void jacobian_by_sparse_product(const Eigen::SparseMatrix<double>& H, const Eigen::Ref<const Eigen::VectorXd>& g,
+                                const Eigen::VectorXd& u, const std::vector<Eigen::Index>& rotation_blocks,
+                                Eigen::SparseMatrix<double>& J) {
+  const Eigen::Index n = H.rows();
+  std::vector<Eigen::Triplet<double>> c, b;
+  std::vector<bool> rot(static_cast<size_t>(n), false);
+  for (Eigen::Index k : rotation_blocks) {
+    const Eigen::Matrix3d C = -0.5 * skew3(g.segment<3>(k));
+    const Eigen::Matrix3d B = left_jacobian(u.segment<3>(k));
+    for (int i = 0; i < 3; ++i) {
+      rot[static_cast<size_t>(k + i)] = true;
+      for (int j = 0; j < 3; ++j) {
+        if (i != j) c.emplace_back(k + i, k + j, C(i, j));
+        b.emplace_back(k + i, k + j, B(i, j));
+      }
+    }
+  }
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!rot[static_cast<size_t>(i)]) b.emplace_back(i, i, 1.0);
+  Eigen::SparseMatrix<double> Cm(n, n), Bm(n, n);
+  Cm.setFromTriplets(c.begin(), c.end());
+  Bm.setFromTriplets(b.begin(), b.end());
+  J = (H + Cm) * Bm;
+}
+
 int jacobian_fn(N_Vector uv, N_Vector fu, SUNMatrix Jm, void* data, N_Vector, N_Vector) {
   Session& s = *static_cast<Session*>(data);
   try {
@@ -187,30 +214,10 @@ int jacobian_fn(N_Vector uv, N_Vector fu, SUNMatrix Jm, void* data, N_Vector, N_
     ++s.jacobian_evaluations;
     if (s.H.rows() != s.n || s.H.cols() != s.n) throw InvariantError("problem Hessian has the wrong size");
     if (s.options.jacobian_regularization > 0) regularize_diagonal(s.H, s.rotation_mask, s.options.jacobian_regularization);
-    if (!s.rotation_blocks.empty() && !jacobian_on_block_pattern(s.H, g, s.u_eigen, s.rotation_blocks, s.J)) {
-      // J = (H + C) B with C = -1/2 [g_theta]x and B = J_l(theta) on rotation triplets.
-      std::vector<Eigen::Triplet<double>> c, b;
-      std::vector<bool> rot(static_cast<size_t>(s.n), false);
-      for (Eigen::Index k : s.rotation_blocks) {
-        const Eigen::Matrix3d C = -0.5 * skew3(g.segment<3>(k));
-        const Eigen::Matrix3d B = left_jacobian(s.u_eigen.segment<3>(k));
-        for (int i = 0; i < 3; ++i) {
-          rot[static_cast<size_t>(k + i)] = true;
-          for (int j = 0; j < 3; ++j) {
-            if (i != j) c.emplace_back(k + i, k + j, C(i, j));
-            b.emplace_back(k + i, k + j, B(i, j));
-          }
-        }
-      }
-      for (Eigen::Index i = 0; i < s.n; ++i)
-        if (!rot[static_cast<size_t>(i)]) b.emplace_back(i, i, 1.0);
-      Eigen::SparseMatrix<double> Cm(s.n, s.n), Bm(s.n, s.n);
-      Cm.setFromTriplets(c.begin(), c.end());
-      Bm.setFromTriplets(b.begin(), b.end());
-      s.J = (s.H + Cm) * Bm;
-    } else if (s.rotation_blocks.empty()) {
+    if (s.rotation_blocks.empty())
       s.J = s.H;
-    }
+    else if (!jacobian_on_block_pattern(s.H, g, s.u_eigen, s.rotation_blocks, s.J))
+      jacobian_by_sparse_product(s.H, g, s.u_eigen, s.rotation_blocks, s.J);
     s.J.makeCompressed();
     if (!Eigen::Map<const Eigen::VectorXd>(s.J.valuePtr(), s.J.nonZeros()).allFinite()) return 1;
 
