@@ -13,9 +13,10 @@
 namespace tangle::test {
 namespace {
 
-/// OMP_NUM_THREADS as a child process sees it.
+/// OMP_NUM_THREADS as a child process sees it (its console in a file of the running test's own).
 std::string childs_thread_setting() {
-  const std::string console = (std::filesystem::temp_directory_path() / "tangle_process_threads.txt").string();
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string console = (std::filesystem::temp_directory_path() / ("tangle_process_" + test + ".txt")).string();
   const ProcessEnd end = wait_process(start_process({"/bin/sh", "-c", "echo \"$OMP_NUM_THREADS\""}, console), 30);
   EXPECT_EQ(end.exit_code, 0);
   std::ifstream in(console);
