@@ -3,6 +3,7 @@
 //   tangle run [SCENE.toml] [--out DIR] [--clean] [--from STATE] [--set KEY=VALUE ...]
 //   tangle run --resume DIR
 //   tangle sweep SCENE.toml --param NAME=v1,v2,... [--param ...] [--jobs N] [--out DIR] [--set ...]
+//                [--clean | --resume]
 //   tangle validate [--quick | --full] [--study NAME ...] [--out DIR] [--time-limit S]
 //   tangle analyze RUN_DIR [--at STRAIN,STRAIN,...] [--out DIR]
 //   tangle export-lammps [SCENE.toml] --out DIR [--from STATE] [--set KEY=VALUE ...]
@@ -145,6 +146,13 @@ int main(int argc, char** argv) {
   sweep_cmd->add_option("--jobs", sweep.jobs, "Combinations run at once")->capture_default_str();
   sweep_cmd->add_option("--out", sweep.out_dir, "Output directory")->capture_default_str()->check(kNotEmpty);
   sweep_cmd->add_option("--set", sweep.sets, set_help)->allow_extra_args(false);
+  bool sweep_clean = false, sweep_resume = false;
+  CLI::Option* sweep_clean_flag =
+      sweep_cmd->add_flag("--clean", sweep_clean, "Run every case again in a folder that holds a sweep");
+  sweep_cmd
+      ->add_flag("--resume", sweep_resume,
+                 "Continue the stopped sweep in the folder: ended cases kept, interrupted ones from their checkpoints")
+      ->excludes(sweep_clean_flag);
 
   tangle::validation::ValidateRequest validate;
   bool full = false;
@@ -219,6 +227,9 @@ int main(int argc, char** argv) {
     if (*compare_cmd) return tangle::run_compare_lammps(compare_request);
     if (*sweep_cmd) {
       sweep.executable = own_executable(argv[0]);
+      sweep.folder = sweep_resume  ? tangle::OutputFolder::Resume
+                     : sweep_clean ? tangle::OutputFolder::Clean
+                                   : tangle::OutputFolder::Fresh;
       return tangle::run_sweep(sweep);
     }
     std::cout << tangle::scene_schema().key_reference_markdown();

@@ -1,13 +1,20 @@
 #include "cli/sweep.hpp"
 
+#include <signal.h>
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
+#include <set>
 #include <sstream>
+#include <thread>
 
 #include "protocols/protocol.hpp"
 #include "protocols/scene.hpp"
@@ -15,9 +22,11 @@
 #include "src/core/text.hpp"
 #include "src/io/atomic_file.hpp"
 #include "src/io/csv.hpp"
+#include "src/io/output_folder.hpp"
 #include "src/io/plot.hpp"
 #include "src/io/process.hpp"
 #include "src/io/run_log.hpp"
+#include "src/io/stop_request.hpp"
 
 namespace tangle {
 namespace {
@@ -72,21 +81,62 @@ std::map<std::string, std::string> read_summary(const std::string& path) {
   return out;
 }
 
+/// What became of a case: not run yet, ended (ok or failed), or stopped by a signal after its
+/// checkpoint (run.cpp), to be resumed.
+enum class Status { Pending, Ok, Failed, Interrupted };
+
+const char* status_text(Status s) {
+  switch (s) {
+    case Status::Ok: return "ok";
+    case Status::Failed: return "failed";
+    case Status::Interrupted: return "interrupted";
+    case Status::Pending: break;
+  }
+  return "pending";
+}
+
+Status status_of(const std::string& text) {
+  for (Status s : {Status::Ok, Status::Failed, Status::Interrupted})
+    if (text == status_text(s)) return s;
+  return Status::Pending;
+}
+
 struct Case {
   std::vector<std::string> values;  ///< one per parameter
   std::vector<std::string> sets;    ///< all overrides for this case
   std::string dir;
+  std::string resolved;             ///< the case's resolved scene, as its run writes it
+  Status status = Status::Pending;
   int exit_code = -1;
+  bool resumed = false;             ///< its run goes on from its checkpoint
   std::map<std::string, std::string> figures;  ///< the protocol's summary row (empty for a failed case)
 };
 
 pid_t launch(const SweepRequest& r, const Case& c) {
-  std::vector<std::string> args = {r.executable, "run", r.scene_file, "--clean", "--out", c.dir};
-  for (const std::string& s : c.sets) {
-    args.push_back("--set");
-    args.push_back(s);
+  std::vector<std::string> args = {r.executable, "run"};
+  if (c.resumed) {
+    args.insert(args.end(), {"--resume", c.dir});
+  } else {
+    args.insert(args.end(), {r.scene_file, "--clean", "--out", c.dir});
+    for (const std::string& s : c.sets) {
+      args.push_back("--set");
+      args.push_back(s);
+    }
   }
-  return start_process(args, c.dir + "/console.log");
+  // In its own process group: a Ctrl-C at the terminal reaches the sweep alone, which passes one
+  // SIGTERM on to each running case (a second signal would end a case before its checkpoint).
+  return start_process(args, c.dir + "/console.log", ProcessGroup::Own);
+}
+
+/// A case's folder name from its parameters' values, e.g. "theta=40_seed=2", characters other
+/// than letters, digits and "=._+-" replaced by "_": a later sweep over more values finds the
+/// cases it shares with this one in their folders.
+std::string folder_name(const std::vector<Param>& params, const std::vector<std::string>& values) {
+  std::string name;
+  for (std::size_t p = 0; p < params.size(); ++p) name += (p ? "_" : "") + params[p].name + "=" + values[p];
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && std::string("=._+-").find(ch) == std::string::npos) ch = '_';
+  return name;
 }
 
 /// The cartesian product of the parameters' values, first parameter varying slowest; every
@@ -104,49 +154,87 @@ std::vector<Case> make_cases(const SweepRequest& r, const std::vector<Param>& pa
       }
     cases = std::move(next);
   }
-  ensure_directory(r.out_dir);
-  for (std::size_t k = 0; k < cases.size(); ++k) {
+  std::set<std::string> names;
+  for (Case& c : cases) {
     std::vector<std::string> sets = r.sets;
-    sets.insert(sets.end(), cases[k].sets.begin(), cases[k].sets.end());
-    load_scene_file(r.scene_file, sets);  // throws InputError naming the bad value
-    cases[k].sets = sets;
-    cases[k].dir = r.out_dir + "/case_" + std::to_string(k);
-    ensure_directory(cases[k].dir);
+    sets.insert(sets.end(), c.sets.begin(), c.sets.end());
+    c.resolved = load_scene_file(r.scene_file, sets).resolved_toml;  // throws InputError naming the bad value
+    c.sets = sets;
+    std::string name = folder_name(params, c.values);
+    for (int k = 2; names.count(name); ++k) name = folder_name(params, c.values) + "~" + std::to_string(k);
+    names.insert(name);
+    c.dir = r.out_dir + "/" + name;
   }
   return cases;
+}
+
+/// The sweep's own files in its folder (its log, tables and plots), which --clean removes.
+bool is_sweep_output(const std::string& file_name) {
+  return file_name == "sweep.log" || (file_name.rfind("sweep_", 0) == 0 && is_run_output(file_name));
+}
+
+/// Refuses a folder holding another sweep unless it is to be cleaned or resumed; cleaning
+/// removes the sweep's own files (each case's run then cleans its folder).
+void prepare_sweep_folder(const std::string& out, OutputFolder mode) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const bool has_sweep = fs::exists(fs::path(out) / "sweep.log", ec);
+  if (mode == OutputFolder::Resume && !has_sweep)
+    throw InputError("output folder " + out + ": holds no sweep to resume (no sweep.log)");
+  if (mode == OutputFolder::Fresh && has_sweep)
+    throw InputError("output folder " + out + ": holds another sweep; choose another --out, add --clean to run every "
+                     "case again, or --resume to continue it");
+  if (mode == OutputFolder::Clean && has_sweep) {
+    std::vector<fs::path> old;
+    for (const fs::directory_entry& e : fs::directory_iterator(out, ec))
+      if (e.is_regular_file() && is_sweep_output(e.path().filename().string())) old.push_back(e.path());
+    for (const fs::path& p : old) fs::remove(p, ec);
+  }
+  ensure_directory(out);
+}
+
+/// --resume: each case as the stopped sweep left it (its summary row, by folder name): an ended
+/// one is kept with its figures, an interrupted one with a checkpoint goes on from it, the rest
+/// run afresh. A folder whose run resolved another scene (the scene file, --set or a value
+/// changed) is refused: its files would be mixed with this sweep's.
+void take_up_cases(const SweepRequest& r, const std::string& summary_file, std::vector<Case>& cases) {
+  namespace fs = std::filesystem;
+  std::map<std::string, Status> before;
+  try {
+    const CsvRows csv = read_csv(r.out_dir + "/" + kSweepSummaryFile);
+    const int status = csv.column("status"), folder = csv.column("folder");
+    if (status >= 0 && folder >= 0)
+      for (const auto& row : csv.rows) before[fs::path(row[folder]).filename().string()] = status_of(row[status]);
+  } catch (const InvariantError&) {
+    // no summary yet: every case starts again
+  }
+  for (Case& c : cases) {
+    const std::string resolved_file = c.dir + "/scene.resolved.toml";
+    if (!fs::exists(resolved_file)) continue;
+    std::ifstream in(resolved_file);
+    const std::string resolved((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (resolved != c.resolved)
+      throw InputError("--resume: " + c.dir + " holds a run of another scene than this sweep's case (the scene file, "
+                       "a --set or a value changed); choose another --out, or --clean to run every case again");
+    const auto it = before.find(fs::path(c.dir).filename().string());
+    const Status was = it == before.end() ? Status::Pending : it->second;
+    if (was == Status::Ok && (summary_file.empty() || fs::exists(c.dir + "/" + summary_file))) {
+      c.status = Status::Ok;
+      c.exit_code = 0;
+      if (!summary_file.empty()) c.figures = read_summary(c.dir + "/" + summary_file);
+    } else if (was == Status::Failed) {
+      c.status = Status::Failed;
+      c.exit_code = 1;
+    } else {
+      c.resumed = fs::exists(c.dir + "/checkpoint.state") && fs::exists(c.dir + "/run.log");
+    }
+  }
 }
 
 std::string label_of(const std::vector<Param>& params, const Case& c) {
   std::string label;
   for (std::size_t p = 0; p < params.size(); ++p) label += (p ? " " : "") + params[p].name + "=" + c.values[p];
   return label;
-}
-
-/// Runs the cases, `jobs` processes at a time, and reads each one's summary row.
-void run_cases(const SweepRequest& r, const std::vector<Param>& params, const std::string& summary_file,
-               std::vector<Case>& cases, RunLog& log) {
-  std::map<pid_t, std::size_t> running;
-  std::size_t next = 0, done = 0;
-  Progress progress(log, "sweep", double(cases.size()), 0.0);
-  while (done < cases.size()) {
-    while (running.size() < static_cast<std::size_t>(r.jobs) && next < cases.size()) {
-      running[launch(r, cases[next])] = next;
-      ++next;
-    }
-    int status = 0;
-    const pid_t pid = wait(&status);
-    if (pid < 0) throw InvariantError("sweep: lost track of the running combinations");
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    Case& c = cases[it->second];
-    c.exit_code = exit_code_of(status);
-    if (c.exit_code == 0 && !summary_file.empty()) c.figures = read_summary(c.dir + "/" + summary_file);
-    running.erase(it);
-    ++done;
-    log.info("  " + label_of(params, c) + ": " +
-             (c.exit_code == 0 ? "ok" : "FAILED (exit " + std::to_string(c.exit_code) + ", see " + c.dir + "/console.log)"));
-    progress.update(double(done));
-  }
 }
 
 /// Why a case failed: the error line of its console, shortened.
@@ -158,7 +246,8 @@ std::string failure_reason(const Case& c) {
   return shortened(reason.empty() ? "exit " + std::to_string(c.exit_code) : reason, 200);
 }
 
-/// sweep_summary.csv: the parameters, status, folder and the protocol's figures of each case.
+/// sweep_summary.csv: the parameters, status, folder and the protocol's figures of each case,
+/// written again (atomically) each time a case ends, so that it always shows the sweep so far.
 std::string write_summary(const std::string& out_dir, const std::vector<Param>& params,
                           const std::vector<std::string>& figures, const std::vector<Case>& cases) {
   std::vector<std::string> columns;
@@ -168,12 +257,66 @@ std::string write_summary(const std::string& out_dir, const std::vector<Param>& 
   CsvTable summary(out_dir + "/" + kSweepSummaryFile, columns);
   for (const Case& c : cases) {
     std::vector<std::string> row = c.values;
-    row.insert(row.end(), {c.exit_code == 0 ? "ok" : "failed", c.dir, c.exit_code == 0 ? "" : failure_reason(c)});
+    row.insert(row.end(), {status_text(c.status), c.dir, c.status == Status::Failed ? failure_reason(c) : ""});
     for (const std::string& f : figures) row.push_back(c.figures.count(f) ? c.figures.at(f) : "");
     summary.add_text_row(row);
   }
   summary.flush();
   return summary.path();
+}
+
+/// Runs the pending cases, `jobs` processes at a time, and reads each one's summary row as it
+/// ends. A stop signal is passed on to the running cases, which checkpoint; none is started
+/// after it. Returns whether the sweep was stopped.
+bool run_cases(const SweepRequest& r, const std::vector<Param>& params, const SweepSummary& read,
+               std::vector<Case>& cases, RunLog& log) {
+  const StopSignalScope catch_stop;
+  std::map<pid_t, std::size_t> running;
+  std::size_t next = 0, done = 0, to_run = 0;
+  for (const Case& c : cases) to_run += c.status == Status::Pending;
+  Progress progress(log, "sweep", double(to_run), 0.0);
+  bool passed_on = false;
+  while (true) {
+    while (!stop_requested() && running.size() < static_cast<std::size_t>(r.jobs) && next < cases.size()) {
+      Case& c = cases[next++];
+      if (c.status != Status::Pending) continue;
+      if (c.resumed) log.info("  " + label_of(params, c) + ": resumed from its checkpoint");
+      running[launch(r, c)] = static_cast<std::size_t>(&c - cases.data());
+    }
+    if (running.empty()) break;
+    if (stop_requested() && !passed_on) {
+      log.info(format("stopped by signal %d: %zu running case%s passed the signal on, to write %s checkpoint%s",
+                      stop_signal(), running.size(), running.size() == 1 ? "" : "s",
+                      running.size() == 1 ? "its" : "their", running.size() == 1 ? "" : "s"));
+      for (const auto& [pid, k] : running) kill(pid, SIGTERM);
+      passed_on = true;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid < 0) throw InvariantError("sweep: lost track of the running combinations");
+    if (pid == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      continue;
+    }
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    Case& c = cases[it->second];
+    running.erase(it);
+    c.exit_code = exit_code_of(status);
+    // A case the passed-on signal ended without a checkpoint (a protocol that writes none) runs
+    // again on --resume, as one that checkpointed goes on.
+    const bool stopped = c.exit_code == kExitInterrupted || (passed_on && c.exit_code == 128 + SIGTERM);
+    c.status = c.exit_code == 0 ? Status::Ok : stopped ? Status::Interrupted : Status::Failed;
+    if (c.status == Status::Ok && !read.file.empty()) c.figures = read_summary(c.dir + "/" + read.file);
+    log.info("  " + label_of(params, c) + ": " +
+             (c.status == Status::Ok            ? std::string("ok")
+              : c.status == Status::Interrupted ? "interrupted, its checkpoint in " + c.dir
+                                                : "FAILED (exit " + std::to_string(c.exit_code) + ", see " + c.dir +
+                                                      "/console.log)"));
+    write_summary(r.out_dir, params, read.figures, cases);
+    progress.update(double(++done));
+  }
+  return stop_requested();
 }
 
 /// sweep_strength.csv and .png: the plotted figure, the first parameter along x, one column per
@@ -187,7 +330,7 @@ void write_pivot(const std::string& out_dir, const std::vector<Param>& params, c
     std::string name = read.plotted;
     for (std::size_t p = 1; p < params.size(); ++p) name += " " + params[p].name + "=" + c.values[p];
     if (std::find(series.begin(), series.end(), name) == series.end()) series.push_back(name);
-    cell[{c.values[0], name}] = c.exit_code != 0              ? kFailedCell
+    cell[{c.values[0], name}] = c.status == Status::Failed       ? kFailedCell
                                 : c.figures.count(read.plotted) ? c.figures.at(read.plotted)
                                                                 : "";
   }
@@ -237,7 +380,7 @@ void write_seed_statistics(const std::string& out_dir, const std::vector<Param>&
     for (std::size_t p = 0; p < params.size(); ++p)
       if (p != seed) row.push_back(group.front()->values[p]);
     int ok = 0;
-    for (const Case* c : group) ok += c->exit_code == 0;
+    for (const Case* c : group) ok += c->status == Status::Ok;
     row.push_back(std::to_string(ok));
     for (const std::string& f : read.figures) {
       std::vector<double> v;
@@ -272,23 +415,37 @@ int run_sweep(const SweepRequest& r) {
   std::vector<Param> params;
   for (const std::string& text : r.params) params.push_back(parse_param(text, base));
   std::vector<Case> cases = make_cases(r, params);
+  const bool resume = r.folder == OutputFolder::Resume;
+  prepare_sweep_folder(r.out_dir, r.folder);
+  const SweepSummary read = protocol_of(base).sweep_summary();
+  if (resume) take_up_cases(r, read.file, cases);
+  for (const Case& c : cases) ensure_directory(c.dir);
 
-  RunLog log(r.out_dir + "/sweep.log");
+  RunLog log(r.out_dir + "/sweep.log", true, resume);
   const int threads = share_threads_among(r.jobs);
-  log.info("sweep of " + r.scene_file + ": " + std::to_string(cases.size()) + " combinations, " +
+  std::size_t kept = 0;
+  for (const Case& c : cases) kept += c.status != Status::Pending;
+  log.info(std::string(resume ? "sweep resumed, " : "sweep ") + "of " + r.scene_file + ": " +
+           std::to_string(cases.size()) + " combinations" +
+           (resume ? " (" + std::to_string(kept) + " ended before, kept)" : std::string()) + ", " +
            std::to_string(r.jobs) + " at a time, each on " + std::to_string(threads) + " thread" +
            (threads == 1 ? "" : "s"));
-  const SweepSummary read = protocol_of(base).sweep_summary();
-  run_cases(r, params, read.file, cases, log);
+  write_summary(r.out_dir, params, read.figures, cases);
+  const bool stopped = run_cases(r, params, read, cases, log);
   const std::string summary = write_summary(r.out_dir, params, read.figures, cases);
   if (!read.plotted.empty()) {
     write_pivot(r.out_dir, params, read, cases, base.output.plots, log);
     write_seed_statistics(r.out_dir, params, read, cases, base.output.plots, log);
   }
-  int failed = 0;
-  for (const Case& c : cases) failed += c.exit_code != 0;
-  log.info(std::to_string(cases.size() - failed) + " of " + std::to_string(cases.size()) +
-           " combinations succeeded; summary in " + summary);
+  std::size_t ok = 0, failed = 0;
+  for (const Case& c : cases) ok += c.status == Status::Ok, failed += c.status == Status::Failed;
+  if (stopped) {
+    log.info(format("stopped: %zu of %zu combinations ended ok, %zu failed; summary so far in %s; continue with the "
+                    "same command and --resume",
+                    ok, cases.size(), failed, summary.c_str()));
+    return kExitInterrupted;
+  }
+  log.info(std::to_string(ok) + " of " + std::to_string(cases.size()) + " combinations succeeded; summary in " + summary);
   return failed == 0 ? 0 : 1;
 }
 

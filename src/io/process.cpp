@@ -16,7 +16,7 @@
 
 namespace tangle {
 
-pid_t start_process(const std::vector<std::string>& args, const std::string& console_path) {
+pid_t start_process(const std::vector<std::string>& args, const std::string& console_path, ProcessGroup group) {
   TANGLE_CHECK(!args.empty(), "a process needs an executable");
   std::vector<std::string> owned = args;
   std::vector<char*> argv;
@@ -25,6 +25,7 @@ pid_t start_process(const std::vector<std::string>& args, const std::string& con
   const pid_t pid = fork();
   if (pid < 0) throw InvariantError("cannot start the process " + args[0]);
   if (pid == 0) {
+    if (group == ProcessGroup::Own) setpgid(0, 0);
     const int fd = open(console_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       dup2(fd, STDOUT_FILENO);
@@ -33,6 +34,7 @@ pid_t start_process(const std::vector<std::string>& args, const std::string& con
     execv(argv[0], argv.data());
     _exit(127);
   }
+  if (group == ProcessGroup::Own) setpgid(pid, pid);  // also here: a signal sent at once finds the group
   return pid;
 }
 

@@ -8,9 +8,14 @@
 
 namespace tangle {
 
+/// The process group of a child: the caller's, so that a Ctrl-C at the terminal reaches it
+/// too, or its own, so that only the caller decides which signal it gets.
+enum class ProcessGroup { Parent, Own };
+
 /// Starts argv[0] with the arguments argv[1..], its console written to console_path.
 /// Throws InvariantError when no process can be started.
-pid_t start_process(const std::vector<std::string>& argv, const std::string& console_path);
+pid_t start_process(const std::vector<std::string>& argv, const std::string& console_path,
+                    ProcessGroup group = ProcessGroup::Parent);
 
 /// OpenMP threads for each of `jobs` children running at once: OMP_NUM_THREADS if it is set,
 /// else the cores shared out (at least 1), which it then sets for the children to inherit.
