@@ -78,7 +78,8 @@ class QuasiStaticPath : public SolutionPath {
                                  double(r.friction_iterations), double(r.solves), double(r.rebuilds), double(r.attempts),
                                  r.residual, r.stability == Stability::Stable ? 1.0 : 0.0, double(r.stick), double(r.slip),
                                  r.snap ? 1.0 : 0.0, r.friction_settled ? 1.0 : 0.0, r.energy_released, r.max_motion,
-                                 r.max_slide, r.wall_seconds};
+                                 r.max_slide, r.wall_seconds, double(r.retry_iterations)};
+      for (int n : r.retries) row.push_back(double(n));
       if (s_.options().cross_check) {
         // reached: 1 compared, 0 the other solver found no equilibrium there, -1 not compared (a snap)
         row.push_back(r.cross_checked ? 1.0 : r.cross_check_missed ? 0.0 : -1.0);
@@ -126,7 +127,9 @@ class QuasiStaticPath : public SolutionPath {
     std::vector<std::string> c = {"increment", "u_m", "u_over_l", "du_over_l", "force_N", "energy_J", "iterations",
                                   "linear_solves", "shifts", "friction_iterations", "solves", "rebuilds", "attempts",
                                   "residual", "stable", "stick", "slip", "snap", "friction_settled",
-                                  "energy_released_J", "max_motion_m", "max_slide_m", "wall_time_s"};
+                                  "energy_released_J", "max_motion_m", "max_slide_m", "wall_time_s",
+                                  "retry_iterations"};
+    for (std::size_t k = 0; k < kRetryCauses; ++k) c.push_back(std::string("retries_") + retry_name(static_cast<Retry>(k)));
     if (cross_check) c.insert(c.end(), {"cross_check_reached", "cross_check_force_N"});
     return c;
   }

@@ -74,10 +74,11 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
                                                             bool dry_run) {
   Spheres& s = system_.spheres;
   const Start start = take_start();
-  auto fail = [&](const std::string& why) {
+  auto fail = [&](const std::string& why, Retry cause) {
     roll_back(start);
     Attempt a;
     a.why = why;
+    a.cause = cause;
     return a;
   };
   const bool friction = model_.has_friction();
@@ -90,7 +91,8 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   iteration_limit_ = at_floor || dry_run ? options_.max_iterations : std::max(1, options_.max_iterations / 2);
   auto jump_fail = [&]() {
     Attempt a = fail("jump past a limit point (a free sphere moved " + number_text(free_motion(start.x) / scales_.length) +
-                     " length scales): locating it");
+                     " length scales): locating it",
+                     Retry::Jump);
     a.jump = true;
     return a;
   };
@@ -110,14 +112,14 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   model_.lag_normal_forces(predicted);
   LagOutcome lag = settle_lag(rec, at_floor);
   if (lag.jumped) return jump_fail();
-  if (!lag.failure.empty()) return fail(lag.failure);
+  if (!lag.failure.empty()) return fail(lag.failure, lag.cause);
   SolveResult& last = lag.last;
   bool marginal = false;
   if (!leave_saddles(last, rec, marginal)) return jump_fail();
   // A saddle left three times without reaching a stable state is retried smaller; a marginal one
   // (no lower energy along the negative curvature) is accepted with the flag in the record.
   if (last.stability == Stability::Unstable && !marginal && !at_floor)
-    return fail("the equilibrium reached is unstable (" + last.diagnosis + ")");
+    return fail("the equilibrium reached is unstable (" + last.diagnosis + ")", Retry::Unstable);
 
   update_reactions();
   const bool jump = free_motion(start.x) > bound;
@@ -127,13 +129,15 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   const double slide = friction ? model_.largest_slide(s) : 0.0;
   if (slide > options_.max_slip * scales_.length && !at_floor) {
     Attempt a = fail("a loaded contact slid " + number_text(slide / scales_.length) + " length scales (solver.max_slip = " +
-                     number_text(options_.max_slip) + ")");
+                     number_text(options_.max_slip) + ")",
+                     Retry::Slide);
     a.slide = slide;
     return a;
   }
   if (dry_run) {
     const double force = load_force();
-    Attempt a = fail("");
+    roll_back(start);
+    Attempt a;
     a.ok = true;
     a.load_force = force;
     return a;
@@ -188,6 +192,7 @@ QuasiStaticSolver::LagOutcome QuasiStaticSolver::settle_lag(IncrementRecord& rec
       }
       if (!out.last.converged || !std::isfinite(out.last.energy) || !std::isfinite(out.last.residual)) {
         out.failure = "no convergence (" + out.last.reason + "); " + contact_diagnosis(out.last.diagnosis);
+        out.cause = Retry::NoConvergence;
         return out;
       }
       if (!friction) {
@@ -215,6 +220,7 @@ QuasiStaticSolver::LagOutcome QuasiStaticSolver::settle_lag(IncrementRecord& rec
     rec.friction_iterations = solves;
     rec.friction_settled = settled;
     if (!settled && !at_floor) {
+      out.cause = Retry::FrictionLag;
       out.failure = "the friction lag did not settle in " + std::to_string(options_.friction_iterations) +
                     " solves (solver.friction_iterations)";
       return out;
@@ -233,6 +239,7 @@ QuasiStaticSolver::LagOutcome QuasiStaticSolver::settle_lag(IncrementRecord& rec
     }
     if (pass >= 10) {
       out.failure = "the neighbour list kept changing within the increment";
+      out.cause = Retry::NeighbourList;
       return out;
     }
     model_.find_contacts(s);

@@ -595,6 +595,8 @@ const IncrementRecord& QuasiStaticSolver::advance() {
     }
     if (a.ok) {
       trial.attempts = rec.attempts;
+      trial.retries = rec.retries;
+      trial.retry_iterations = rec.retry_iterations;
       rec = trial;
       load_ += du;
       rec.load = load_;
@@ -602,6 +604,8 @@ const IncrementRecord& QuasiStaticSolver::advance() {
       next_increment_after(rec, du);
       break;
     }
+    ++rec.retries[static_cast<std::size_t>(a.cause)];
+    rec.retry_iterations += trial.iterations;
     if (a.jump) jump_load_ = load_ + du;
     du_ = std::max(a.slide > 0 ? std::min(0.5, 0.9 * slide_limit / a.slide) * du : 0.5 * du, min_increment_);
   }
@@ -629,9 +633,23 @@ void IncrementRecord::add(const IncrementRecord& part) {
   rebuilds += part.rebuilds;
 }
 
+const char* retry_name(Retry cause) {
+  switch (cause) {
+    case Retry::NoConvergence: return "no_convergence";
+    case Retry::FrictionLag: return "friction_lag";
+    case Retry::Jump: return "jump";
+    case Retry::Slide: return "slide";
+    case Retry::Unstable: return "unstable";
+    case Retry::NeighbourList: return "neighbour_list";
+  }
+  return "unknown";
+}
+
 void QuasiStaticSummary::add(const IncrementRecord& r, double force) {
   ++increments;
   iterations += r.iterations;
+  for (std::size_t k = 0; k < kRetryCauses; ++k) retries[k] += r.retries[k];
+  retry_iterations += r.retry_iterations;
   solves += r.solves;
   snaps += r.snap;
   unsettled += !r.friction_settled;
@@ -656,7 +674,10 @@ std::vector<std::pair<std::string, double>> QuasiStaticSummary::columns(bool cro
       {"increments", double(increments)}, {"iterations", double(iterations)},
       {"iterations_per_increment", iterations / n}, {"solves", double(solves)},
       {"limit_point_snaps", double(snaps)}, {"unsettled_friction_increments", double(unsettled)},
-      {"unstable_increments", double(unstable)}, {"kinsol_fallbacks", double(kinsol_fallbacks)}};
+      {"unstable_increments", double(unstable)}, {"kinsol_fallbacks", double(kinsol_fallbacks)},
+      {"retry_iterations", double(retry_iterations)}};
+  for (std::size_t k = 0; k < kRetryCauses; ++k)
+    c.emplace_back(std::string("retries_") + retry_name(static_cast<Retry>(k)), double(retries[k]));
   if (cross_check)
     c.insert(c.end(), {{"cross_checked_increments", double(cross_checked)},
                        {"cross_check_misses", double(cross_check_misses)},
@@ -672,6 +693,18 @@ std::string QuasiStaticSummary::brief_report(bool kinsol, bool cross_check) cons
                      std::to_string(unsettled) + " with an unsettled friction lag), " + std::to_string(iterations) +
                      " iterations (" + format("%.3g", iterations / std::max(1.0, double(increments))) +
                      " per increment), " + std::to_string(solves) + " solves";
+  long refused = 0;
+  std::string causes;
+  for (std::size_t k = 0; k < kRetryCauses; ++k)
+    if (retries[k] > 0) {
+      refused += retries[k];
+      std::string name = retry_name(static_cast<Retry>(k));
+      std::replace(name.begin(), name.end(), '_', ' ');
+      causes += (causes.empty() ? "" : ", ") + std::to_string(retries[k]) + " " + name;
+    }
+  if (refused > 0)
+    text += "; " + std::to_string(refused) + " tries refused and retried smaller (" + causes + "), " +
+            std::to_string(retry_iterations) + " iterations more";
   if (kinsol)
     text += " (" + std::to_string(kinsol_fallbacks) + " proximal steps where KINSOL stalled taken by the Newton minimiser)";
   if (cross_check)

@@ -10,6 +10,7 @@
 // accept (the jump and slide tests) and commit. A jump past a limit point is bracketed and
 // located to the smallest increment, then relaxed along the overdamped path (relax_snap); the
 // increment size adapts to the solves, the slides and the bracket (docs/design.md §6.4-6.6).
+#include <array>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -133,6 +134,14 @@ struct DrivenBoundary {
   Vec3 rate = Vec3::Zero();  ///< displacement per unit load parameter [-]
 };
 
+/// Why an attempt at an increment was refused (and retried at a smaller size): its solve did
+/// not converge, its friction lag did not settle, a sphere jumped past a limit point, a contact
+/// slid beyond max_slip, the equilibrium was unstable, or the neighbour list kept changing.
+enum class Retry { NoConvergence, FrictionLag, Jump, Slide, Unstable, NeighbourList };
+inline constexpr std::size_t kRetryCauses = 6;
+/// The cause as a column name: no_convergence, friction_lag, jump, slide, unstable, neighbour_list.
+const char* retry_name(Retry cause);
+
 /// One accepted increment.
 struct IncrementRecord {
   int index = 0;                ///< 1, 2, ...
@@ -147,6 +156,8 @@ struct IncrementRecord {
   bool friction_settled = true;  ///< the lag met friction_tolerance (false: accepted at the floor)
   int rebuilds = 0;             ///< contact searches within the increment
   int attempts = 1;             ///< tries (1 + retries at smaller sizes)
+  std::array<int, kRetryCauses> retries{};  ///< the refused tries by cause (Retry)
+  int retry_iterations = 0;     ///< nonlinear iterations of the refused tries (not in `iterations`)
   double residual = 0;          ///< scaled residual at the end
   Stability stability = Stability::NotChecked;
   int stick = 0, slip = 0;      ///< loaded contacts sticking / slipping
@@ -177,6 +188,8 @@ struct QuasiStaticSummary {
   long unsettled = 0;          ///< increments accepted at the floor with an unsettled friction lag
   long unstable = 0;           ///< marginally unstable equilibria accepted
   long kinsol_fallbacks = 0;   ///< KINSOL only: proximal steps the Newton minimiser took where KINSOL stalled
+  std::array<long, kRetryCauses> retries{};  ///< refused tries of increments, by cause (Retry)
+  long retry_iterations = 0;   ///< their nonlinear iterations (not in `iterations`)
   // cross_check only
   long cross_checked = 0;      ///< increments the other solver was compared on
   long cross_check_misses = 0; ///< increments where it found no equilibrium
@@ -246,6 +259,7 @@ class QuasiStaticSolver {
  private:
   struct Attempt {
     bool ok = false;
+    Retry cause = Retry::NoConvergence;  ///< why it was refused (when not ok, or a jump)
     bool jump = false;
     double slide = 0;  ///< > 0: refused for a contact that slid this far [m]
     std::string why;
@@ -268,6 +282,7 @@ class QuasiStaticSolver {
     SolveResult last;  ///< the last solve
     bool jumped = false;
     std::string failure;  ///< why it failed (empty: it converged)
+    Retry cause = Retry::NoConvergence;  ///< the kind of failure
   };
 
   // ---- the steps of one increment (quasistatic_increment.cpp) -------------------------------

@@ -81,6 +81,38 @@ TEST(PairQuasistatic, FrictionlessRunRisesPeaksReleasesWithAllOutputs) {
   EXPECT_TRUE(std::filesystem::exists(out + "/contacts_at_peak.csv"));
 }
 
+// Every refused try of an increment is counted once, by its cause: per increment the causes
+// add up to the tries beyond the accepted one, and the summary is the sum over the increments.
+// The limit point of the frictionless pair is bracketed by refused jumps; solves cut to six
+// iterations are refused for not converging.
+TEST(PairQuasistatic, RefusedTriesAreCountedByCause) {
+  const char* causes[] = {"no_convergence", "friction_lag", "jump", "slide", "unstable", "neighbour_list"};
+  for (const char* iterations : {"50", "6"}) {
+    SCOPED_TRACE(std::string("max_iterations ") + iterations);
+    const std::string out = out_dir(std::string("pair_qs_retries_") + iterations);
+    ASSERT_EQ(run_job(pair_scene({"contact.friction=0.0", std::string("solver.max_iterations=") + iterations}), out), 0);
+    const Table increments = read_csv(out + "/increments.csv");
+    const Table summary = read_csv(out + "/pair_summary.csv");
+    ASSERT_EQ(summary.size(), 1u);
+    std::map<std::string, double> sums;
+    double retry_iterations = 0;
+    for (const auto& row : increments) {
+      double refused = 0;
+      for (const char* c : causes) {
+        refused += row.at(std::string("retries_") + c);
+        sums[c] += row.at(std::string("retries_") + c);
+      }
+      EXPECT_EQ(refused, row.at("attempts") - 1) << "increment " << row.at("increment");
+      retry_iterations += row.at("retry_iterations");
+    }
+    for (const char* c : causes) EXPECT_EQ(summary[0].at(std::string("retries_") + c), sums[c]) << c;
+    EXPECT_EQ(summary[0].at("retry_iterations"), retry_iterations);
+    EXPECT_GE(sums["jump"], 1.0);
+    EXPECT_EQ(sums["friction_lag"] + sums["slide"], 0.0) << "no friction, no lag and no slide";
+    if (std::string(iterations) == "6") EXPECT_GT(sums["no_convergence"], 0.0);
+  }
+}
+
 TEST(PairQuasistatic, OptionsAreValidatedNamingTheKey) {
   try {
     pair_scene({"solver.min_increment=0.01"});
