@@ -103,7 +103,7 @@ NewtonMinimizer::NewtonMinimizer(const NewtonOptions& options)
       cholesky_(options.cholesky),
       stability_cholesky_(options.cholesky) {}
 
-SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterations) {
+SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterations, int stall_window) {
   const auto t0 = std::chrono::steady_clock::now();
   check_problem_scales(problem);
   TANGLE_CHECK(max_iterations >= 1, "Newton solve with fewer than one iteration");
@@ -146,6 +146,7 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
     return os.str();
   };
 
+  int stalling_steps = 0;  // steps in a row on the projected Hessian that the step cap left whole
   for (int it = 0;; ++it) {
     res.residual_history.push_back(r);
     if (!std::isfinite(E) || !std::isfinite(r))
@@ -155,6 +156,11 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
       return finish(true, "gradient below tolerance", "");
     if (it >= max_iterations && !grad_ok)
       return finish(false, "maximum number of iterations reached", where("no convergence"));
+    if (stall_window > 0 && stalling_steps >= stall_window && !grad_ok &&
+        !(r < 0.5 * res.residual_history[it - stall_window]))
+      return finish(false,
+                    "stalled (the residual did not halve in " + std::to_string(stall_window) + " iterations)",
+                    where("no convergence"));
 
     // Newton direction on the regularised (and if need be shifted) Hessian.
     const double eps = o.regularization * std::clamp(r, 1e-8, 1.0);
@@ -166,6 +172,7 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
       m = diagonal_scale(problem, H);
       solved = cholesky_.try_factorize(H, &m, eps);
     }
+    const bool projected = !solved;
     if (!solved) {
       problem.hessian(H);
       TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem Hessian has the wrong size");
@@ -191,14 +198,15 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
                     where("no convergence"));
 
     // Line search along Newton, then (once) along steepest descent.
-    bool accepted = false;
+    bool accepted = false, capped = false;
     for (int attempt = newton ? 0 : 1; attempt < 2 && !accepted; ++attempt) {
       if (attempt == 1) {
         p = sd;
         ++res.steepest_descent_steps;
       }
       const double pmax = scaled_max_norm(p, lscale);
-      if (pmax > o.max_step) p *= o.max_step / pmax;
+      capped = pmax > o.max_step;
+      if (capped) p *= o.max_step / pmax;
       const double slope = g.dot(p);
       if (!(slope < 0.0)) continue;
       problem.save();
@@ -244,6 +252,7 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
       return finish(false, "line search failed", where("line search failed (no decrease along Newton or steepest descent)"));
     }
     ++res.iterations;
+    stalling_steps = capped || !projected ? 0 : stalling_steps + 1;
   }
 }
 

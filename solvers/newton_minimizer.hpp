@@ -71,8 +71,13 @@ class NewtonMinimizer {
   explicit NewtonMinimizer(const NewtonOptions& options = {});  ///< validates the options
   /// Minimise from the problem's current state; leaves the problem at the final state.
   SolveResult solve(MinimizationProblem& problem) { return solve(problem, options_.max_iterations); }
-  /// The same within max_iterations (>= 1) iterations instead of the options'.
-  SolveResult solve(MinimizationProblem& problem, int max_iterations);
+  /// The same within max_iterations (>= 1) iterations instead of the options'. stall_window
+  /// > 0: stops unconverged ("stalled") once stall_window steps in a row on the projected
+  /// Hessian (the exact one indefinite), none cut by max_step, have not halved the scaled
+  /// residual: there the projection makes Newton crawl. For a caller that has a cheaper way
+  /// than iterating on (the quasi-static path retries the increment smaller); a walk of capped
+  /// steps towards a far minimum, or slow convergence on the exact Hessian, is not stopped.
+  SolveResult solve(MinimizationProblem& problem, int max_iterations, int stall_window = 0);
   const NewtonOptions& options() const { return options_; }
   /// Statistics of the factorisations used for steps (accumulated over solve() calls, so a
   /// load stepper reuses the symbolic analysis across increments).

@@ -85,10 +85,12 @@ QuasiStaticSolver::Attempt QuasiStaticSolver::try_increment(double du, Increment
   const bool at_floor = at_increment_floor(du);
   const double bound = jump_bound(du);
   const bool jump_fails = !at_floor || !accept_jump;
-  // Above the floor a slow solve gives up after half the iterations: the increment is retried at
-  // half the size, which costs less than iterating on where Newton converges slowly. A dry run
-  // (the cross-check's other solver) is not retried, so it keeps them all.
+  // Above the floor a slow solve gives up after half the iterations, or once it stalls: the
+  // increment is retried at half the size, which costs less than iterating on where Newton
+  // converges slowly. A dry run (the cross-check's other solver) is not retried, so it keeps
+  // them all.
   iteration_limit_ = at_floor || dry_run ? options_.max_iterations : std::max(1, options_.max_iterations / 2);
+  stall_window_ = at_floor || dry_run ? 0 : options_.stall_iterations;
   auto jump_fail = [&]() {
     Attempt a = fail("jump past a limit point (a free sphere moved " + number_text(free_motion(start.x) / scales_.length) +
                      " length scales): locating it",

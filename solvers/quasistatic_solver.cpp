@@ -88,6 +88,7 @@ std::vector<OptionProblem> QuasiStaticOptions::problems() const {
   internal("load_scale", load_scale, open(0));
   internal("growth", growth, closed(1));
   internal("easy_iterations", easy_iterations, closed(1));
+  internal("stall_iterations", stall_iterations, closed(1));
   internal("max_step", max_step, open(0));
   internal("jump_factor", jump_factor, open(1));
   internal("kinsol_regularization", kinsol_regularization, closed(0));
@@ -289,14 +290,14 @@ SolveResult QuasiStaticSolver::solve_once() {
         // from the same start, and KINSOL must then converge from its result.
         add_counts(total, r);
         proximal_.restore();
-        const SolveResult m = newton_.solve(proximal_, iteration_limit_);
+        const SolveResult m = newton_.solve(proximal_, iteration_limit_, stall_window_);
         add_counts(total, m);
         ++kinsol_fallbacks_;
         if (m.converged) r = kinsol_.solve(proximal_, iteration_limit_);
         else r = m;
       }
     } else {
-      r = newton_.solve(proximal_, iteration_limit_);
+      r = newton_.solve(proximal_, iteration_limit_, stall_window_);
     }
     add_counts(total, r);
     problem_.gradient(g);
@@ -589,6 +590,7 @@ const IncrementRecord& QuasiStaticSolver::advance() {
       }
     }
     ++rec.attempts;
+    if (!a.ok && std::getenv("TANGLE_DEBUG_ATTEMPTS")) std::fprintf(stderr, "DBG load %.6g du %.3g: %s\n", load_ / options_.load_scale, du / options_.load_scale, a.why.substr(0,150).c_str());
     if ((a.jump || !a.ok) && at_increment_floor(du)) {
       snap_at_floor(du, a.why, trial);
       a.ok = true;

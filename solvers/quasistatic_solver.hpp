@@ -61,6 +61,11 @@ struct QuasiStaticOptions {
   // Internal parameters of the algorithm.
   double growth = 1.5;             ///< growth factor after an easy increment; >= 1
   int easy_iterations = 8;         ///< a solve within this many iterations is easy; >= 1
+  /// Above the floor a Newton solve whose residual has not halved over this many iterations
+  /// stops, and the increment is retried smaller; >= 1. Next to a limit point, or on a slide
+  /// at the Coulomb cap, the minimiser stalls on the projected Hessian with the exact one
+  /// indefinite, and a retry converges sooner than iterating on.
+  int stall_iterations = 3;
   double max_step = 0.05;          ///< Newton step cap, in length scales (rad); > 0
   double jump_factor = 20;         ///< jump test (see above); > 1
   double kinsol_regularization = 1e-8;  ///< KinsolOptions::jacobian_regularization; >= 0
@@ -377,6 +382,7 @@ class QuasiStaticSolver {
   QuasiStaticSummary summary_;
   long kinsol_fallbacks_ = 0;
   int iteration_limit_ = 1;  // of each solve in the current attempt (try_increment sets it)
+  int stall_window_ = 0;     // NewtonMinimizer::solve's, in the current attempt (0: none)
   Eigen::VectorXd gradient_;  // full gradient at the last equilibrium
   std::vector<Vec3> forces_;
   // Secant of the last smooth increment, per unit load: translation and rotation vector of each
