@@ -100,6 +100,46 @@ TEST(NewtonMinimizer, IndefiniteStartIsShiftedAndStillReachesTheMinimum) {
   EXPECT_EQ(r.stability, Stability::Stable);
 }
 
+// E = 1/2 |x|^2 whose steps are all taken on a projected Hessian 10 times too stiff (the
+// exact one is reported indefinite): each step cuts the residual to 0.9 of itself, a crawl.
+// With a stall window of 3 the solve stops after 3 steps, at 0.9^3 of the start; without one,
+// and where the steps are cut by max_step, it crawls on to the iteration limit.
+TEST(NewtonMinimizer, StallWindowStopsACrawlOnTheProjectedHessianOnly) {
+  struct Crawl : VectorProblem {
+    Crawl() : VectorProblem(VectorXd::Constant(3, 1.0)) {}
+    double energy() override { return 0.5 * x.squaredNorm(); }
+    void gradient(VectorXd& g) override { g = x; }
+    void hessian(SpMat& H) override { H = dense_to_sparse(10.0 * Eigen::Matrix3d::Identity()); }
+    void exact_hessian(SpMat& H) override { H = dense_to_sparse(-Eigen::Matrix3d::Identity()); }
+  };
+  NewtonOptions o;
+  o.rtol = 1e-12;
+  o.regularization = 0.0;
+  o.check_stability = false;
+  {
+    Crawl p;
+    const SolveResult r = NewtonMinimizer(o).solve(p, 40, 3);
+    EXPECT_FALSE(r.converged);
+    EXPECT_NE(r.reason.find("stalled"), std::string::npos) << r.reason;
+    EXPECT_EQ(r.iterations, 3);
+    EXPECT_NEAR(r.scaled_residual, std::pow(0.9, 3), 1e-12);
+  }
+  {
+    Crawl p;
+    const SolveResult r = NewtonMinimizer(o).solve(p, 40);
+    EXPECT_EQ(r.iterations, 40) << "no window: the crawl goes on";
+    EXPECT_NEAR(r.scaled_residual, std::pow(0.9, 40), 1e-12);
+  }
+  {
+    Crawl p;
+    NewtonOptions capped = o;
+    capped.max_step = 0.05;  // the step 0.1 x is cut to 0.05: a walk, not a stall
+    const SolveResult r = NewtonMinimizer(capped).solve(p, 10, 3);
+    EXPECT_EQ(r.iterations, 10);
+    EXPECT_EQ(r.reason, "maximum number of iterations reached");
+  }
+}
+
 TEST(NewtonMinimizer, VonMisesTrussSnapsThroughAtTheClosedFormLimitLoad) {
   // Load-controlled sweep on the shallow truss: the apex follows the upper stable branch
   // up to the limit load and jumps to the inverted branch (y < -h) just beyond it.
