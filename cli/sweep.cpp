@@ -128,12 +128,19 @@ pid_t launch(const SweepRequest& r, const Case& c) {
   return start_process(args, c.dir + "/console.log", ProcessGroup::Own);
 }
 
+/// "NAME=VALUE" for each parameter, joined by `separator`.
+std::string assignments(const std::vector<Param>& params, const std::vector<std::string>& values,
+                        const char* separator) {
+  std::string text;
+  for (std::size_t p = 0; p < params.size(); ++p) text += (p ? separator : "") + params[p].name + "=" + values[p];
+  return text;
+}
+
 /// A case's folder name from its parameters' values, e.g. "theta=40_seed=2", characters other
 /// than letters, digits and "=._+-" replaced by "_": a later sweep over more values finds the
 /// cases it shares with this one in their folders.
 std::string folder_name(const std::vector<Param>& params, const std::vector<std::string>& values) {
-  std::string name;
-  for (std::size_t p = 0; p < params.size(); ++p) name += (p ? "_" : "") + params[p].name + "=" + values[p];
+  std::string name = assignments(params, values, "_");
   for (char& ch : name)
     if (!std::isalnum(static_cast<unsigned char>(ch)) && std::string("=._+-").find(ch) == std::string::npos) ch = '_';
   return name;
@@ -231,11 +238,7 @@ void take_up_cases(const SweepRequest& r, const std::string& summary_file, std::
   }
 }
 
-std::string label_of(const std::vector<Param>& params, const Case& c) {
-  std::string label;
-  for (std::size_t p = 0; p < params.size(); ++p) label += (p ? " " : "") + params[p].name + "=" + c.values[p];
-  return label;
-}
+std::string label_of(const std::vector<Param>& params, const Case& c) { return assignments(params, c.values, " "); }
 
 /// Why a case failed: the error line of its console, shortened.
 std::string failure_reason(const Case& c) {
