@@ -590,7 +590,6 @@ const IncrementRecord& QuasiStaticSolver::advance() {
       }
     }
     ++rec.attempts;
-    if (!a.ok && std::getenv("TANGLE_DEBUG_ATTEMPTS")) std::fprintf(stderr, "DBG load %.6g du %.3g: %s\n", load_ / options_.load_scale, du / options_.load_scale, a.why.substr(0,150).c_str());
     if ((a.jump || !a.ok) && at_increment_floor(du)) {
       snap_at_floor(du, a.why, trial);
       a.ok = true;
