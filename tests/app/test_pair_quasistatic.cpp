@@ -109,7 +109,9 @@ TEST(PairQuasistatic, RefusedTriesAreCountedByCause) {
     EXPECT_EQ(summary[0].at("retry_iterations"), retry_iterations);
     EXPECT_GE(sums["jump"], 1.0);
     EXPECT_EQ(sums["friction_lag"] + sums["slide"], 0.0) << "no friction, no lag and no slide";
-    if (std::string(iterations) == "6") EXPECT_GT(sums["no_convergence"], 0.0);
+    if (std::string(iterations) == "6") {
+      EXPECT_GT(sums["no_convergence"], 0.0);
+    }
   }
 }
 
