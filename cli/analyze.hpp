@@ -14,9 +14,9 @@ struct AnalyzeRequest {
 };
 
 /// Analyses a run folder (analyse_run), or a sweep folder (one holding sweep_summary.csv): each
-/// case that ran into OUT/CASE (the case's folder name), and OUT/analysis_over_<param>.csv and .png with T_ave, F_ave
-/// and the chains of each case at each strain. A case whose states do not reach a strain has
-/// empty cells there. Writes OUT/analysis.log. Returns 0; InputError for a folder without
+/// case that ran into OUT/CASE (the case's folder name), and OUT/analysis_over_<param>.csv and
+/// .png with T_ave, F_ave and the chains of each case at each strain. A case whose states do
+/// not reach a strain has empty cells there. Writes OUT/analysis.log. Returns 0; InputError for a folder without
 /// states, a state of another system, or (for a run) a strain outside its states.
 int run_analysis(const AnalyzeRequest& request);
 
