@@ -9,30 +9,24 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <thread>
 
 #include "src/io/csv.hpp"
 #include "src/io/process.hpp"
 #include "src/io/stop_request.hpp"
 #include "tests/app/bundle_scenes.hpp"
+#include "tests/file_text.hpp"
 
 namespace tangle {
 namespace {
 
 namespace fs = std::filesystem;
+using test::read_text;
 
 std::string fresh_dir(const std::string& name) {
   const std::string dir = (fs::temp_directory_path() / ("tangle_sweep_" + name)).string();
   fs::remove_all(dir);
   return dir;
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 /// The command line of a two-seed sweep of the small pile into `out`, one case at a time.
