@@ -119,6 +119,7 @@ struct SolveResult {
   bool converged = false;
   std::string reason;           ///< why the solver stopped (success or failure)
   int iterations = 0;           ///< accepted nonlinear iterations (steps taken)
+  int chord_steps = 0;          ///< of them, steps on a kept factorisation (NewtonOptions::reuse_factorization)
   int linear_solves = 0;        ///< Newton systems solved (one per iteration; see the solver for factorisation counts)
   int shifts = 0;               ///< diagonal shifts added to make a factorisation succeed
   int function_evaluations = 0; ///< gradient (residual) evaluations

@@ -53,6 +53,7 @@ void NewtonOptions::validate() const {
   check("regularization", regularization, closed(0));
   check_unless_off("max_step", max_step);
   check("stability_shift", stability_shift, closed(0));
+  check("chord_ratio", chord_ratio, open(0), open(1));
   throw_option_problems(p);
   cholesky.validate();
 }
@@ -154,7 +155,9 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
     const bool grad_ok = r <= o.rtol;
     if (grad_ok && std::isinf(o.decrement_tolerance))
       return finish(true, "gradient below tolerance", "");
-    if (it >= max_iterations && !grad_ok)
+    // Chord steps are not counted against the limit: each cuts the residual by chord_ratio.
+    const int fresh_iterations = it - res.chord_steps;
+    if (fresh_iterations >= max_iterations && !grad_ok)
       return finish(false, "maximum number of iterations reached", where("no convergence"));
     if (stall_window > 0 && stalling_steps >= stall_window && !grad_ok &&
         !(r < 0.5 * res.residual_history[it - stall_window]))
@@ -162,23 +165,33 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
                     "stalled (the residual did not halve in " + std::to_string(stall_window) + " iterations)",
                     where("no convergence"));
 
-    // Newton direction on the regularised (and if need be shifted) Hessian.
+    // Newton direction: a chord step on the kept factor, else the regularised (and if need be
+    // shifted) Hessian.
+    const bool chord = o.reuse_factorization && chord_size_ == n;
     const double eps = o.regularization * std::clamp(r, 1e-8, 1.0);
     bool solved = false;
+    bool projected = false;
     Eigen::VectorXd m;
-    if (o.hessian_strategy == HessianStrategy::ExactWhenDefinite) {
-      problem.exact_hessian(H);
-      TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem exact Hessian has the wrong size");
-      m = diagonal_scale(problem, H);
-      solved = cholesky_.try_factorize(H, &m, eps);
-    }
-    const bool projected = !solved;
-    if (!solved) {
-      problem.hessian(H);
-      TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem Hessian has the wrong size");
-      m = diagonal_scale(problem, H);
-      solved = cholesky_.factorize(H, &m, eps);
-      res.shifts += cholesky_.last_shift_count();
+    if (chord) {
+      m = chord_metric_;
+      solved = true;
+    } else {
+      if (o.hessian_strategy == HessianStrategy::ExactWhenDefinite) {
+        problem.exact_hessian(H);
+        TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem exact Hessian has the wrong size");
+        m = diagonal_scale(problem, H);
+        solved = cholesky_.try_factorize(H, &m, eps);
+      }
+      projected = !solved;
+      if (!solved) {
+        problem.hessian(H);
+        TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem Hessian has the wrong size");
+        m = diagonal_scale(problem, H);
+        solved = cholesky_.factorize(H, &m, eps);
+        res.shifts += cholesky_.last_shift_count();
+      }
+      chord_size_ = solved && o.reuse_factorization ? n : -1;
+      if (chord_size_ == n) chord_metric_ = m;
     }
     ++res.linear_solves;
     if (solved) {
@@ -193,13 +206,13 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
     }
     const bool newton = solved && -g.dot(p) > 1e-12 * g.norm() * p.norm();
     sd = -(g.array() / m.array()).matrix();
-    if (it >= max_iterations)
+    if (fresh_iterations >= max_iterations)
       return finish(false, "maximum number of iterations reached (Newton decrement above tolerance)",
                     where("no convergence"));
 
     // Line search along Newton, then (once) along steepest descent.
     bool accepted = false, capped = false;
-    for (int attempt = newton ? 0 : 1; attempt < 2 && !accepted; ++attempt) {
+    for (int attempt = newton ? 0 : 1; attempt < (chord ? 1 : 2) && !accepted; ++attempt) {
       if (attempt == 1) {
         p = sd;
         ++res.steepest_descent_steps;
@@ -241,6 +254,20 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
         problem.restore();
       }
     }
+    if (chord && (!accepted || problem.left_region())) {
+      // The kept factor no longer serves: this iteration again with a fresh one.
+      if (accepted) {
+        problem.restore();
+        E = problem.energy();
+        problem.gradient(g);
+        ++res.function_evaluations;
+        r = scaled_max_norm(g, fscale);
+      }
+      chord_size_ = -1;
+      res.residual_history.pop_back();
+      --it;
+      continue;
+    }
     if (accepted && problem.left_region()) {
       ++res.iterations;
       res.left_region = true;
@@ -251,7 +278,9 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
         return finish(true, "gradient below tolerance (Newton decrement test limited by rounding)", "");
       return finish(false, "line search failed", where("line search failed (no decrease along Newton or steepest descent)"));
     }
+    if (chord && !(r <= o.chord_ratio * res.residual_history.back())) chord_size_ = -1;
     ++res.iterations;
+    res.chord_steps += chord;
     stalling_steps = capped || !projected ? 0 : stalling_steps + 1;
   }
 }

@@ -37,6 +37,13 @@
 //     states are restored. If alpha falls below min_step along the Newton direction, the
 //     line search is repeated once along steepest descent; if that fails too: failure,
 //     unless r <= rtol already (then converged, reason "... limited by rounding").
+// Chord steps (reuse_factorization): the factor of the last fresh Hessian, from this solve or
+// an earlier one on a problem of the same size, gives the step p = -(H_old + ...)^-1 g (a
+// descent direction, H_old being positive definite) while each such step cuts the scaled
+// residual by chord_ratio or more; a chord step that falls short, fails its line search or
+// leaves the problem's region is followed by (or retried with) a fresh factorisation. For
+// sequences of nearby problems (the relaxation steps of a snap), where the Hessian changes
+// little from one solve to the next and a factorisation costs many gradients.
 // After convergence (check_stability): the exact Hessian is factorised without shift (but
 // for a tolerance, stability_shift, relative to M): positive definite -> Stable, else
 // Unstable (saddle or maximum; a diagnosis is written, converged stays true).
@@ -61,6 +68,8 @@ struct NewtonOptions {
   double max_step = std::numeric_limits<double>::infinity();  ///< scaled max step; > 0 (+inf: no cap)
   bool check_stability = true;
   double stability_shift = 1e-10;     ///< tolerance of the stability check; >= 0
+  bool reuse_factorization = false;   ///< chord steps (above)
+  double chord_ratio = 0.5;           ///< residual reduction a chord step must reach; in (0, 1)
   CholeskyOptions cholesky;
   /// Throws InputError naming the offending option and its value.
   void validate() const;
@@ -79,6 +88,8 @@ class NewtonMinimizer {
   /// steps towards a far minimum, or slow convergence on the exact Hessian, is not stopped.
   SolveResult solve(MinimizationProblem& problem, int max_iterations, int stall_window = 0);
   const NewtonOptions& options() const { return options_; }
+  /// reuse_factorization: the next solve starts on a fresh factorisation.
+  void forget_factorization() { chord_size_ = -1; }
   /// Statistics of the factorisations used for steps (accumulated over solve() calls, so a
   /// load stepper reuses the symbolic analysis across increments).
   const CholeskyStats& cholesky_stats() const { return cholesky_.stats(); }
@@ -87,6 +98,10 @@ class NewtonMinimizer {
   NewtonOptions options_;
   SparseCholesky cholesky_;
   SparseCholesky stability_cholesky_;
+  // reuse_factorization: cholesky_ holds a positive definite factor of a problem of this size
+  // (-1: none), factorised with the diagonal scale chord_metric_.
+  Eigen::Index chord_size_ = -1;
+  Eigen::VectorXd chord_metric_;
 };
 
 // ---- Shared by NewtonMinimizer and KinsolSolver -----------------------------------------

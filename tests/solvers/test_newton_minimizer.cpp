@@ -284,6 +284,50 @@ TEST(NewtonMinimizer, SpringNetworkConvergesQuadratically) {
   EXPECT_LT((q.x - p.x).norm() / p.x.norm(), 1e-10);
 }
 
+TEST(NewtonMinimizer, ChordStepsReuseTheFactorisationOfAnEarlierNearbySolve) {
+  // The spring network under a tip load stepped 10 -> 10.5 -> 40 N, once with chord steps and
+  // once with a fresh factorisation at every iteration: the same minima, fewer factorisations.
+  NewtonOptions fresh_options;
+  fresh_options.rtol = 1e-11;
+  NewtonOptions chord_options = fresh_options;
+  chord_options.reuse_factorization = true;
+  SpringNetwork fresh_net(4, 100.0, 10.0), chord_net(4, 100.0, 10.0);
+  NewtonMinimizer fresh(fresh_options), chord(chord_options);
+  for (double load : {10.0, 10.5, 40.0}) {
+    fresh_net.f = chord_net.f = load;
+    const int fresh_before = fresh.cholesky_stats().factorizations;
+    const int chord_before = chord.cholesky_stats().factorizations;
+    const SolveResult rf = fresh.solve(fresh_net);
+    const SolveResult rc = chord.solve(chord_net);
+    ASSERT_TRUE(rf.converged) << rf.reason;
+    ASSERT_TRUE(rc.converged) << load << " N: " << rc.reason << ": " << rc.diagnosis;
+    EXPECT_LE(rc.scaled_residual, 1e-11);
+    EXPECT_LT((chord_net.x - fresh_net.x).cwiseAbs().maxCoeff(), 1e-9) << load << " N";
+    EXPECT_EQ(rf.chord_steps, 0);
+    const int fresh_count = fresh.cholesky_stats().factorizations - fresh_before;
+    const int chord_count = chord.cholesky_stats().factorizations - chord_before;
+    if (load == 10.5) {
+      // Near the last minimum the kept factor takes every step.
+      EXPECT_EQ(rc.chord_steps, rc.iterations);
+      EXPECT_EQ(chord_count, 0);
+      EXPECT_GT(fresh_count, 1);
+    }
+    if (load == 40.0) {
+      // Four times the load: the kept factor falls short of chord_ratio and is renewed.
+      EXPECT_GT(rc.chord_steps, 0);
+      EXPECT_GE(chord_count, 1);
+      EXPECT_LT(chord_count, fresh_count);
+    }
+  }
+  // Forgotten, the factor is renewed before the first step.
+  chord.forget_factorization();
+  chord_net.f = 40.5;
+  const int before = chord.cholesky_stats().factorizations;
+  const SolveResult r = chord.solve(chord_net);
+  ASSERT_TRUE(r.converged) << r.reason;
+  EXPECT_GE(chord.cholesky_stats().factorizations - before, 1);
+}
+
 TEST(NewtonMinimizer, FloppyModeIsRegularisedWithoutShifts) {
   FloppyProblem p;
   NewtonOptions o;
