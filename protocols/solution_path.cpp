@@ -74,7 +74,7 @@ class QuasiStaticPath : public SolutionPath {
       last_written_ = r.index;
       const double force = s_.load_force();
       std::vector<double> row = {double(r.index), r.load, r.load / l_, r.increment / l_, force, r.energy,
-                                 double(r.iterations), double(r.linear_solves), double(r.shifts),
+                                 double(r.iterations), double(r.chord_steps), double(r.linear_solves), double(r.shifts),
                                  double(r.friction_iterations), double(r.solves), double(r.rebuilds), double(r.attempts),
                                  r.residual, r.stability == Stability::Stable ? 1.0 : 0.0, double(r.stick), double(r.slip),
                                  r.snap ? 1.0 : 0.0, r.friction_settled ? 1.0 : 0.0, r.energy_released, r.max_motion,
@@ -125,7 +125,7 @@ class QuasiStaticPath : public SolutionPath {
  private:
   static std::vector<std::string> increment_columns(bool cross_check) {
     std::vector<std::string> c = {"increment", "u_m", "u_over_l", "du_over_l", "force_N", "energy_J", "iterations",
-                                  "linear_solves", "shifts", "friction_iterations", "solves", "rebuilds", "attempts",
+                                  "chord_steps", "linear_solves", "shifts", "friction_iterations", "solves", "rebuilds", "attempts",
                                   "residual", "stable", "stick", "slip", "snap", "friction_settled",
                                   "energy_released_J", "max_motion_m", "max_slide_m", "wall_time_s",
                                   "retry_iterations"};

@@ -25,6 +25,7 @@ DofMask make_mask(const System& system, const std::vector<DrivenGroup>& groups) 
 
 void add_counts(SolveResult& total, const SolveResult& r) {
   total.iterations += r.iterations;
+  total.chord_steps += r.chord_steps;
   total.linear_solves += r.linear_solves;
   total.shifts += r.shifts;
   total.function_evaluations += r.function_evaluations;
@@ -62,6 +63,13 @@ constexpr double kStiffGrowth = 256;  ///< largest relaxation step length with f
 NewtonOptions descent_options(const QuasiStaticOptions& o) {
   NewtonOptions n = newton_options(o);
   n.check_stability = true;  // it minimises the model's problem itself
+  return n;
+}
+
+NewtonOptions relaxation_options(const QuasiStaticOptions& o) {
+  NewtonOptions n = newton_options(o);
+  // One relaxation step's problem differs little from the last one's.
+  n.reuse_factorization = true;
   return n;
 }
 
@@ -185,6 +193,7 @@ QuasiStaticSolver::QuasiStaticSolver(System& system, Model& model, std::vector<D
       proximal_(problem_, options.proximal_stiffness * scales.force / scales.length),
       newton_(newton_options(options)),
       descent_(descent_options(options)),
+      relaxation_(relaxation_options(options)),
       kinsol_(kinsol_options(options)),
       du_(options.increment * options.load_scale),
       min_increment_(options.min_increment * options.load_scale),
@@ -305,6 +314,7 @@ SolveResult QuasiStaticSolver::solve_once() {
     r.scaled_residual = scaled_max_norm(g, fscale);
     r.energy = problem_.energy();
     r.iterations = total.iterations;
+    r.chord_steps = total.chord_steps;
     r.linear_solves = total.linear_solves;
     r.shifts = total.shifts;
     r.function_evaluations = total.function_evaluations;
@@ -388,6 +398,7 @@ void QuasiStaticSolver::relax_snap(double du, IncrementRecord& rec, bool end_whe
   // tolerance at a stable state (docs/design.md §6.5).
   Spheres& s = system_.spheres;
   drive(du);
+  relaxation_.forget_factorization();  // a relaxation depends on its own start alone
   const Eigen::VectorXd fscale = problem_.dof_force_scales();
   Eigen::VectorXd g;
   const double cap = options_.snap_step * scales_.length;  // arc length of a step [m]
@@ -446,7 +457,7 @@ void QuasiStaticSolver::relaxation_step(int step, double force, double cap, doub
     {
       const MotionBoundScope bound_scope{problem_};
       problem_.set_motion_bound(x_step, 2 * std::min(step_length, cap));
-      r = newton_.solve(proximal_);
+      r = relaxation_.solve(proximal_);
     }
     rec.add(r);
     if (r.converged) break;
@@ -538,8 +549,9 @@ void QuasiStaticSolver::snap_at_floor(double du, const std::string& why, Increme
 }
 
 void QuasiStaticSolver::next_increment_after(const IncrementRecord& rec, double du) {
-  const bool easy =
-      !rec.snap && rec.friction_iterations <= 3 && rec.iterations <= options_.easy_iterations * std::max(1, rec.solves);
+  const int fresh_iterations = rec.iterations - rec.chord_steps;
+  const bool easy = !rec.snap && rec.friction_iterations <= 3 &&
+                    fresh_iterations <= options_.easy_iterations * std::max(1, rec.solves);
   du_ = easy ? std::min(du * options_.growth, max_increment_) : du;
   // The next increment is sized to slide at most 0.9 max_slip (the slide scales with it).
   const double slide_limit = options_.max_slip * scales_.length;  // [m]
@@ -622,12 +634,14 @@ const IncrementRecord& QuasiStaticSolver::advance() {
 void IncrementRecord::add(const SolveResult& r) {
   ++solves;
   iterations += r.iterations;
+  chord_steps += r.chord_steps;
   linear_solves += r.linear_solves;
   shifts += r.shifts;
 }
 
 void IncrementRecord::add(const IncrementRecord& part) {
   iterations += part.iterations;
+  chord_steps += part.chord_steps;
   linear_solves += part.linear_solves;
   shifts += part.shifts;
   solves += part.solves;

@@ -60,7 +60,7 @@ struct QuasiStaticOptions {
   double max_slip = solver_key("max_slip").default_number();
   // Internal parameters of the algorithm.
   double growth = 1.5;             ///< growth factor after an easy increment; >= 1
-  int easy_iterations = 8;         ///< a solve within this many iterations is easy; >= 1
+  int easy_iterations = 8;         ///< a solve within this many iterations (chord steps aside) is easy; >= 1
   /// Above the floor a Newton solve whose residual has not halved over this many iterations
   /// stops, and the increment is retried smaller; >= 1. Next to a limit point, or on a slide
   /// at the Coulomb cap, the minimiser stalls on the projected Hessian with the exact one
@@ -154,6 +154,7 @@ struct IncrementRecord {
   double increment = 0;         ///< d lambda [m]
   double energy = 0;            ///< energy at the end (incremental friction potential) [J]
   int iterations = 0;           ///< nonlinear iterations, all solves of the increment
+  int chord_steps = 0;          ///< of them, steps on a kept factorisation (SolveResult::chord_steps)
   int linear_solves = 0;
   int shifts = 0;
   int friction_iterations = 0;  ///< solves of the friction-lag fixed point (last pass)
@@ -371,6 +372,7 @@ class QuasiStaticSolver {
   ProximalProblem proximal_;
   NewtonMinimizer newton_;
   NewtonMinimizer descent_;  // the descent from an unstable equilibrium (checks stability)
+  NewtonMinimizer relaxation_;  // the steps of a snap's relaxation (chord steps)
   KinsolSolver kinsol_;
   SparseCholesky stability_cholesky_;
   double load_ = 0, du_ = 0;
