@@ -31,6 +31,31 @@ void check_problem_scales(const MinimizationProblem& problem) {
   }
 }
 
+/// Factorises the step matrix at the problem's current state into `cholesky`: with
+/// ExactWhenDefinite the exact Hessian + eps M if that is positive definite, else the projected
+/// Hessian + eps M with shift-and-retry (`projected` set, its shifts added to `shifts`); m is the
+/// diagonal scale M of the matrix factorised. False: no factorisation succeeded.
+bool factorize_step_matrix(MinimizationProblem& problem, HessianStrategy strategy, double eps, SparseCholesky& cholesky,
+                           Eigen::SparseMatrix<double>& H, Eigen::VectorXd& m, bool& projected, int& shifts) {
+  const Eigen::Index n = problem.size();
+  if (strategy == HessianStrategy::ExactWhenDefinite) {
+    problem.exact_hessian(H);
+    TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem exact Hessian has the wrong size");
+    m = diagonal_scale(problem, H);
+    if (cholesky.try_factorize(H, &m, eps)) {
+      projected = false;
+      return true;
+    }
+  }
+  projected = true;
+  problem.hessian(H);
+  TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem Hessian has the wrong size");
+  m = diagonal_scale(problem, H);
+  const bool solved = cholesky.factorize(H, &m, eps);
+  shifts += cholesky.last_shift_count();
+  return solved;
+}
+
 }  // namespace
 
 void NewtonOptions::validate() const {
@@ -176,20 +201,7 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
       m = chord_metric_;
       solved = true;
     } else {
-      if (o.hessian_strategy == HessianStrategy::ExactWhenDefinite) {
-        problem.exact_hessian(H);
-        TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem exact Hessian has the wrong size");
-        m = diagonal_scale(problem, H);
-        solved = cholesky_.try_factorize(H, &m, eps);
-      }
-      projected = !solved;
-      if (!solved) {
-        problem.hessian(H);
-        TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem Hessian has the wrong size");
-        m = diagonal_scale(problem, H);
-        solved = cholesky_.factorize(H, &m, eps);
-        res.shifts += cholesky_.last_shift_count();
-      }
+      solved = factorize_step_matrix(problem, o.hessian_strategy, eps, cholesky_, H, m, projected, res.shifts);
       chord_size_ = solved && o.reuse_factorization ? n : -1;
       if (chord_size_ == n) chord_metric_ = m;
     }
