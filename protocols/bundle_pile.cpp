@@ -82,6 +82,12 @@ void BundleProgress::read(StateReader& in) {
   }
 }
 
+void BundleProgress::restart_outputs() {
+  force_rows = stage_rows = state_rows = 0;
+  snapshots.clear();
+  wall[0] = wall[1] = wall[2] = 0;
+}
+
 BundleBoundaries::BundleBoundaries(const BoundaryTerm& term) {
   const auto& boundaries = term.boundaries();
   for (std::size_t k = 0; k < boundaries.size(); ++k) {

@@ -45,6 +45,9 @@ struct BundleProgress {
 
   void write(StateWriter& out) const;
   void read(StateReader& in);
+  /// For a pile state taken up by another run (--from): that run's tables, snapshots and wall
+  /// times start empty, the pile's own history (stages, settling, packing) is kept.
+  void restart_outputs();
 };
 
 /// The pile's boundaries by role, found by the names the protocol gives them.

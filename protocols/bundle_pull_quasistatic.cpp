@@ -163,8 +163,7 @@ void QuasiStaticBundlePull::read_pile() {
   states_ = std::make_unique<CsvTable>(run_.path(kBundleStatesTable), std::vector<std::string>{"stage", "strain",
                                                                                                "time_s", "file"},
                                        CsvWrite::Streamed);
-  p_.snapshots.clear();
-  p_.wall[0] = p_.wall[1] = p_.wall[2] = 0;
+  p_.restart_outputs();
   p_.stage = BundleStage::Pull;
   p_.watch = FailureWatch{b_.failure_fraction, b_.failure_strain};
   p_.max_overlap = p_.floor_friction_at_peak = 0;

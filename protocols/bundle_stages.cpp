@@ -494,6 +494,9 @@ void BundleRun::read_state(const std::string& path, bool resume) {
   if (resume) solver_.read_state(in);
   p_.read(in);
   in.finish();
+  // The state holds the failure watch's progress; its criterion is the scene's.
+  p_.watch.fraction = b_.failure_fraction;
+  p_.watch.window = b_.failure_strain;
   if (resume) {
     force_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_force.csv"), force_columns(), p_.force_rows));
     stages_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_stages.csv"), kStageColumns, p_.stage_rows));
@@ -504,9 +507,8 @@ void BundleRun::read_state(const std::string& path, bool resume) {
     return;
   }
   open_tables();
-  p_.snapshots.clear();
-  // The wall times are this run's: the stages that made the pile are in its own run's summary.
-  p_.wall[0] = p_.wall[1] = p_.wall[2] = 0;
+  // The tables and wall times are this run's: the stages that made the pile are in its own run's.
+  p_.restart_outputs();
   run_.log.info(format("from the pile state %s, written after the %s stage", path.c_str(), stage_name(p_.stage)));
   if (p_.stage == BundleStage::Pour) begin_claws();
   else if (p_.stage == BundleStage::Claws) begin_pull();

@@ -3,6 +3,7 @@
 // state is pulled again; bad layouts are refused; the failure criterion on constructed curves.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <csignal>
 #include <chrono>
 #include <filesystem>
@@ -150,6 +151,42 @@ TEST(BundleTest, PileStateIsPulledAgainAtAnotherRate) {
   // A state of another pile is refused.
   const SceneSpec other = load_scene_text(kSmallPile, "<small pile>", {"bundle_test.count=11"});
   EXPECT_THROW(run_job(other, fresh_dir("other"), {OutputFolder::Fresh, first + "/clawed.state"}), InputError);
+}
+
+// A pull of another run's clawed pile, stopped by SIGTERM and resumed: the uninterrupted pull's
+// series bit for bit (its tables count their own rows, not those of the run that made the pile).
+TEST(BundleTest, PullOfAPileStateStoppedBySigtermResumesBitForBit) {
+  const std::string scene = fresh_dir("from_scene") + ".toml";
+  { std::ofstream(scene) << kSmallPile; }
+  const std::string pile = fresh_dir("from_pile"), whole = fresh_dir("from_whole"), stopped = fresh_dir("from_stopped");
+  ASSERT_EQ(run_job(load_scene_text(kSmallPile, "<small pile>"), pile), 0);
+  const std::vector<std::string> pull = {TANGLE_EXECUTABLE, "run", scene, "--from", pile + "/clawed.state",
+                                         "--set", "bundle_test.pull_speed=0.1", "--out"};
+  auto with_out = [&](const std::string& dir) {
+    std::vector<std::string> args = pull;
+    args.push_back(dir);
+    return args;
+  };
+  ASSERT_EQ(wait_process(start_process(with_out(whole), whole + ".log"), 300).exit_code, 0) << read_text(whole + ".log");
+
+  const pid_t pid = start_process(with_out(stopped), stopped + ".log");
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  auto force_rows = [&]() {
+    const std::string text = read_text(stopped + "/bundle_force.csv");
+    return std::count(text.begin(), text.end(), '\n');
+  };
+  while (force_rows() < 4 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  kill(pid, SIGTERM);
+  ASSERT_EQ(wait_process(pid, 120).exit_code, kExitInterrupted) << read_text(stopped + ".log");
+  ASSERT_EQ(wait_process(start_process({TANGLE_EXECUTABLE, "run", "--resume", stopped}, stopped + ".resumed.log"), 300)
+                .exit_code,
+            0)
+      << read_text(stopped + ".resumed.log");
+  EXPECT_NE(read_text(stopped + "/run.log").find("resumed in the pull stage"), std::string::npos);
+  EXPECT_EQ(read_text(whole + "/bundle_force.csv"), read_text(stopped + "/bundle_force.csv"));
+  EXPECT_EQ(read_text(whole + "/bundle_states.csv"), read_text(stopped + "/bundle_states.csv"));
+  EXPECT_EQ(physical_summary(whole), physical_summary(stopped));
 }
 
 // Claws lowered to the floor meet staples lying under their tips: those rods stop where they
