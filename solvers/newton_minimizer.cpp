@@ -173,7 +173,7 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
   };
 
   int stalling_steps = 0;  // steps in a row on the projected Hessian that the step cap left whole
-  for (int it = 0;; ++it) {
+  for (;;) {  // one pass per accepted step (res.iterations of them)
     res.residual_history.push_back(r);
     if (!std::isfinite(E) || !std::isfinite(r))
       return finish(false, "non-finite energy or gradient", where("non-finite energy or gradient"));
@@ -181,11 +181,11 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
     if (grad_ok && std::isinf(o.decrement_tolerance))
       return finish(true, "gradient below tolerance", "");
     // Chord steps are not counted against the limit: each cuts the residual by chord_ratio.
-    const int fresh_iterations = it - res.chord_steps;
+    const int fresh_iterations = res.iterations - res.chord_steps;
     if (fresh_iterations >= max_iterations && !grad_ok)
       return finish(false, "maximum number of iterations reached", where("no convergence"));
     if (stall_window > 0 && stalling_steps >= stall_window && !grad_ok &&
-        !(r < 0.5 * res.residual_history[it - stall_window]))
+        !(r < 0.5 * res.residual_history[res.iterations - stall_window]))
       return finish(false,
                     "stalled (the residual did not halve in " + std::to_string(stall_window) + " iterations)",
                     where("no convergence"));
@@ -277,7 +277,6 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
       }
       chord_size_ = -1;
       res.residual_history.pop_back();
-      --it;
       continue;
     }
     if (accepted && problem.left_region()) {
