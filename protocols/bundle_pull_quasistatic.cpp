@@ -165,7 +165,7 @@ void QuasiStaticBundlePull::read_pile() {
                                        CsvWrite::Streamed);
   p_.restart_outputs();
   p_.stage = BundleStage::Pull;
-  p_.watch = FailureWatch{b_.failure_fraction, b_.failure_strain};
+  p_.watch = b_.failure_watch();
   p_.max_overlap = p_.floor_friction_at_peak = 0;
   p_.next_snapshot = b_.snapshot_strain;
   run_.log.info("from the pile state " + run_.start.state + ", written after the claws stage (velocities dropped)");

@@ -332,7 +332,7 @@ void BundleRun::begin_pull() {
                        b_.pull_speed, b_.ramp_strain, b_.pull_damping, b_.sample_strain, b_.max_strain));
   p_.next_sample = 0;
   p_.next_snapshot = b_.snapshot_strain;
-  p_.watch = FailureWatch{b_.failure_fraction, b_.failure_strain};
+  p_.watch = b_.failure_watch();
   pull_sample();
 }
 
@@ -495,8 +495,7 @@ void BundleRun::read_state(const std::string& path, bool resume) {
   p_.read(in);
   in.finish();
   // The state holds the failure watch's progress; its criterion is the scene's.
-  p_.watch.fraction = b_.failure_fraction;
-  p_.watch.window = b_.failure_strain;
+  p_.watch = b_.failure_watch(p_.watch);
   if (resume) {
     force_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_force.csv"), force_columns(), p_.force_rows));
     stages_ = std::make_unique<CsvTable>(CsvTable::continued(run_.path("bundle_stages.csv"), kStageColumns, p_.stage_rows));

@@ -17,6 +17,23 @@ struct RunSetup;
 /// The table of the pile states a bundle run writes (Protocol::states_table).
 inline constexpr const char* kBundleStatesTable = "bundle_states.csv";
 
+/// Why a pull ended.
+enum class BundleFailure : std::int64_t { None = 0, ForceLost = 1, PathLost = 2 };
+
+/// The failure criterion of a pull, robust to its jagged force: the bundle holds while a chain
+/// of contacts joins the claws and the force is at least `fraction` of the peak so far; it has
+/// failed once it has not held over `window` of further strain, from the strain where it last
+/// stopped holding. Short dips and lost contacts that come back are no failure.
+struct FailureWatch {
+  double fraction = 0, window = 0;
+  double peak = 0, strain_at_peak = 0;  ///< the largest force so far [N] and its strain
+  double below_since = -1;              ///< strain since which the bundle has not held; -1: it holds
+  BundleFailure failure = BundleFailure::None;
+  double strain_at_failure = 0;
+  /// Records a row of the pull; returns whether the bundle has failed.
+  bool add(double strain, double force, bool connected);
+};
+
 /// The [bundle_test] section.
 struct BundleSpec {
   std::string shape;
@@ -62,23 +79,13 @@ struct BundleSpec {
   double claw_growth_limit() const { return 4 * claw_radius / claw_speed; }
   /// Time the pull takes to max_strain, its ramp included [s].
   double pull_time() const { return (max_strain + ramp_strain) * claw_separation / pull_speed; }
-};
-
-/// Why a pull ended.
-enum class BundleFailure : std::int64_t { None = 0, ForceLost = 1, PathLost = 2 };
-
-/// The failure criterion of a pull, robust to its jagged force: the bundle holds while a chain
-/// of contacts joins the claws and the force is at least `fraction` of the peak so far; it has
-/// failed once it has not held over `window` of further strain, from the strain where it last
-/// stopped holding. Short dips and lost contacts that come back are no failure.
-struct FailureWatch {
-  double fraction = 0, window = 0;
-  double peak = 0, strain_at_peak = 0;  ///< the largest force so far [N] and its strain
-  double below_since = -1;              ///< strain since which the bundle has not held; -1: it holds
-  BundleFailure failure = BundleFailure::None;
-  double strain_at_failure = 0;
-  /// Records a row of the pull; returns whether the bundle has failed.
-  bool add(double strain, double force, bool connected);
+  /// The scene's failure criterion over the progress of a pull so far (none: a fresh pull).
+  FailureWatch failure_watch(const FailureWatch& so_far = {}) const {
+    FailureWatch w = so_far;
+    w.fraction = failure_fraction;
+    w.window = failure_strain;
+    return w;
+  }
 };
 
 /// The weight W of one staple that the weight ratio sets, E l^2 / ratio [N], and the crown l.
