@@ -31,29 +31,38 @@ void check_problem_scales(const MinimizationProblem& problem) {
   }
 }
 
+/// How the step matrix was factorised.
+struct StepFactorization {
+  bool ok = false;         ///< false: no factorisation succeeded
+  bool projected = false;  ///< the projected Hessian (the exact one was not positive definite)
+  int shifts = 0;          ///< shift-and-retry steps of the projected one
+};
+
 /// Factorises the step matrix at the problem's current state into `cholesky`: with
 /// ExactWhenDefinite the exact Hessian + eps M if that is positive definite, else the projected
-/// Hessian + eps M with shift-and-retry (`projected` set, its shifts added to `shifts`); m is the
-/// diagonal scale M of the matrix factorised. False: no factorisation succeeded.
-bool factorize_step_matrix(MinimizationProblem& problem, HessianStrategy strategy, double eps, SparseCholesky& cholesky,
-                           Eigen::SparseMatrix<double>& H, Eigen::VectorXd& m, bool& projected, int& shifts) {
+/// Hessian + eps M with shift-and-retry. H and m are workspaces: the matrix factorised and its
+/// diagonal scale M.
+StepFactorization factorize_step_matrix(MinimizationProblem& problem, HessianStrategy strategy, double eps,
+                                        SparseCholesky& cholesky, Eigen::SparseMatrix<double>& H,
+                                        Eigen::VectorXd& m) {
   const Eigen::Index n = problem.size();
+  StepFactorization f;
   if (strategy == HessianStrategy::ExactWhenDefinite) {
     problem.exact_hessian(H);
     TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem exact Hessian has the wrong size");
     m = diagonal_scale(problem, H);
     if (cholesky.try_factorize(H, &m, eps)) {
-      projected = false;
-      return true;
+      f.ok = true;
+      return f;
     }
   }
-  projected = true;
+  f.projected = true;
   problem.hessian(H);
   TANGLE_CHECK(H.rows() == n && H.cols() == n, "problem Hessian has the wrong size");
   m = diagonal_scale(problem, H);
-  const bool solved = cholesky.factorize(H, &m, eps);
-  shifts += cholesky.last_shift_count();
-  return solved;
+  f.ok = cholesky.factorize(H, &m, eps);
+  f.shifts = cholesky.last_shift_count();
+  return f;
 }
 
 }  // namespace
@@ -201,7 +210,10 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
       m = chord_metric_;
       solved = true;
     } else {
-      solved = factorize_step_matrix(problem, o.hessian_strategy, eps, cholesky_, H, m, projected, res.shifts);
+      const StepFactorization f = factorize_step_matrix(problem, o.hessian_strategy, eps, cholesky_, H, m);
+      solved = f.ok;
+      projected = f.projected;
+      res.shifts += f.shifts;
       chord_size_ = solved && o.reuse_factorization ? n : -1;
       if (chord_size_ == n) chord_metric_ = m;
     }
