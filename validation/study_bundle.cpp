@@ -1,6 +1,6 @@
-// Section 7 of the report: the bundle pull on both paths. One small pile is poured, settled and
-// clawed on the explicit path; the quasi-static path pulls it, and the explicit path pulls the
-// same pile at falling rates and masses. As the inertial number falls the explicit strength
+// Section 7 of the report: the bundle pull on both paths. At each crown-leg angle one small pile
+// is poured, settled and clawed on the explicit path; the quasi-static path pulls it, and the
+// explicit path pulls the same pile at falling rates and masses. As the inertial number falls the explicit strength
 // and F(eps) approach the quasi-static ones, at a cost in wall time that the table and the
 // plot set against the quasi-static run's.
 #include <cmath>
@@ -14,8 +14,8 @@
 namespace tangle::validation {
 namespace {
 
-/// Twelve staples (theta 60, weight ratio 1e7, K_n 1e6 to carry it) in a 32 x 16 mm box with
-/// claws of three rods 20 mm apart, settled by the protocol's default criteria.
+/// Twelve staples (weight ratio 1e7, K_n 1e6 to carry it) in a 32 x 16 mm box with claws of
+/// three rods 20 mm apart, settled by the protocol's default criteria; each run sets theta.
 constexpr const char* kPileScene = R"(
 [materials.steel]
 young_modulus = 200e9
@@ -61,25 +61,28 @@ struct BundleRun {
 
 class BundleStudy {
  public:
-  explicit BundleStudy(StudyContext& c) : c_(c), dir_(c.runner.out_dir() + "/bundle") {
+  BundleStudy(StudyContext& c, double theta)
+      : c_(c), dir_(c.runner.out_dir() + format("/bundle/theta%g", theta)), theta_(theta) {
     ensure_directory(dir_);
     write_file_atomically(scene(), kPileScene);
   }
   std::string scene() const { return dir_ + "/pile.toml"; }
+  std::string pile_state() const { return dir_ + "/pile/clawed.state"; }
 
   BundleRun run(const std::string& name, const std::string& label, const std::vector<std::string>& sets,
                 const std::string& from = "") {
     BundleRun r;
     r.label = label;
     const std::string out = dir_ + "/" + name;
-    std::vector<std::string> args = {c_.runner.executable(), "run", scene(), "--clean", "--out", out};
+    std::vector<std::string> args = {c_.runner.executable(), "run", scene(), "--clean", "--out", out,
+                                     "--set", "shapes.staple.theta=" + format_number(theta_)};
     if (!from.empty()) args.insert(args.end(), {"--from", from});
     for (const std::string& s : sets) args.insert(args.end(), {"--set", s});
     std::string command;
     for (const std::string& a : args) command += (command.empty() ? "" : " ") + a;
     ensure_directory(out);
     write_file_atomically(out + "/command.txt", command + "\n");
-    c_.log.info("bundle study: " + label);
+    c_.log.info(format("bundle study, theta %g: ", theta_) + label);
     const ProcessEnd end = wait_process(start_process(args, out + "/console.log"), c_.runner.time_limit());
     r.wall = end.wall_seconds;
     r.ok = end.exit_code == 0 && !end.timed_out;
@@ -101,6 +104,7 @@ class BundleStudy {
  private:
   StudyContext& c_;
   std::string dir_;
+  double theta_;
 };
 
 /// F of a series at strain e, linearly interpolated (NaN beyond its range).
@@ -130,21 +134,16 @@ double curve_error(const BundleRun& r, const BundleRun& reference) {
 
 }  // namespace
 
-void study_bundle_paths(StudyContext& c) {
-  if (c.planning || c.quick) return;
+/// The study at one crown-leg angle: its pile, the quasi-static pull, the explicit series, the
+/// table, the plots and the checks.
+void bundle_paths_at(StudyContext& c, double theta) {
   Report& rep = c.report;
-  rep.heading(2, "7. The bundle pull on both paths");
-  rep.paragraph(
-      "One pile of 12 staples (theta = 60 deg, mu = 0.3, K_n = 1e6 N/m, E l^2 / (m g) = 1e7) is poured, settled and "
-      "clawed once on the explicit path (claws 20 mm apart). The quasi-static path pulls it to strain 0.3; the "
-      "explicit path pulls the same pile (`--from clawed.state`) at falling speeds v and mass scales. Each explicit "
-      "run's strength (largest force up to strain 0.3) and its F(eps) are compared with the quasi-static ones "
-      "(the curve error is the RMS difference over the quasi-static rows, over its strength); v sqrt(mass scale) "
-      "orders the runs by their inertial number, as in section 2.");
-  BundleStudy study(c);
+  rep.heading(3, format("theta = %g deg", theta));
+  const std::string tag = format("theta%g", theta);
+  BundleStudy study(c, theta);
   const BundleRun pile = study.run("pile", "pour and claws (explicit)", {"bundle_test.max_strain=0.005"});
   if (!rep.check(pile.ok, "the pile is poured and clawed: " + (pile.ok ? std::string("done") : pile.why))) return;
-  const std::string state = c.runner.out_dir() + "/bundle/pile/clawed.state";
+  const std::string state = study.pile_state();
   const BundleRun qs = study.run("quasistatic", "quasi-static", {"solver.kind=quasistatic"}, state);
   if (!rep.check(qs.ok, "the quasi-static pull ends: " + (qs.ok ? std::string("done") : qs.why))) return;
   struct Case {
@@ -179,11 +178,11 @@ void study_bundle_paths(StudyContext& c) {
   rep.table({"path", "v sqrt(mass scale) [m/s]", "strength", "strain at peak", "strength error", "F(eps) error",
              "wall [s]"},
             rows);
-  c.plot("bundle_error_vs_inertia", {"v_sqrt_mass_scale", "strength_error", "curve_error"},
-         {inertia, strength_error, curve}, "Bundle pull: explicit against quasi-static", "v sqrt(mass scale) [m/s]",
+  c.plot("bundle_error_vs_inertia_" + tag, {"v_sqrt_mass_scale", "strength_error", "curve_error"},
+         {inertia, strength_error, curve}, format("Bundle pull at theta %g: explicit against quasi-static", theta), "v sqrt(mass scale) [m/s]",
          "relative error", true, true, false);
-  c.plot("bundle_error_vs_wall", {"wall_s", "strength_error"}, {wall, strength_error},
-         "Bundle pull: explicit error against wall time (quasi-static: " + seconds(qs.wall) + ")", "wall time [s]",
+  c.plot("bundle_error_vs_wall_" + tag, {"wall_s", "strength_error"}, {wall, strength_error},
+         format("Bundle pull at theta %g: explicit error against wall time (quasi-static: ", theta) + seconds(qs.wall) + ")", "wall time [s]",
          "strength error", true, true, true);
   const std::size_t slowest = runs.size() - 1;
   rep.check(runs[slowest].ok && strength_error[slowest] < 0.05,
@@ -195,6 +194,19 @@ void study_bundle_paths(StudyContext& c) {
   rep.check(runs[slowest].ok && qs.wall < runs[slowest].wall,
             "the quasi-static pull costs less wall time than the explicit pull that comes within 5 %: " + seconds(qs.wall) +
                 " against " + seconds(runs[slowest].wall));
+}
+
+void study_bundle_paths(StudyContext& c) {
+  if (c.planning || c.quick) return;
+  c.report.heading(2, "7. The bundle pull on both paths");
+  c.report.paragraph(
+      "At each of theta = 60 and 90 deg one pile of 12 staples (mu = 0.3, K_n = 1e6 N/m, E l^2 / (m g) = 1e7) is "
+      "poured, settled and clawed once on the explicit path (claws 20 mm apart). The quasi-static path pulls it to "
+      "strain 0.3; the explicit path pulls the same pile (`--from clawed.state`) at falling speeds v and mass "
+      "scales. Each explicit run's strength (largest force up to strain 0.3) and its F(eps) are compared with the "
+      "quasi-static ones (the curve error is the RMS difference over the quasi-static rows, over its strength); "
+      "v sqrt(mass scale) orders the runs by their inertial number, as in section 2.");
+  for (double theta : {60.0, 90.0}) bundle_paths_at(c, theta);
 }
 
 }  // namespace tangle::validation
