@@ -1,8 +1,8 @@
 // Section 7 of the report: the bundle pull on both paths. At each crown-leg angle one small pile
 // is poured, settled and clawed on the explicit path; the quasi-static path pulls it, and the
-// explicit path pulls the same pile at falling rates and masses. As the inertial number falls the explicit strength
-// and F(eps) approach the quasi-static ones, at a cost in wall time that the table and the
-// plot set against the quasi-static run's.
+// explicit path pulls the same pile at falling rates and masses. As the inertial number falls
+// the explicit strength and F(eps) approach the quasi-static ones, at a cost in wall time that
+// the table and the plot set against the quasi-static run's.
 #include <cmath>
 
 #include "src/core/errors.hpp"
@@ -14,8 +14,9 @@
 namespace tangle::validation {
 namespace {
 
-/// Twelve staples (weight ratio 1e7, K_n 1e6 to carry it) in a 32 x 16 mm box with claws of
-/// three rods 20 mm apart, settled by the protocol's default criteria; each run sets theta.
+/// Twelve staples of crown-leg angle theta (a printf field) with a weight ratio of 1e7 and K_n
+/// 1e6 to carry it, in a 32 x 16 mm box with claws of three rods 20 mm apart, settled by the
+/// protocol's default criteria.
 constexpr const char* kPileScene = R"(
 [materials.steel]
 young_modulus = 200e9
@@ -23,7 +24,7 @@ poisson_ratio = 0.3
 density = 7850.0
 [shapes.staple]
 kind = "staple"
-theta = 60.0
+theta = %g
 [contact]
 normal_stiffness = 1e6
 friction = 0.3
@@ -64,7 +65,7 @@ class BundleStudy {
   BundleStudy(StudyContext& c, double theta)
       : c_(c), dir_(c.runner.out_dir() + format("/bundle/theta%g", theta)), theta_(theta) {
     ensure_directory(dir_);
-    write_file_atomically(scene(), kPileScene);
+    write_file_atomically(scene(), format(kPileScene, theta));
   }
   std::string scene() const { return dir_ + "/pile.toml"; }
   std::string pile_state() const { return dir_ + "/pile/clawed.state"; }
@@ -74,8 +75,7 @@ class BundleStudy {
     BundleRun r;
     r.label = label;
     const std::string out = dir_ + "/" + name;
-    std::vector<std::string> args = {c_.runner.executable(), "run", scene(), "--clean", "--out", out,
-                                     "--set", "shapes.staple.theta=" + format_number(theta_)};
+    std::vector<std::string> args = {c_.runner.executable(), "run", scene(), "--clean", "--out", out};
     if (!from.empty()) args.insert(args.end(), {"--from", from});
     for (const std::string& s : sets) args.insert(args.end(), {"--set", s});
     std::string command;
@@ -179,11 +179,12 @@ void bundle_paths_at(StudyContext& c, double theta) {
              "wall [s]"},
             rows);
   c.plot("bundle_error_vs_inertia_" + tag, {"v_sqrt_mass_scale", "strength_error", "curve_error"},
-         {inertia, strength_error, curve}, format("Bundle pull at theta %g: explicit against quasi-static", theta), "v sqrt(mass scale) [m/s]",
-         "relative error", true, true, false);
-  c.plot("bundle_error_vs_wall_" + tag, {"wall_s", "strength_error"}, {wall, strength_error},
-         format("Bundle pull at theta %g: explicit error against wall time (quasi-static: ", theta) + seconds(qs.wall) + ")", "wall time [s]",
-         "strength error", true, true, true);
+         {inertia, strength_error, curve}, format("Bundle pull at theta %g: explicit against quasi-static", theta),
+         "v sqrt(mass scale) [m/s]", "relative error", true, true, false);
+  const std::string wall_title =
+      format("Bundle pull at theta %g: explicit error against wall time (quasi-static: ", theta) + seconds(qs.wall) + ")";
+  c.plot("bundle_error_vs_wall_" + tag, {"wall_s", "strength_error"}, {wall, strength_error}, wall_title,
+         "wall time [s]", "strength error", true, true, true);
   const std::size_t slowest = runs.size() - 1;
   rep.check(runs[slowest].ok && strength_error[slowest] < 0.05,
             "at the smallest inertial number the explicit strength is within 5 % of the quasi-static one: " +
