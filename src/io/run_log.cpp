@@ -56,6 +56,7 @@ double Progress::elapsed() const { return wall_seconds() - start_; }
 
 void Progress::update(double done, const std::string& detail) {
   const double now = wall_seconds();
+  if (std::isnan(first_done_)) first_done_ = done;
   const bool finished = done >= total_;
   if (now - last_print_ < interval_ && !finished) return;
   last_print_ = now;
@@ -63,7 +64,8 @@ void Progress::update(double done, const std::string& detail) {
   if (record) last_record_ = now;
   const double fraction = total_ > 0 ? std::min(1.0, done / total_) : 1.0;
   const double spent = now - start_;
-  const double eta = fraction > 0 ? spent * (1 - fraction) / fraction : NAN;
+  const double rate = (done - first_done_) / spent;
+  const double eta = rate > 0 ? std::max(0.0, total_ - done) / rate : NAN;
   char buf[112];
   std::snprintf(buf, sizeof buf, "%5.1f%%  elapsed %s  ETA %s%s", 100 * fraction, format_duration(spent).c_str(),
                 kind_ == Total::UpperBound ? "<= " : "", format_duration(eta).c_str());

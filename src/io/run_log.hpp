@@ -1,6 +1,7 @@
 #pragma once
 // The run log: every line goes to OUT/run.log (flushed per line, so it survives a failed
 // run) and to standard error.
+#include <cmath>
 #include <fstream>
 #include <string>
 
@@ -22,7 +23,9 @@ class RunLog {
 };
 
 /// Progress with an estimated time to completion, printed at most every `interval_s` and
-/// written to the run log's file at most every `record_interval_s` (and at the end).
+/// written to the run log's file at most every `record_interval_s` (and at the end). The rate
+/// behind the estimate counts only the work done since the first update, so a run resumed
+/// part-way does not take the earlier work as its own.
 class Progress {
  public:
   /// What `total` is: the work the run does, or a cap it stops at unless it ends earlier (the
@@ -44,6 +47,7 @@ class Progress {
   Total kind_;
   double record_interval_;
   double start_;
+  double first_done_ = NAN;
   double last_print_ = -1e30;
   double last_record_ = -1e30;
 };

@@ -1,9 +1,12 @@
 // The run log and its progress lines: what reaches the file, and how the ETA is labelled.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "src/io/run_log.hpp"
 #include "tests/file_text.hpp"
@@ -44,6 +47,27 @@ TEST(RunLog, ProgressReachesTheFileAtItsIntervalAndAnUpperBoundIsLabelled) {
   EXPECT_EQ(steps_lines, 2) << "the first update and the last:\n" << text;
   EXPECT_NE(text.find("steps: 100.0%"), std::string::npos) << text;
   EXPECT_EQ(pull_lines, 1) << text;
+  std::filesystem::remove(path);
+}
+
+// A run resumed half-way estimates the time left from the work done since it resumed: a
+// tenth of the total in the elapsed time leaves four times as long for the remaining 40 %.
+TEST(RunLog, ProgressOfAResumedRunRatesOnlyTheWorkSinceItResumed) {
+  const std::string path = (std::filesystem::temp_directory_path() / "tangle_run_log_resumed.log").string();
+  {
+    RunLog log(path, false);
+    Progress resumed(log, "pull", 100, 0.0, Progress::Total::Expected, 0.0);
+    resumed.update(50);
+    std::this_thread::sleep_for(std::chrono::milliseconds(600));
+    resumed.update(60);
+  }
+  std::istringstream lines(read_text(path));
+  std::string last;
+  for (std::string line; std::getline(lines, line);) last = line;
+  double elapsed = 0, eta = 0;
+  ASSERT_EQ(std::sscanf(last.c_str(), "pull: %*f%%  elapsed %lfs  ETA %lfs", &elapsed, &eta), 2) << last;
+  ASSERT_GT(elapsed, 0.5) << last;
+  EXPECT_NEAR(eta / elapsed, 4.0, 0.6) << last;
   std::filesystem::remove(path);
 }
 
