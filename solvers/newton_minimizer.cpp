@@ -253,15 +253,16 @@ SolveResult NewtonMinimizer::solve(MinimizationProblem& problem, int max_iterati
         bool ok = false;
         bool have_gradient = false;
         if (std::isfinite(E_trial)) {
-          const double predicted = o.armijo_c1 * alpha * std::abs(slope);
-          if (predicted < 100.0 * eps_mach * std::max(std::abs(E), energy_scale)) {
+          // The test of the energy is meaningful while the first-order change alpha |g.p| is
+          // above the rounding of E; the decrease it asks for is then at least that rounding.
+          const double rounding = 100.0 * eps_mach * std::max(std::abs(E), energy_scale);
+          if (alpha * std::abs(slope) < rounding) {
             problem.gradient(g_trial);
             ++res.function_evaluations;
             have_gradient = true;
-            ok = E_trial <= E + 100.0 * eps_mach * std::max(std::abs(E), energy_scale) &&
-                 scaled_max_norm(g_trial, fscale) < r;
+            ok = E_trial <= E + rounding && scaled_max_norm(g_trial, fscale) < r;
           } else {
-            ok = E_trial <= E + o.armijo_c1 * alpha * slope;
+            ok = E_trial <= E - std::max(o.armijo_c1 * alpha * std::abs(slope), rounding);
           }
         }
         if (ok) {

@@ -30,9 +30,9 @@
 //  5. If the factorisation failed or p is not a descent direction
 //     (-g.p <= 1e-12 |g| |p|), use steepest descent in the metric M: p = -M^-1 g.
 //  6. If max_i |p_i| / l_i > max_step (l = dof_length_scales()), scale p down to max_step.
-//  7. Backtracking Armijo line search: alpha = 1, backtracking, ...; accept when
-//     E(u + alpha p) <= E(u) + armijo_c1 alpha g.p. When the predicted decrease is below the
-//     rounding of E (armijo_c1 alpha |g.p| < 100 eps_mach max(|E|, F L)), the Armijo test cannot
+//  7. Backtracking Armijo line search: alpha = 1, backtracking, ...; while the first-order
+//     change alpha |g.p| is above the rounding of E, rho = 100 eps_mach max(|E|, F L), accept
+//     when E(u + alpha p) <= E(u) - max(armijo_c1 alpha |g.p|, rho). Below rho the energy cannot
 //     discriminate and the step is accepted iff the scaled residual decreases. Rejected trial
 //     states are restored. If alpha falls below min_step along the Newton direction, the
 //     line search is repeated once along steepest descent; if that fails too: failure,

@@ -140,6 +140,36 @@ TEST(NewtonMinimizer, StallWindowStopsACrawlOnTheProjectedHessianOnly) {
   }
 }
 
+// E = E_0 + 1/2 x^T A x with E_0 = 1 and forces of 1e-6, stepped on a stiffer stand-in Hessian
+// (I): the step lowers E by about 2.5e-12, far above its rounding (2e-14), while the largest
+// force grows along it at every step length (A couples the largest component to the two
+// others). The line search must take the step on the energy; a test of the residual alone
+// would refuse every length.
+TEST(NewtonMinimizer, AStepThatLowersTheEnergyAboveItsRoundingIsTakenThoughTheResidualGrows) {
+  struct Coupled : VectorProblem {
+    Coupled() : VectorProblem(VectorXd::Zero(3)) {
+      A << 1, -0.6, -0.6, -0.6, 1, 0, -0.6, 0, 1;
+      x = A.ldlt().solve(1e-6 * Eigen::Vector3d(1, 0.95, 0.95));
+    }
+    double energy() override { return 1.0 + 0.5 * x.dot(A * x); }
+    void gradient(VectorXd& g) override { g = A * x; }
+    void hessian(SpMat& H) override { H = dense_to_sparse(Eigen::Matrix3d::Identity()); }
+    Eigen::Matrix3d A;
+  };
+  Coupled p;
+  const Eigen::Vector3d g0 = p.A * p.x;
+  const Eigen::Vector3d g1 = p.A * (p.x - g0);
+  ASSERT_GT(g1.cwiseAbs().maxCoeff(), g0.cwiseAbs().maxCoeff()) << "the premise: the residual grows along the step";
+  NewtonOptions o;
+  o.rtol = 2e-7;
+  o.hessian_strategy = HessianStrategy::Projected;
+  o.check_stability = false;
+  const SolveResult r = NewtonMinimizer(o).solve(p, 100);
+  ASSERT_TRUE(r.converged) << r.reason << ": " << r.diagnosis;
+  EXPECT_LE(r.scaled_residual, 2e-7);
+  EXPECT_EQ(r.steepest_descent_steps, 0);
+}
+
 TEST(NewtonMinimizer, VonMisesTrussSnapsThroughAtTheClosedFormLimitLoad) {
   // Load-controlled sweep on the shallow truss: the apex follows the upper stable branch
   // up to the limit load and jumps to the inverted branch (y < -h) just beyond it.
