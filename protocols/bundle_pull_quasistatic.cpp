@@ -36,8 +36,15 @@ class QuasiStaticBundlePull {
   /// Pours and claws the scene's pile on the explicit path in OUT/pile; returns the exit code.
   int make_pile();
   void read_pile();
-  /// Balances the state as it is; returns the largest motion of a sphere [m] and names it.
-  double balance(std::string& sphere);
+  /// The largest motion of a sphere in a balance [m], and that sphere.
+  struct Motion {
+    double largest = 0;
+    std::size_t sphere = 0;
+  };
+  /// Balances the state as it is.
+  Motion balance();
+  /// The speed of the fastest sphere of the particle that owns `sphere` [m/s].
+  double particle_speed(std::size_t sphere, const std::vector<Vec3>& v) const;
   void hand_over();
   /// The increments to failure or the largest strain; returns the exit code.
   int pull();
@@ -171,35 +178,50 @@ void QuasiStaticBundlePull::read_pile() {
   run_.log.info("from the pile state " + run_.start.state + ", written after the claws stage (velocities dropped)");
 }
 
-double QuasiStaticBundlePull::balance(std::string& sphere) {
+QuasiStaticBundlePull::Motion QuasiStaticBundlePull::balance() {
   const std::vector<Vec3> before = sys_.spheres.x;
   qs_.restart();
   qs_.equilibrate();
-  double largest = 0;
-  int moved = 0;
+  Motion m;
   for (std::size_t i = 0; i < before.size(); ++i) {
     const double motion = (sys_.spheres.x[i] - before[i]).norm();
-    if (motion > largest) largest = motion, moved = static_cast<int>(i);
+    if (motion > m.largest) m = {motion, i};
   }
-  sphere = run_.model->sphere_name(moved);
-  return largest;
+  return m;
+}
+
+double QuasiStaticBundlePull::particle_speed(std::size_t sphere, const std::vector<Vec3>& v) const {
+  const std::vector<int>& owner = sys_.spheres.particle;
+  double speed = 0;
+  for (std::size_t i = 0; i < owner.size(); ++i)
+    if (owner[i] == owner[sphere]) speed = std::max(speed, v[i].norm());
+  return speed;
 }
 
 void QuasiStaticBundlePull::hand_over() {
-  std::string sphere;
-  handoff_motion_ = balance(sphere) / sc_.d;
-  const IncrementRecord& first = qs_.last();
+  // The explicit path's velocities at the save, which the quasi-static path drops: a staple that
+  // the balance moves far was often still tipping or sliding there, slowly enough to pass the
+  // settle criteria (a mean kinetic energy and a largest net force).
+  const std::vector<Vec3> saved_velocities = sys_.spheres.v;
+  const Motion first = balance();
+  handoff_motion_ = first.largest / sc_.d;
+  const IncrementRecord& record = qs_.last();
+  std::string sphere = run_.model->sphere_name(static_cast<int>(first.sphere));
   run_.log.info(format("handoff: the saved pile balanced under gravity in %d solves (%d iterations); largest motion "
                        "%.3g d (%s)",
-                       first.solves, first.iterations, handoff_motion_, sphere.c_str()));
+                       record.solves, record.iterations, handoff_motion_, sphere.c_str()));
   if (handoff_motion_ > kHandoffMotion)
     throw InvariantError(format("the pile state %s is not near an equilibrium: balancing it moved %s by %.3g d "
-                                "(more than %g d); settle the pile longer on the explicit path "
+                                "(more than %g d); in the saved state the fastest sphere of that particle moved at "
+                                "%.3g m/s; settle the pile longer on the explicit path "
                                 "(bundle_test.settle_energy, settle_force)",
-                                run_.start.state.c_str(), sphere.c_str(), handoff_motion_, kHandoffMotion));
+                                run_.start.state.c_str(), sphere.c_str(), handoff_motion_, kHandoffMotion,
+                                particle_speed(first.sphere, saved_velocities)));
   auto& boundaries = run_.model->boundary_contacts()->boundaries();
   for (std::size_t k : roles_.side_walls) boundaries[k]->active = false;
-  walls_off_motion_ = balance(sphere) / sc_.d;
+  const Motion walls_off = balance();
+  walls_off_motion_ = walls_off.largest / sc_.d;
+  sphere = run_.model->sphere_name(static_cast<int>(walls_off.sphere));
   run_.log.info(format("side walls removed: the pile balanced again, largest motion %.3g d (%s)", walls_off_motion_,
                        sphere.c_str()));
   out_.snapshot(p_, 0, qs_.forces(), "", "");

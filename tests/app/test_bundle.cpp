@@ -448,7 +448,8 @@ TEST(BundleQuasiStatic, WithoutAPileStateTheExplicitStagesMakeOneFirst) {
 }
 
 // The quasi-static path pulls a clawed pile only, and a pile saved before it settled is a
-// diagnosis (exit 1) naming the sphere that moved, not a strength.
+// diagnosis (exit 1) naming the sphere that moved and its staple's speed in the saved state, not
+// a strength.
 TEST(BundleQuasiStatic, OnlyASettledClawedPileIsPulled) {
   const SceneSpec pull = load_scene_text(kSmallPile, "<small pile>", quasistatic_pull());
   const std::string settled = clawed_small_pile("qs_poured");
@@ -474,6 +475,13 @@ TEST(BundleQuasiStatic, OnlyASettledClawedPileIsPulled) {
   } catch (const InvariantError& e) {
     EXPECT_NE(std::string(e.what()).find("not near an equilibrium"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("sphere"), std::string::npos) << e.what();
+    // ... and how fast that staple still moved where the explicit path saved it.
+    const std::string what = e.what();
+    const std::size_t stated = what.find("moved at ");
+    ASSERT_NE(stated, std::string::npos) << what;
+    double speed = 0;
+    ASSERT_EQ(std::sscanf(what.c_str() + stated, "moved at %lf m/s", &speed), 1) << what;
+    EXPECT_GT(speed, 0.0) << what;
   }
 }
 
