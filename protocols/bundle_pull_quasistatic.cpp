@@ -191,10 +191,10 @@ QuasiStaticBundlePull::Motion QuasiStaticBundlePull::balance() {
 }
 
 double QuasiStaticBundlePull::particle_speed(std::size_t sphere, const std::vector<Vec3>& v) const {
-  const std::vector<int>& owner = sys_.spheres.particle;
+  const Particle& owner = sys_.particles[static_cast<std::size_t>(sys_.spheres.particle[sphere])];
   double speed = 0;
-  for (std::size_t i = 0; i < owner.size(); ++i)
-    if (owner[i] == owner[sphere]) speed = std::max(speed, v[i].norm());
+  for (int i = owner.first_sphere; i < owner.first_sphere + owner.sphere_count; ++i)
+    speed = std::max(speed, v[static_cast<std::size_t>(i)].norm());
   return speed;
 }
 
